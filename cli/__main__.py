@@ -1,0 +1,5 @@
+"""``python -m stx.cli`` runs the ``stx`` command."""
+
+from .main import main
+
+main()

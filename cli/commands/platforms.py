@@ -1,0 +1,24 @@
+"""``stx platforms``: list every platform the installed plugins provide."""
+
+import click
+
+from ..common import echo_json, registry
+
+
+@click.command(name="platforms")
+@click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
+def command(as_json):
+    """List platforms: name, aliases, joints and the distribution providing each."""
+    infos = registry().platforms()
+    if as_json:
+        echo_json({"platforms": [
+            {"name": i.name, "aliases": list(i.aliases), "joints": list(i.joint_names),
+             "dof": len(i.joint_names), "description": i.description,
+             "distribution": i.distribution} for i in infos]})
+        return
+    for i in infos:
+        aliases = f" (alias {', '.join(i.aliases)})" if i.aliases else ""
+        click.echo(f"{i.name}{aliases}: {len(i.joint_names)} joints "
+                   f"{','.join(i.joint_names)} [{i.distribution}]")
+        if i.description:
+            click.echo(f"    {i.description}")

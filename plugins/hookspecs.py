@@ -1,0 +1,39 @@
+"""Hook specifications of stx: what a plugin can provide.
+
+A plugin is a module (or object) with functions named like these hooks and
+decorated with :data:`stx.plugins.hookimpl`. Third-party packages expose
+their plugin module in the ``stx`` entry-point group::
+
+    [project.entry-points.stx]
+    ur5 = "stx_ur5.plugin"
+
+Every hook is documented in docs/plugins.md; tests/test_hook_docs.py fails
+when a hook here lacks a docstring, an entry there, or a test.
+"""
+
+from __future__ import annotations
+
+import pluggy
+
+hookspec = pluggy.HookspecMarker("stx")
+
+
+# -- platforms -------------------------------------------------------------
+
+@hookspec
+def stx_platforms():
+    """Return the platform classes this plugin provides (a list).
+
+    Each class carries its own registry data as class attributes:
+
+    * ``name`` (str): the platform's name, lower case (``"ur5"``);
+    * ``aliases`` (tuple of str): other names it answers to;
+    * ``joint_names`` (tuple of str): joint order of its joint vectors;
+    * ``description`` (str): one line for ``stx platforms``.
+
+    Calling the class with no arguments gives the default model; keyword
+    arguments set its parameters. Instances satisfy
+    :class:`stx.core.interfaces.Skeleton` (check with
+    :func:`stx.plugins.testing.check_skeleton`). Two plugins that return the
+    same name or alias are an error naming both distributions.
+    """
