@@ -8,17 +8,18 @@ adapter.
 
 from .errors import (InputError, LimitError, PluginError, RegistrationError, StxError,
                      UnreachableError, ValidationError)
-from .interfaces import Controller, Dictionary, Registrar, Skeleton
+from .interfaces import Controller, Dictionary, Reader, Registrar, Skeleton
 from .kinematics import RevoluteJoint, SerialChain, dh_chain, dh_transform
 from .limits import JointLimits
 from .path import CartesianPath
 from .platform import ChainPlatform
+from .recording import Recording
 from .sim3 import Sim3
 from .trajectory import JointTrajectory
 
 __all__ = [
     "CartesianPath", "ChainPlatform", "Controller", "Dictionary", "InputError", "JointLimits",
-    "JointTrajectory", "LimitError", "PluginError", "Registrar", "RegistrationError",
+    "JointTrajectory", "LimitError", "PluginError", "Reader", "Recording", "Registrar", "RegistrationError",
     "RevoluteJoint", "SerialChain", "Sim3", "Skeleton", "StxError", "UnreachableError",
     "ValidationError", "dh_chain", "dh_transform",
 ]

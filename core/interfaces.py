@@ -25,6 +25,7 @@ import numpy as np
 
 from .limits import JointLimits
 from .path import CartesianPath
+from .recording import Recording
 from .sim3 import Sim3
 from .trajectory import JointTrajectory
 
@@ -143,15 +144,24 @@ class Dictionary(Protocol):
 class Controller(Protocol):
     """Turns a Cartesian path in its platform's base frame into that platform's program.
 
+    Controller classes are provided through the ``stx_controllers`` hook and
+    built as ``cls(platform)`` with a platform instance.
+
     Attributes
     ----------
+    platform_name : str (class attribute)
+        Name of the platform the controller drives.
+    formats : tuple of str (class attribute)
+        Output file suffixes it writes, lower case (``(".jbi",)``).
     platform : Skeleton
-        The platform it drives.
+        The platform instance it drives.
     """
 
+    platform_name: str
+    formats: tuple
     platform: Skeleton
 
-    def solve(self, path: CartesianPath) -> JointTrajectory:
+    def solve(self, path: CartesianPath, **options) -> JointTrajectory:
         """Inverse kinematics and retiming of ``path`` (metres, base frame).
 
         The result respects every joint's position, velocity, acceleration
@@ -159,9 +169,46 @@ class Controller(Protocol):
         workspace and LimitError when no limit-respecting timing exists.
         """
 
-    def write(self, trajectory: JointTrajectory, destination: Path) -> Sequence[Path]:
+    def write(self, trajectory: JointTrajectory, destination: Path, **options) -> Sequence[Path]:
         """Write ``trajectory`` as the platform's own program or file(s), atomically.
 
         Returns the files written. Refuses (LimitError) a trajectory that
         breaks the platform's limits: such a program is never written.
         """
+
+    def read(self, file: Path) -> JointTrajectory:
+        """Read a program this controller writes back into a joint trajectory.
+
+        Time stamps are the ones the program implies (for INFORM jobs, from
+        each segment's VJ and the axis speeds). Bad files raise InputError
+        naming the file and line.
+        """
+
+
+class Reader(Protocol):
+    """Reads one file format into a :class:`~stx.core.recording.Recording`.
+
+    Reader classes are provided through the ``stx_readers`` hook and built
+    with no arguments.
+
+    Attributes
+    ----------
+    name : str
+        Format name (``"amc"``, ``"msrc12"``, ``"inform"``).
+    platform_name : str
+        Platform whose motion the files hold (``"human"``, ``"motoman"``).
+    extensions : tuple of str
+        Usual suffixes, lower case; a hint only, claims are by content.
+    """
+
+    name: str
+    platform_name: str
+    extensions: tuple
+
+    def claims(self, path: Path, head: bytes) -> bool:
+        """True when the file is in this format, judged by ``head`` (its first
+        4096 bytes) and, only as a tie-break, by its name."""
+
+    def read(self, path: Path, platform=None, **options) -> Recording:
+        """Read ``path``; ``platform`` is the source platform instance (None: the
+        default model). Bad content raises InputError with file and line."""

@@ -37,3 +37,36 @@ def stx_platforms():
     :func:`stx.plugins.testing.check_skeleton`). Two plugins that return the
     same name or alias are an error naming both distributions.
     """
+
+
+# -- sources ---------------------------------------------------------------
+
+@hookspec
+def stx_readers():
+    """Return the reader classes this plugin provides (a list).
+
+    A reader turns one file format into a :class:`stx.core.Recording` (see
+    :class:`stx.core.interfaces.Reader`). Class attributes: ``name`` (format
+    name, unique), ``platform_name`` (the platform whose motion the files
+    hold), ``extensions`` (usual suffixes, a hint). Instances (built with no
+    arguments) implement ``claims(path, head)``, deciding by the file's first
+    4096 bytes whether it is theirs, and ``read(path, platform=None,
+    **options)``. When several readers claim a file, one whose extensions
+    match wins; two that still tie are an error naming both.
+    """
+
+
+# -- controllers -------------------------------------------------------------
+
+@hookspec
+def stx_controllers():
+    """Return the controller classes this plugin provides (a list).
+
+    A controller drives one platform (see
+    :class:`stx.core.interfaces.Controller`). Class attributes:
+    ``platform_name`` (the platform it drives; one controller per platform)
+    and ``formats`` (output suffixes it writes). Built as ``cls(platform)``
+    with a platform instance; ``solve`` turns a Cartesian path into a joint
+    trajectory, ``write`` writes the platform's program, ``read`` reads it
+    back (``stx verify`` checks what ``read`` returns).
+    """

@@ -64,7 +64,7 @@ class Registry:
     def __init__(self, manager: pluggy.PluginManager, distributions: dict):
         self.manager = manager
         self.distributions = dict(distributions)
-        self._platforms = None
+        self._cache: dict[str, dict] = {}
 
     def _results(self, hook_name: str) -> Iterable[tuple[str, list]]:
         """(plugin name, result) of each implementation of a hook, in registration order."""
@@ -74,30 +74,35 @@ class Registry:
             if result is not None:
                 yield impl.plugin_name, result
 
-    # -- platforms ----------------------------------------------------------
-    def _collect_platforms(self) -> dict:
-        table: dict[str, PlatformInfo] = {}
-        for plugin, classes in self._results("stx_platforms"):
+    def _collect(self, hook_name: str, key_attr: str, what: str) -> dict:
+        """Key -> (class, distribution, plugin) over every implementation; duplicates are errors."""
+        table: dict[str, tuple] = {}
+        for plugin, classes in self._results(hook_name):
             dist = self.distributions.get(plugin, plugin)
             for cls in classes:
-                name = getattr(cls, "name", None)
-                if not isinstance(cls, type) or not isinstance(name, str) or not name:
+                key = getattr(cls, key_attr, None)
+                if not isinstance(cls, type) or not isinstance(key, str) or not key:
                     raise PluginError(f"plugin {plugin!r} ({dist}) returned {cls!r} from "
-                                      "stx_platforms, which is not a class with a name")
-                info = PlatformInfo(name, tuple(getattr(cls, "aliases", ())), cls, dist, plugin)
-                for key in (info.name,) + info.aliases:
-                    if key in table:
-                        other = table[key]
+                                      f"{hook_name}, which is not a class with a {key_attr}")
+                keys = (key,) + tuple(getattr(cls, "aliases", ())) if what == "platform" else (key,)
+                for k in keys:
+                    if k in table:
+                        _, other_dist, other_plugin = table[k]
                         raise PluginError(
-                            f"platform name {key!r} is registered twice: by {other.distribution} "
-                            f"(plugin {other.plugin!r}) and by {dist} (plugin {plugin!r})")
-                    table[key] = info
+                            f"{what} name {k!r} is registered twice: by {other_dist} "
+                            f"(plugin {other_plugin!r}) and by {dist} (plugin {plugin!r})")
+                    table[k] = (cls, dist, plugin)
         return table
 
+    def _table(self, hook_name: str, key_attr: str, what: str) -> dict:
+        if hook_name not in self._cache:
+            self._cache[hook_name] = self._collect(hook_name, key_attr, what)
+        return self._cache[hook_name]
+
+    # -- platforms ----------------------------------------------------------
     def _platform_table(self) -> dict:
-        if self._platforms is None:
-            self._platforms = self._collect_platforms()
-        return self._platforms
+        return {k: PlatformInfo(cls.name, tuple(getattr(cls, "aliases", ())), cls, dist, plugin)
+                for k, (cls, dist, plugin) in self._table("stx_platforms", "name", "platform").items()}
 
     def platforms(self) -> list[PlatformInfo]:
         """Every platform once, in registration order."""
@@ -119,6 +124,61 @@ class Registry:
     def platform(self, name: str, **parameters):
         """An instance of the platform called ``name`` (or an alias), with ``parameters``."""
         return self.platform_info(name).cls(**parameters)
+
+    # -- readers ------------------------------------------------------------
+    def readers(self) -> list:
+        """Reader classes, in registration order."""
+        return [cls for cls, _, _ in self._table("stx_readers", "name", "reader").values()]
+
+    def reader_for(self, path, platform_name: str | None = None, format: str | None = None):
+        """A reader instance for the file at ``path``, chosen by content.
+
+        ``format`` forces a reader by name; ``platform_name`` keeps only
+        readers of that platform. Raises InputError when no reader claims the
+        file, and PluginError when two claim it equally.
+        """
+        from pathlib import Path
+
+        path = Path(path)
+        candidates = self.readers()
+        if format is not None:
+            match = [c for c in candidates if c.name == format]
+            if not match:
+                known = ", ".join(sorted(c.name for c in candidates))
+                raise InputError(f"unknown format {format!r}; known formats: {known}")
+            return match[0]()
+        if platform_name is not None:
+            name = self.platform_info(platform_name).name
+            candidates = [c for c in candidates if c.platform_name == name]
+        with open(path, "rb") as handle:
+            head = handle.read(4096)
+        if not head:
+            raise InputError("the file is empty", source=path)
+        claiming = [c() for c in candidates]
+        claiming = [r for r in claiming if r.claims(path, head)]
+        if len(claiming) > 1:
+            by_suffix = [r for r in claiming if path.suffix.lower() in r.extensions]
+            claiming = by_suffix or claiming
+        if not claiming:
+            which = f" of platform {platform_name!r}" if platform_name else ""
+            raise InputError(f"no reader{which} recognizes this file's content", source=path)
+        if len(claiming) > 1:
+            names = " and ".join(repr(r.name) for r in claiming)
+            raise PluginError(f"{path}: readers {names} both claim this file; choose one by format")
+        return claiming[0]
+
+    # -- controllers --------------------------------------------------------
+    def controller(self, platform):
+        """The controller of ``platform`` (an instance, or a name for the default model)."""
+        if isinstance(platform, str):
+            platform = self.platform(platform)
+        table = self._table("stx_controllers", "platform_name", "controller")
+        try:
+            cls = table[platform.name][0]
+        except KeyError:
+            raise InputError(f"no controller drives platform {platform.name!r} "
+                             "(it has no program writer)") from None
+        return cls(platform)
 
 
 def _register_builtins(pm: pluggy.PluginManager, distributions: dict) -> None:

@@ -3,7 +3,11 @@
 import importlib
 import textwrap
 
+import numpy as np
 import pytest
+
+from stx.core import InputError
+from stx.plugins import hookimpl
 
 from stx.core import PluginError
 from stx.plugins.registry import DISABLE_AUTOLOAD_ENV, PluginWarning, load_registry
@@ -125,3 +129,71 @@ def test_plugins_can_be_registered_from_a_script():
 
     reg = load_registry(autoload=False, plugins=[("scripted", Plugin)])
     assert reg.platform("scripted").dof == 2
+
+
+def twolink_registry(*extra):
+    from twolink import Plugin
+
+    return load_registry(autoload=False, plugins=[("twolink", Plugin), *extra])
+
+
+def test_readers_claim_files_by_content(tmp_path):
+    """stx_readers: the reader is chosen by what the file holds, not its name."""
+    reg = twolink_registry()
+    data = tmp_path / "motion.txt"  # wrong suffix, right content
+    data.write_text("t,a,b\n0,0,0\n1,0.5,0.5\n")
+    reader = reg.reader_for(data)
+    assert reader.name == "twolink-csv"
+    rec = reader.read(data)
+    assert rec.platform == "twolink" and len(rec.path) == 2
+    np.testing.assert_allclose(rec.path.positions[0], [1.0, 0, 0])
+    other = tmp_path / "other.csv"
+    other.write_text("x,y\n1,2\n")
+    with pytest.raises(InputError, match="no reader recognizes"):
+        reg.reader_for(other)
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    with pytest.raises(InputError, match="empty.csv: the file is empty"):
+        reg.reader_for(empty)
+
+
+def test_two_readers_claiming_a_file_tie_break_on_the_suffix(tmp_path):
+    from twolink import JointCsvReader
+
+    class TextReader(JointCsvReader):
+        name = "twolink-txt"
+        extensions = (".txt",)
+
+    class SecondPlugin:
+        @staticmethod
+        @hookimpl
+        def stx_readers():
+            return [TextReader]
+
+    reg = twolink_registry(("second", SecondPlugin))
+    for suffix, want in ((".txt", "twolink-txt"), (".csv", "twolink-csv")):
+        f = tmp_path / f"m{suffix}"
+        f.write_text("t,a,b\n0,0,0\n")
+        assert reg.reader_for(f).name == want
+    f = tmp_path / "m.dat"
+    f.write_text("t,a,b\n0,0,0\n")
+    with pytest.raises(PluginError, match="'twolink-csv' and 'twolink-txt' both claim"):
+        reg.reader_for(f)
+    assert reg.reader_for(f, format="twolink-txt").name == "twolink-txt"
+
+
+def test_controllers_are_found_per_platform():
+    """stx_controllers: one controller per platform, built with the platform instance."""
+    reg = twolink_registry()
+    ctrl = reg.controller("twolink")
+    assert ctrl.platform.name == "twolink"
+
+    class Duplicate:
+        @staticmethod
+        @hookimpl
+        def stx_controllers():
+            from twolink import TwoLinkController
+            return [TwoLinkController]
+
+    with pytest.raises(PluginError, match="controller name 'twolink' is registered twice"):
+        twolink_registry(("dup", Duplicate)).controller("twolink")

@@ -1,0 +1,42 @@
+"""``stx verify``: read a written program back and check it against the robot's limits."""
+
+import click
+
+from ..common import echo_json, make_platform, param_option, registry
+
+
+@click.command(name="verify")
+@click.argument("program", type=click.Path(exists=True, dir_okay=False))
+@click.option("--to", "platform", required=True, help="Platform the program is for.")
+@click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
+@param_option
+def command(program, platform, as_json, params):
+    """Check PROGRAM (a job or playback file) against the platform's limits.
+
+    Reads the file back with the platform's controller, converts it to joint
+    angles and times, checks every position against the joint limits and
+    every segment's implied speed against the velocity limits, and reports
+    the tool path. Exit code 1 when anything is violated.
+    """
+    from stx.core.verification import verify_trajectory
+
+    plat = make_platform(platform, params)
+    trajectory = registry().controller(plat).read(program)
+    report = verify_trajectory(plat, trajectory)
+    data = report.to_dict()
+    if as_json:
+        echo_json({"program": program, "platform": plat.name, **data})
+    else:
+        click.echo(f"{program}: {data['frames']} positions, {data['duration']:.3f} s, "
+                   f"{'OK' if report.ok else f'{len(report.violations)} VIOLATIONS'}")
+        for name, m in data["margins"].items():
+            click.echo(f"  {name:>6}: position margin {m['position']:+.4f} rad, "
+                       f"speed {100 * m['velocity_fraction']:5.1f} % of limit")
+        tp = data["tool_path"]
+        click.echo("  tool path from " + " ".join(f"{v:.4f}" for v in tp["start"]) +
+                   " to " + " ".join(f"{v:.4f}" for v in tp["end"]) + " m")
+        for v in report.violations[:10]:
+            click.echo(f"  violation: sample {v['sample']} joint {v['joint']} {v['kind']} "
+                       f"{v['value']:.6g} beyond {v['limit']:.6g}", err=True)
+    if not report.ok:
+        raise click.exceptions.Exit(1)

@@ -1,0 +1,47 @@
+"""What a reader returns: a demonstration in its source platform's frame."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Mapping
+
+from .errors import ValidationError
+from .path import CartesianPath
+from .trajectory import JointTrajectory
+
+
+@dataclass(frozen=True, eq=False)
+class Recording:
+    """A demonstrated motion read from a file.
+
+    Parameters
+    ----------
+    platform : str
+        Name of the platform whose motion this is (``"human"``, ``"motoman"``).
+    path : CartesianPath
+        End-effector path in that platform's base frame (metres, seconds),
+        with orientations and landmarks when the source has them.
+    joints : JointTrajectory, optional
+        The joint-space motion, when the source has it (robot programs,
+        motion capture angles).
+    source : str
+        The file it came from.
+    notes : mapping
+        JSON-ready facts learned while reading (``fps``, ``glitches_repaired``,
+        ``format``...), for reports.
+    """
+
+    platform: str
+    path: CartesianPath
+    joints: JointTrajectory | None = None
+    source: str = ""
+    notes: Mapping[str, object] = field(default_factory=dict)
+
+    def __post_init__(self):
+        if not isinstance(self.path, CartesianPath):
+            raise ValidationError("a recording's path must be a CartesianPath")
+        if self.joints is not None and len(self.joints) != len(self.path):
+            raise ValidationError(f"recording has {len(self.path)} path samples but "
+                                  f"{len(self.joints)} joint samples")
+        object.__setattr__(self, "notes", MappingProxyType(dict(self.notes)))

@@ -1,0 +1,89 @@
+"""Checks of a joint trajectory against its platform's limits (``stx verify``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ValidationError
+from .trajectory import JointTrajectory
+
+
+@dataclass(frozen=True, eq=False)
+class Verification:
+    """The outcome of :func:`verify_trajectory`.
+
+    Attributes
+    ----------
+    violations : list of dict
+        Each ``{"sample", "joint", "kind", "value", "limit"}``; ``kind`` is
+        ``"position"`` or ``"velocity"``; values in rad or rad/s.
+    position_margin : ndarray, shape (dof,)
+        Closest approach of each joint to either position limit, rad
+        (negative when outside).
+    velocity_fraction : ndarray, shape (dof,)
+        Largest speed of each joint over its limit (1.0 = at the limit).
+    tool_path : ndarray, shape (n, 3)
+        Tool point at every sample, metres, base frame.
+    """
+
+    trajectory: JointTrajectory
+    violations: list
+    position_margin: np.ndarray
+    velocity_fraction: np.ndarray
+    tool_path: np.ndarray
+
+    @property
+    def ok(self) -> bool:
+        return not self.violations
+
+    def to_dict(self, max_violations: int = 20) -> dict:
+        names = self.trajectory.joint_names
+        return {
+            "ok": self.ok, "frames": len(self.trajectory), "duration": self.trajectory.duration,
+            "violations": self.violations[:max_violations],
+            "violation_count": len(self.violations),
+            "margins": {n: {"position": float(self.position_margin[k]),
+                            "velocity_fraction": float(self.velocity_fraction[k])}
+                        for k, n in enumerate(names)},
+            "tool_path": {"start": self.tool_path[0].tolist(), "end": self.tool_path[-1].tolist(),
+                          "min": self.tool_path.min(axis=0).tolist(),
+                          "max": self.tool_path.max(axis=0).tolist()},
+        }
+
+
+def segment_speeds(trajectory: JointTrajectory) -> np.ndarray:
+    """Speed each segment implies, |dq| / dt, shape (n - 1, dof), rad/s."""
+    return np.abs(np.diff(trajectory.positions, axis=0)) / np.diff(trajectory.t)[:, None]
+
+
+def verify_trajectory(platform, trajectory: JointTrajectory, rel_tol: float = 1e-6) -> Verification:
+    """Check every sample against ``platform``'s position limits and every
+    segment's implied speed (and the stored velocities, when present)
+    against its velocity limits, relative tolerance ``rel_tol``."""
+    limits = platform.limits
+    if tuple(trajectory.joint_names) != tuple(limits.joint_names):
+        raise ValidationError(f"trajectory joints {list(trajectory.joint_names)} are not "
+                              f"{platform.name}'s {list(limits.joint_names)}")
+    q = trajectory.positions
+    violations = []
+    span = limits.upper - limits.lower
+    low = q < limits.lower - rel_tol * span
+    high = q > limits.upper + rel_tol * span
+    for i, j in np.argwhere(low | high):
+        violations.append({"sample": int(i), "joint": limits.joint_names[j], "kind": "position",
+                           "value": float(q[i, j]),
+                           "limit": float(limits.lower[j] if low[i, j] else limits.upper[j])})
+    speeds = segment_speeds(trajectory) if len(trajectory) > 1 else np.zeros((0, limits.dof))
+    if trajectory.velocities is not None:
+        speeds = np.vstack([speeds, np.abs(trajectory.velocities)])
+    fraction = speeds / limits.velocity
+    for i, j in np.argwhere(fraction > 1 + rel_tol):
+        violations.append({"sample": int(i), "joint": limits.joint_names[j], "kind": "velocity",
+                           "value": float(speeds[i, j]), "limit": float(limits.velocity[j])})
+    violations.sort(key=lambda v: (v["sample"], v["joint"]))
+    margin = np.minimum(q - limits.lower, limits.upper - q).min(axis=0)
+    return Verification(trajectory, violations, margin,
+                        fraction.max(axis=0) if fraction.size else np.zeros(limits.dof),
+                        platform.tool_positions(q))
