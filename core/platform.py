@@ -38,6 +38,9 @@ class ChainPlatform:
     aliases: ClassVar[tuple] = ()
     joint_names: ClassVar[tuple] = ()
     description: ClassVar[str] = ""
+    #: Hz at which the platform's controller takes setpoints; retimed
+    #: trajectories are sampled at this rate unless asked otherwise.
+    controller_rate: ClassVar[float] = 100.0
 
     def __init__(self, chain: SerialChain, limits: JointLimits, parameters: dict, home=None):
         if chain.joint_names != tuple(self.joint_names) or limits.joint_names != chain.joint_names:

@@ -64,6 +64,9 @@ class BaxterRightArm(ChainPlatform):
     aliases = ()
     joint_names = JOINT_NAMES
     description = "Rethink Baxter right arm, 7 joints (joint_recorder CSV, ROS trajectory)"
+    # joint_recorder's default and the trajectory action server's loop rate
+    # (shared/reference/baxter.md sections 4.1 and 5)
+    controller_rate = 100.0
 
     def __init__(self, tool_length: float = 0.229525, frame: str = "base"):
         if frame not in ("base", "s0"):

@@ -65,6 +65,9 @@ class MotomanHP3JC(ChainPlatform):
     aliases = ("hp3jc",)
     joint_names = JOINT_NAMES
     description = "Yaskawa Motoman HP3JC, 6 axes (NX100, INFORM jobs)"
+    # INFORM jobs hold waypoints the NX100 interpolates itself; stx samples
+    # retimed motions at 100 Hz before choosing job points (stx's choice).
+    controller_rate = 100.0
 
     def __init__(self, base_height: float = 0.157, flange: float = 0.090,
                  tool_length: float = 0.045, limit_margin_deg: float = 5.0,

@@ -31,6 +31,7 @@ class UR5(ChainPlatform):
     aliases = ("universal-robots-ur5",)
     joint_names = JOINT_NAMES
     description = "Universal Robots UR5, 6 joints (example third-party plugin)"
+    controller_rate = 125.0  # CB3 real-time interface
 
     def __init__(self):
         dof = len(JOINT_NAMES)
