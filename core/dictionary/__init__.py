@@ -1,0 +1,1 @@
+"""Motion dictionary: windows, the sparse autoencoder, sparse coding, DMPs and skills."""
