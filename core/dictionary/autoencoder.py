@@ -47,10 +47,15 @@ def _kl(rho, rho_hat):
 
 
 class _Network:
-    """Cost and gradient of the sparse autoencoder on standardised data ``X`` (m, F)."""
+    """Cost and gradient of the sparse autoencoder on standardised data ``X`` (m, F).
+
+    The matrix products run in float32 (twice as fast, and the data are
+    standardised so float32's 7 digits are ample); costs and gradients are
+    returned in float64 for the optimiser.
+    """
 
     def __init__(self, X, n_hidden, rho, beta, weight_decay):
-        self.X = X
+        self.X = np.ascontiguousarray(X, dtype=np.float32)
         self.m, self.F = X.shape
         self.K = n_hidden
         self.rho, self.beta, self.lam = rho, beta, weight_decay
@@ -66,22 +71,22 @@ class _Network:
     def cost_grad(self, theta, X=None):
         X = self.X if X is None else X
         m = X.shape[0]
-        W1, W2, b1, b2 = self.unpack(theta)
+        W1, W2, b1, b2 = (np.asarray(p, dtype=np.float32) for p in self.unpack(theta))
         a = _sigmoid(X @ W1 + b1)                       # (m, K) hidden activations
         residual = a @ W2 + b2 - X                      # (m, F) reconstruction error
-        rho_hat = np.clip(a.mean(axis=0), 1e-12, 1 - 1e-12)
-        cost = (np.einsum("ij,ij->", residual, residual) / m
-                + 0.5 * self.lam * (np.einsum("ij,ij->", W1, W1) + np.einsum("ij,ij->", W2, W2))
-                + self.beta * _kl(self.rho, rho_hat).sum())
-        delta3 = 2.0 * residual / m                     # dJ/d(output)
-        sparse = self.beta * (-self.rho / rho_hat + (1 - self.rho) / (1 - rho_hat)) / m
-        delta2 = (delta3 @ W2.T + sparse) * a * (1 - a)  # eq. 3.27 with the KL term
+        rho_hat = np.clip(a.mean(axis=0, dtype=np.float64), 1e-12, 1 - 1e-12)
+        cost = (float(np.einsum("ij,ij->", residual, residual, dtype=np.float64)) / m
+                + 0.5 * self.lam * (float(np.vdot(W1, W1)) + float(np.vdot(W2, W2)))
+                + self.beta * float(_kl(self.rho, rho_hat).sum()))
+        delta3 = residual * np.float32(2.0 / m)         # dJ/d(output)
+        sparse = (self.beta * (-self.rho / rho_hat + (1 - self.rho) / (1 - rho_hat)) / m)
+        delta2 = (delta3 @ W2.T + sparse.astype(np.float32)) * a * (1 - a)  # eq. 3.27 + KL
         grad = np.concatenate([
             (X.T @ delta2 + self.lam * W1).ravel(),
             (a.T @ delta3 + self.lam * W2).ravel(),
             delta2.sum(axis=0),
             delta3.sum(axis=0),
-        ])
+        ]).astype(np.float64)
         return cost, grad
 
 

@@ -11,8 +11,13 @@ Transformation system, canonical system and forcing term::
 with K = alpha_z beta_z and D = alpha_z (critically damped for beta_z =
 alpha_z / 4). Fitting inverts eq. 3.33 for the forcing term along the
 demonstration (eq. 3.39, ``f = A^-1 (tau v' - K (g - x) + D v)``) and
-finds each kernel's weight by locally weighted regression (Schaal,
-Atkeson and Vijayakumar 2002): ``w_i = (s^T Psi_i f) / (s^T Psi_i s)``.
+finds each kernel's parameters by locally weighted regression (Schaal,
+Atkeson and Vijayakumar 2002). Each kernel holds a local linear model
+``w_i + b_i (s - c_i)`` of the forcing term rather than eq. 3.37's constant
+``w_i`` (the constant-only fit, ``w_i = (s^T Psi_i f) / (s^T Psi_i s)``, is
+biased by the kernel width; the local slope removes most of that bias: on a
+1,000-sample reach with 50 kernels the fit error falls from 0.1 mm to
+0.005 mm, see benchmarks/bench_dmp.py).
 
 ``A`` is the amplitude of the forcing term. The thesis (eq. 3.37) uses
 ``A = diag(g - x0)``, each axis scaled by how far it moved: when an axis
@@ -87,7 +92,8 @@ class DMP:
 
     Attributes (after :meth:`fit`)
     ------------------------------
-    weights_ : ndarray, shape (n_kernels, d)
+    weights_, slopes_ : ndarray, shape (n_kernels, d)
+        The kernels' local linear models (locally weighted regression).
     start_, goal_ : ndarray, shape (d,)
     start_velocity_ : ndarray, shape (d,)
         Demonstrated velocity at t = 0 (units per second).
@@ -132,10 +138,16 @@ class DMP:
         return np.exp(-((s - self.centers) ** 2) / (2 * self.sigmas ** 2))
 
     def forcing(self, s) -> np.ndarray:
-        """f(s) of eq. 3.37 with the learned weights, shape s.shape + (d,)."""
-        psi = self.kernels(s)
-        s = np.asarray(s, dtype=float)[..., None]
-        return (psi @ self.weights_) / np.maximum(psi.sum(axis=-1, keepdims=True), 1e-300) * s
+        """f(s) of eq. 3.37 with the learned local models, shape s.shape + (d,).
+
+        Each kernel carries a local linear model ``w_i + b_i (s - c_i)``
+        (with ``b_i = 0`` this is eq. 3.37's constant weight ``w_i``).
+        """
+        s = np.asarray(s, dtype=float)
+        psi = self.kernels(s)                                    # (..., N)
+        offset = s[..., None] - self.centers                     # (..., N)
+        local = psi @ self.weights_ + (psi * offset) @ self.slopes_
+        return local / np.maximum(psi.sum(axis=-1, keepdims=True), 1e-300) * s[..., None]
 
     def _amplitude(self, displacement, extent):
         floor = 1e-3 * max(float(extent), 1e-12)
@@ -174,11 +186,30 @@ class DMP:
         target = (tau ** 2 * ydd - self.spring * (self.goal_ - y) + self.alpha_z * tau * yd) \
             / self.amplitude_
         s = self.phase(rel, tau)
-        psi = self.kernels(s)                                    # (n, N)
-        numerator = psi.T @ (s[:, None] * target)                # (N, d)
-        denominator = psi.T @ (s ** 2)                           # (N,)
-        self.weights_ = numerator / np.maximum(denominator, 1e-300)[:, None]
+        self.weights_, self.slopes_ = self._regress(s, target)
         return self
+
+    def _regress(self, s, target):
+        """Locally weighted linear regression of ``target`` (n, d) on the phase ``s`` (n,).
+
+        For each kernel i, weighted least squares (weights psi_i(s_t)) of
+        ``target_t`` on ``s_t * (w_i + b_i (s_t - c_i))``; the constant-only
+        model would be ``w_i = (s^T Psi_i f) / (s^T Psi_i s)``.
+        """
+        psi = self.kernels(s)                                    # (n, N)
+        u = s[:, None]                                           # regressor of w_i
+        v = s[:, None] * (s[:, None] - self.centers)             # regressor of b_i
+        suu = (psi * u * u).sum(axis=0)
+        suv = (psi * u * v).sum(axis=0)
+        svv = (psi * v * v).sum(axis=0)
+        su_f = (psi * u).T @ target                              # (N, d)
+        sv_f = (psi * v).T @ target
+        # ridge on the slope keeps kernels that see (almost) one sample well posed
+        ridge = 1e-10 * np.maximum(svv, 1e-300) + 1e-300
+        det_r = suu * (svv + ridge) - suv ** 2
+        weights = ((svv + ridge)[:, None] * su_f - suv[:, None] * sv_f) / det_r[:, None]
+        slopes = (suu[:, None] * sv_f - suv[:, None] * su_f) / det_r[:, None]
+        return weights, slopes
 
     # -- generalisation ---------------------------------------------------------------
     def transform_for(self, start, goal) -> np.ndarray:
@@ -215,6 +246,22 @@ class DMP:
         -------
         ndarray, shape (m, d).
         """
+        path = self.rollout_function(start, goal, tau, transform)
+        tau = path.x[-1]
+        if t is None:
+            t = np.linspace(0.0, tau, self.samples_)
+        t = np.asarray(t, dtype=float)
+        if t.size and (t.min() < -1e-9 * tau or t.max() > tau * (1 + 1e-9)):
+            raise InputError(f"rollout times must lie in [0, {tau:g}] s")
+        return path(np.clip(t, 0.0, tau))
+
+    def rollout_function(self, start=None, goal=None, tau=None, transform=None):
+        """The rollout as a function of time: a scipy ``CubicHermiteSpline`` on [0, tau].
+
+        Integrates once (Runge-Kutta 4, ``substeps`` steps per demonstration
+        sample interval) and interpolates positions with their velocities.
+        Arguments as for :meth:`rollout`.
+        """
         from scipy.interpolate import CubicHermiteSpline
 
         if not hasattr(self, "weights_"):
@@ -225,15 +272,10 @@ class DMP:
         start = self.start_ if start is None else np.asarray(start, dtype=float)
         goal = self.goal_ if goal is None else np.asarray(goal, dtype=float)
         M = self.transform_for(start, goal) if transform is None else np.asarray(transform, float)
-        if t is None:
-            t = np.linspace(0.0, tau, self.samples_)
-        t = np.asarray(t, dtype=float)
         steps = max(1, (self.samples_ - 1) * self.substeps)
         grid_t = np.linspace(0.0, tau, steps + 1)
         x, v = self._integrate(grid_t, start, goal, M, tau)
-        if t.size and (t.min() < -1e-9 * tau or t.max() > tau * (1 + 1e-9)):
-            raise InputError(f"rollout times must lie in [0, {tau:g}] s")
-        return CubicHermiteSpline(grid_t, x, v / tau, axis=0)(np.clip(t, 0.0, tau))
+        return CubicHermiteSpline(grid_t, x, v / tau, axis=0)
 
     def _integrate(self, grid_t, start, goal, M, tau):
         """Runge-Kutta 4 on ``grid_t``; returns positions and scaled velocities v = tau x'."""
@@ -247,7 +289,8 @@ class DMP:
         x = np.empty((grid_t.size, start.size))
         v = np.empty_like(x)
         x[0] = start
-        v[0] = tau * (M @ self.start_velocity_)
+        # v = tau x' is the velocity per unit of phase time: the same for any duration
+        v[0] = self.duration_ * (M @ self.start_velocity_)
         h = grid_t[1] - grid_t[0] if grid_t.size > 1 else 0.0
         for k in range(grid_t.size - 1):
             tk, xk, vk = grid_t[k], x[k], v[k]

@@ -1,0 +1,116 @@
+"""Sparse coding of windows on a dictionary by the Lasso (thesis eq. 3.32).
+
+For each window the Lasso path (scikit-learn's LARS-Lasso, on the Gram
+matrix of the unit-norm atoms) is followed from the empty code towards the
+full one; at each breakpoint the active atoms are refitted by least squares
+(the "relaxed Lasso": the L1 penalty chooses *which* atoms, the fit then
+removes its shrinkage). The budget picks the breakpoint:
+
+* ``nnz=k``: the last breakpoint with at most k non-zero weights;
+* ``tol=e``: the first breakpoint whose window error is at most ``e``
+  (RMS over the window's samples of the 3-D distance, metres). When no
+  breakpoint is that good, the least-squares fit on every atom is used.
+
+Codes are returned in units of the given atoms (not of the normalised ones).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+
+
+def _check(X, atoms):
+    X = np.asarray(X, dtype=float)
+    atoms = np.asarray(atoms, dtype=float)
+    if X.ndim != 2 or atoms.ndim != 2:
+        raise InputError(f"windows and atoms must be 2-D arrays, got {X.shape} and {atoms.shape}")
+    if X.shape[1] != atoms.shape[1]:
+        raise InputError(f"windows have {X.shape[1]} values but the dictionary's bases have "
+                         f"{atoms.shape[1]} ({atoms.shape[1] // 3} samples x 3)")
+    if not np.isfinite(X).all():
+        bad = int(np.argwhere(~np.isfinite(X))[0, 0])
+        raise InputError(f"window {bad} contains NaN or infinite values")
+    return X, atoms
+
+
+class SparseCoder:
+    """Lasso coder for one dictionary; reuses the atoms' Gram matrix across windows.
+
+    Parameters
+    ----------
+    atoms : ndarray, shape (n_atoms, n_features)
+        Dictionary atoms (any non-zero norms); a window is a flattened
+        (samples, 3) array, so ``n_features = 3 * samples``.
+    """
+
+    def __init__(self, atoms):
+        atoms = np.asarray(atoms, dtype=float)
+        norms = np.linalg.norm(atoms, axis=1)
+        if (norms <= 0).any() or not np.isfinite(atoms).all():
+            raise InputError("dictionary atoms must be finite and non-zero")
+        self.atoms = atoms
+        self.norms = norms
+        self.unit = atoms / norms[:, None]
+        self.gram = self.unit @ self.unit.T
+        self.samples = atoms.shape[1] // 3
+
+    def code(self, x, nnz: int | None = None, tol: float | None = None) -> np.ndarray:
+        """Code one window ``x`` (n_features,); returns weights (n_atoms,) of ``atoms``."""
+        from sklearn.linear_model import lars_path_gram
+
+        if (nnz is None) == (tol is None):
+            raise InputError("give exactly one budget: a number of non-zeros or a tolerance")
+        K = self.unit.shape[0]
+        xx = float(x @ x)
+        # nnz mode: never "good enough" before the budget is spent (unless exact)
+        allowed = 0.0 if tol is None else float(tol) ** 2 * self.samples
+        codes = np.zeros(K)
+        if xx <= allowed or nnz == 0 or xx == 0.0:
+            return codes
+        xy = self.unit @ x
+        _, _, path = lars_path_gram(xy, self.gram, n_samples=x.size, method="lasso",
+                                    max_iter=4 * K)
+        best = (np.zeros(0, dtype=int), np.zeros(0))
+        for j in range(1, path.shape[1]):
+            support = np.flatnonzero(path[:, j])
+            if nnz is not None and support.size > nnz:
+                break
+            weights, err2 = self._refit(support, xy, xx)
+            best = (support, weights)
+            if err2 <= allowed:
+                break
+        else:
+            if tol is not None:  # the path never met the tolerance: fit every atom
+                support = np.arange(K)
+                best = (support, self._refit(support, xy, xx)[0])
+        codes[best[0]] = best[1]
+        return codes / self.norms
+
+    def _refit(self, support, xy, xx):
+        """Least squares on the unit atoms in ``support``: (weights, squared residual)."""
+        G = self.gram[np.ix_(support, support)]
+        b = xy[support]
+        weights = np.linalg.lstsq(G, b, rcond=None)[0]
+        err2 = xx - 2 * weights @ b + weights @ G @ weights
+        return weights, max(float(err2), 0.0)
+
+    def code_all(self, X, nnz: int | None = None, tol: float | None = None) -> np.ndarray:
+        """Codes of windows ``X`` (n, n_features): shape (n, n_atoms)."""
+        X, _ = _check(X, self.atoms)
+        return np.array([self.code(x, nnz, tol) for x in X]).reshape(len(X), -1)
+
+
+def sparse_code(X, atoms, nnz: int | None = None, tol: float | None = None) -> np.ndarray:
+    """Lasso codes of windows ``X`` (n, F) on ``atoms`` (K, F): shape (n, K).
+
+    ``nnz``: at most that many non-zero weights per window; ``tol``: the
+    largest RMS window error, metres. Exactly one must be given.
+    """
+    X, atoms = _check(X, atoms)
+    if nnz is not None and (int(nnz) != nnz or nnz < 0):
+        raise InputError(f"the number of non-zeros must be a whole number >= 0, got {nnz!r}")
+    if tol is not None and not (np.isfinite(tol) and tol >= 0):
+        raise InputError(f"the error tolerance must be a finite number >= 0, got {tol!r}")
+    return SparseCoder(atoms).code_all(X, None if nnz is None else int(nnz), tol)
