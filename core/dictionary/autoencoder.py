@@ -21,9 +21,10 @@ because the thesis's output units are sigmoids; here they are linear (window
 coordinates are signed metres, which a sigmoid output could not reach), so
 that factor is 1.
 
-Windows are centred on the training mean and divided by one global scale
-before training, so the hyper-parameters do not depend on the workspace's
-size; :attr:`components_` are given back in metres.
+Windows are centred on the training mean and either divided by one global
+scale or PCA-whitened before training, so the hyper-parameters do not
+depend on the workspace's size; :attr:`components_` are given back in
+metres.
 """
 
 from __future__ import annotations
@@ -41,6 +42,24 @@ def _sigmoid(z):
         return 1.0 / (1.0 + np.exp(-z))
 
 
+def _single_threaded_blas():
+    """A context that runs BLAS on one thread.
+
+    The products here are small (10,000 x 99 by 99 x 25); on a busy
+    machine, multi-threaded BLAS spends far more time synchronising than
+    computing (measured: 66 ms against 2.5 ms per cost evaluation on two
+    shared cores). threadpoolctl comes with scikit-learn; without it the
+    context does nothing.
+    """
+    import contextlib
+
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - scikit-learn always brings it
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 def _kl(rho, rho_hat):
     """Elementwise KL(rho || rho_hat) of Bernoulli means (eq. 3.24)."""
     return rho * np.log(rho / rho_hat) + (1 - rho) * np.log((1 - rho) / (1 - rho_hat))
@@ -54,8 +73,9 @@ class _Network:
     returned in float64 for the optimiser.
     """
 
-    def __init__(self, X, n_hidden, rho, beta, weight_decay):
-        self.X = np.ascontiguousarray(X, dtype=np.float32)
+    def __init__(self, X, n_hidden, rho, beta, weight_decay, dtype=np.float32):
+        self.dtype = np.dtype(dtype)
+        self.X = np.ascontiguousarray(X, dtype=self.dtype)
         self.m, self.F = X.shape
         self.K = n_hidden
         self.rho, self.beta, self.lam = rho, beta, weight_decay
@@ -71,16 +91,16 @@ class _Network:
     def cost_grad(self, theta, X=None):
         X = self.X if X is None else X
         m = X.shape[0]
-        W1, W2, b1, b2 = (np.asarray(p, dtype=np.float32) for p in self.unpack(theta))
+        W1, W2, b1, b2 = (np.asarray(p, dtype=self.dtype) for p in self.unpack(theta))
         a = _sigmoid(X @ W1 + b1)                       # (m, K) hidden activations
         residual = a @ W2 + b2 - X                      # (m, F) reconstruction error
         rho_hat = np.clip(a.mean(axis=0, dtype=np.float64), 1e-12, 1 - 1e-12)
         cost = (float(np.einsum("ij,ij->", residual, residual, dtype=np.float64)) / m
                 + 0.5 * self.lam * (float(np.vdot(W1, W1)) + float(np.vdot(W2, W2)))
                 + self.beta * float(_kl(self.rho, rho_hat).sum()))
-        delta3 = residual * np.float32(2.0 / m)         # dJ/d(output)
+        delta3 = residual * self.dtype.type(2.0 / m)    # dJ/d(output)
         sparse = (self.beta * (-self.rho / rho_hat + (1 - self.rho) / (1 - rho_hat)) / m)
-        delta2 = (delta3 @ W2.T + sparse.astype(np.float32)) * a * (1 - a)  # eq. 3.27 + KL
+        delta2 = (delta3 @ W2.T + sparse.astype(self.dtype)) * a * (1 - a)  # eq. 3.27 + KL
         grad = np.concatenate([
             (X.T @ delta2 + self.lam * W1).ravel(),
             (a.T @ delta3 + self.lam * W2).ravel(),
@@ -118,6 +138,18 @@ class SparseAutoencoder(TransformerAPI):
         Relative change of the cost at which L-BFGS stops.
     batch_size, learning_rate, momentum :
         Minibatch descent only.
+    whiten : int or None
+        None: the network sees the centred windows divided by one global
+        scale. P: it sees their top P principal components, each scaled to
+        unit variance (PCA whitening); the bases then span that principal
+        subspace.
+    whiten_epsilon : float
+        Regularisation of the whitening, a fraction of the largest variance.
+    init : {"random", "pca"}
+        Initial weights: Glorot-uniform, or the principal-component
+        autoencoder in the sigmoid's near-linear range.
+    init_gain : float
+        Spread of the hidden pre-activations at a "pca" start.
     random_state : int, numpy Generator or None
         Seeds the initial weights (and the minibatch order).
     callback : callable or None
@@ -130,11 +162,13 @@ class SparseAutoencoder(TransformerAPI):
         The bases: decoder weights, in the units of ``X`` (metres).
     intercept_ : ndarray, shape (n_features,)
         Decoder bias b (eq. 3.18) in the units of ``X``.
-    encoder_weights_ : ndarray, shape (n_features, n_components)
+    encoder_weights_ : ndarray, shape (P, n_components)
     encoder_bias_ : ndarray, shape (n_components,)
-        The encoder, acting on standardised windows ``(X - mean_) / scale_``.
+        The encoder, acting on the network's inputs ``(X - mean_) @ input_map_``.
     mean_ : ndarray, shape (n_features,)
-    scale_ : float
+    input_map_ : ndarray, shape (n_features, P)
+    output_map_ : ndarray, shape (P, n_features)
+        Preprocessing (global scale or PCA whitening) and its inverse.
     n_iter_ : int
     loss_ : float
         Final value of the cost J.
@@ -143,7 +177,8 @@ class SparseAutoencoder(TransformerAPI):
 
     def __init__(self, n_components=25, *, sparsity=0.05, beta=3.0, weight_decay=1e-4,
                  solver="lbfgs", max_iter=400, tol=1e-7, batch_size=256, learning_rate=0.05,
-                 momentum=0.9, random_state=None, callback=None):
+                 momentum=0.9, whiten=None, whiten_epsilon=1e-4, init="random",
+                 init_gain=0.5, random_state=None, callback=None):
         self.n_components = n_components
         self.sparsity = sparsity
         self.beta = beta
@@ -154,6 +189,10 @@ class SparseAutoencoder(TransformerAPI):
         self.batch_size = batch_size
         self.learning_rate = learning_rate
         self.momentum = momentum
+        self.whiten = whiten
+        self.whiten_epsilon = whiten_epsilon
+        self.init = init
+        self.init_gain = init_gain
         self.random_state = random_state
         self.callback = callback
 
@@ -181,6 +220,13 @@ class SparseAutoencoder(TransformerAPI):
         number("tol", 0, np.inf)
         number("learning_rate", 0, np.inf, closed_low=False)
         number("momentum", 0, 1)
+        if self.whiten is not None and (not isinstance(self.whiten, numbers.Integral)
+                                        or isinstance(self.whiten, bool) or self.whiten < 1):
+            raise ValueError(f"whiten must be None or a positive integer, got {self.whiten!r}")
+        number("whiten_epsilon", 0, np.inf)
+        number("init_gain", 0, np.inf, closed_low=False)
+        if self.init not in ("random", "pca"):
+            raise ValueError(f"init must be 'random' or 'pca', got {self.init!r}")
         if self.solver not in ("lbfgs", "sgd"):
             raise ValueError(f"solver must be 'lbfgs' or 'sgd', got {self.solver!r}")
 
@@ -192,25 +238,77 @@ class SparseAutoencoder(TransformerAPI):
         X = validate_data(self, X, dtype=np.float64, ensure_min_samples=2)
         rng = np.random.default_rng(self.random_state)
         self.mean_ = X.mean(axis=0)
-        spread = float(np.sqrt(np.mean((X - self.mean_) ** 2)))
-        self.scale_ = spread if spread > 0 else 1.0
-        Xs = (X - self.mean_) / self.scale_
-        F, K = X.shape[1], int(self.n_components)
+        self.input_map_, self.output_map_ = self._preprocessing(X - self.mean_)
+        Xs = (X - self.mean_) @ self.input_map_
+        F, K = Xs.shape[1], int(self.n_components)
         net = _Network(Xs, K, float(self.sparsity), float(self.beta), float(self.weight_decay))
-        # Glorot-uniform weights, zero biases (Ng's notes: r = sqrt(6 / (F + K + 1)))
-        r = np.sqrt(6.0 / (F + K + 1))
-        theta0 = np.concatenate([rng.uniform(-r, r, F * K), rng.uniform(-r, r, K * F),
-                                 np.zeros(K), np.zeros(F)])
-        if self.solver == "lbfgs":
-            theta, self.loss_, self.n_iter_ = self._lbfgs(net, theta0)
-        else:
-            theta, self.loss_, self.n_iter_ = self._sgd(net, theta0, rng)
+        theta0 = self._initial_weights(Xs, K, rng)
+        with _single_threaded_blas():
+            if self.solver == "lbfgs":
+                theta, self.loss_, self.n_iter_ = self._lbfgs(net, theta0)
+            else:
+                theta, self.loss_, self.n_iter_ = self._sgd(net, theta0, rng)
         W1, W2, b1, b2 = net.unpack(theta)
         self.encoder_weights_ = W1.copy()
         self.encoder_bias_ = b1.copy()
-        self.components_ = W2 * self.scale_
-        self.intercept_ = b2 * self.scale_ + self.mean_
+        self.components_ = W2 @ self.output_map_
+        self.intercept_ = b2 @ self.output_map_ + self.mean_
         return self
+
+    def _initial_weights(self, Xs, K, rng):
+        """Initial (W1, W2, b1, b2), flattened.
+
+        ``init="random"``: Glorot-uniform weights and zero biases (Ng's notes,
+        r = sqrt(6 / (F + K + 1))). ``init="pca"``: the network starts in the
+        sigmoid's near-linear range as the principal-component autoencoder:
+        hidden unit k reads the k-th principal direction (pre-activation
+        spread ``init_gain``) around the bias logit(rho), so its mean
+        activation is rho, and the decoder maps it back; training then moves
+        it by the full cost (sparsity, decay, the sigmoid's curvature).
+        """
+        F = Xs.shape[1]
+        if self.init == "random":
+            r = np.sqrt(6.0 / (F + K + 1))
+            return np.concatenate([rng.uniform(-r, r, F * K), rng.uniform(-r, r, K * F),
+                                   np.zeros(K), np.zeros(F)])
+        _, singular, vt = np.linalg.svd(Xs - Xs.mean(axis=0), full_matrices=False)
+        spread_all = singular / np.sqrt(max(len(Xs) - 1, 1))
+        floor = 1e-3 * max(float(spread_all[0]), 1e-12)
+        # units beyond the data's (numerical) rank read random directions at the floor spread
+        n = int(min(K, np.count_nonzero(spread_all > floor)))
+        directions = np.zeros((K, F))
+        spread = np.full(K, floor)
+        directions[:n] = vt[:n]
+        spread[:n] = spread_all[:n]
+        if n < K:
+            extra = rng.normal(size=(K - n, F))
+            directions[n:] = extra / np.linalg.norm(extra, axis=1, keepdims=True)
+        rho, gain = float(self.sparsity), float(self.init_gain)
+        slope = rho * (1 - rho)
+        W1 = (directions * (gain / spread)[:, None]).T
+        W2 = directions * (spread / (gain * slope))[:, None]
+        b1 = np.full(K, np.log(rho / (1 - rho)))
+        b2 = -rho * W2.sum(axis=0)
+        return np.concatenate([W1.ravel(), W2.ravel(), b1, b2])
+
+    def _preprocessing(self, centred):
+        """Input map (F, P) to the network's inputs and output map (P, F) back to X's units.
+
+        Without whitening: one global scale (the RMS of the centred data).
+        With ``whiten=P``: the top P principal directions, each divided by
+        the square root of its variance plus ``whiten_epsilon`` times the
+        largest variance (PCA whitening, Ng's UFLDL notes).
+        """
+        F = centred.shape[1]
+        if self.whiten is None:
+            spread = float(np.sqrt(np.mean(centred ** 2)))
+            spread = spread if spread > 0 else 1.0
+            return np.eye(F) / spread, np.eye(F) * spread
+        _, singular, vt = np.linalg.svd(centred, full_matrices=False)
+        P = min(int(self.whiten), vt.shape[0])
+        variance = singular[:P] ** 2 / max(len(centred) - 1, 1)
+        std = np.sqrt(variance + self.whiten_epsilon * max(float(variance[0]), 1e-300))
+        return vt[:P].T / std, std[:, None] * vt[:P]
 
     def _lbfgs(self, net, theta0):
         from scipy.optimize import minimize
@@ -258,7 +356,7 @@ class SparseAutoencoder(TransformerAPI):
 
         check_is_fitted(self, "components_")
         X = validate_data(self, X, dtype=np.float64, reset=False)
-        return _sigmoid(((X - self.mean_) / self.scale_) @ self.encoder_weights_
+        return _sigmoid(((X - self.mean_) @ self.input_map_) @ self.encoder_weights_
                         + self.encoder_bias_)
 
     def inverse_transform(self, X):

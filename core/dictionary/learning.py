@@ -36,6 +36,10 @@ LEARN_DEFAULTS = {
     "beta": 3.0,
     "weight_decay": 1e-4,
     "max_iter": 400,
+    "whiten": None,
+    "whiten_epsilon": 1e-4,
+    "init": "pca",
+    "init_gain": 0.2,
 }
 
 
@@ -50,6 +54,8 @@ def learning_params(**overrides) -> dict:
     lo, hi = params["crop"]
     if not 0 < lo <= hi <= 1:
         raise InputError(f"crop must be fractions 0 < low <= high <= 1, got {params['crop']}")
+    if params["whiten"] is not None:
+        params["whiten"] = int(params["whiten"])
     for name in ("n_trajectories", "n_bases", "samples", "dense_samples", "max_iter"):
         if int(params[name]) != params[name] or params[name] < 1:
             raise InputError(f"{name} must be a positive whole number, got {params[name]!r}")
@@ -128,6 +134,8 @@ def learn_dictionary(platform, progress=None, **overrides) -> MotionDictionary:
 
     sae = SparseAutoencoder(params["n_bases"], sparsity=params["sparsity"], beta=params["beta"],
                             weight_decay=params["weight_decay"], max_iter=params["max_iter"],
+                            whiten=params["whiten"], whiten_epsilon=params["whiten_epsilon"],
+                            init=params["init"], init_gain=params["init_gain"],
                             random_state=params["seed"], callback=report).fit(X)
     if progress is not None:
         progress(total, total)
@@ -137,8 +145,13 @@ def learn_dictionary(platform, progress=None, **overrides) -> MotionDictionary:
              "iterations": int(sae.n_iter_), "loss": float(sae.loss_),
              "training_rms": float(np.sqrt(np.mean(
                  (sae.inverse_transform(sae.transform(X)) - X) ** 2) * 3))}
+    components = sae.components_.copy()
+    if params["reference"] == "start":
+        # every training window is exactly 0 at its first sample; what the decoder
+        # weights hold there is numerical noise, and a window must start at its start
+        components[:, :3] = 0.0
     arrays = {"encoder_weights": sae.encoder_weights_, "encoder_bias": sae.encoder_bias_,
-              "intercept": sae.intercept_, "mean": sae.mean_, "scale": np.array([sae.scale_])}
-    return MotionDictionary(sae.components_, params["reference"], platform.name,
+              "intercept": sae.intercept_, "mean": sae.mean_, "input_map": sae.input_map_}
+    return MotionDictionary(components, params["reference"], platform.name,
                             content_hash(platform.definition()), params, arrays=arrays,
                             stats=stats)

@@ -4,8 +4,8 @@ A path is cut into windows of ``duration`` seconds that start every
 ``hop = duration - overlap`` seconds. Each window is resampled (cubic
 spline) to the dictionary's ``samples`` points, evenly spaced from its start
 to its end, and expressed relative to its own start (the default) or its
-own mean. Past the end of the path the last position is held, so the final
-window is full length.
+own mean. Past the end of the path the motion continues at its final
+velocity (only to fill the last window; decoding stops at the path's end).
 
 Reassembly is the inverse: each decoded window (relative coordinates, in
 metres) is placed back at its start time, added to its reference point, and
@@ -45,7 +45,7 @@ class WindowSpec:
         Windows are expressed relative to their first sample or their mean.
     """
 
-    duration: float = 0.3
+    duration: float = 0.4
     overlap: float = 0.0
     samples: int = 33
     reference: str = "start"
@@ -121,8 +121,8 @@ def resample_windows(t, positions, spec: WindowSpec) -> tuple[np.ndarray, np.nda
     starts : ndarray, shape (n_windows,)
         Window start times, seconds.
     windows : ndarray, shape (n_windows, samples, 3)
-        Absolute positions (metres) at each window's sample times; the last
-        position is held past the end of the path.
+        Absolute positions (metres) at each window's sample times; past the
+        end of the path, the final velocity is continued.
     """
     from scipy.interpolate import CubicSpline
 
@@ -133,8 +133,12 @@ def resample_windows(t, positions, spec: WindowSpec) -> tuple[np.ndarray, np.nda
     starts = spec.starts(float(t[0]), float(t[-1] - t[0]))
     times = starts[:, None] + spec.duration * spec.fractions[None, :]
     spline = CubicSpline(t, positions, axis=0)
-    windows = spline(np.minimum(times, t[-1]).ravel()).reshape(times.shape + (3,))
-    return starts, windows
+    flat = times.ravel()
+    inside = np.minimum(flat, t[-1])
+    # past the end the path continues at its final velocity: a C1 continuation that a
+    # window can follow, where holding the last position would put a kink in it
+    windows = spline(inside) + np.outer(flat - inside, spline(t[-1], 1))
+    return starts, windows.reshape(times.shape + (3,))
 
 
 def relative(windows: np.ndarray, reference: str) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,74 @@
+"""``stx decode``: rebuild a skill's path from its dictionary's DMPs."""
+
+import click
+
+from ..common import echo_json
+from ._dictionary_options import parse_point, store_option
+
+
+@click.command(name="decode")
+@click.argument("skill_file", metavar="SKILL", type=click.Path(exists=True, dir_okay=False))
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+              help="CSV file to write (t,x,y,z; s, m).")
+@click.option("--goal", default=None, metavar="X,Y,Z", help="New goal, metres.")
+@click.option("--start", default=None, metavar="X,Y,Z", help="New start, metres.")
+@click.option("--time-scale", type=click.FloatRange(0, min_open=True), default=1.0,
+              show_default=True, help="Duration multiplier (2 = half speed).")
+@click.option("--rate", type=click.FloatRange(0, min_open=True), default=None,
+              help="Output rate, Hz (default: the original time stamps).")
+@click.option("--dictionary", "dictionary_file", type=click.Path(exists=True, dir_okay=False),
+              default=None, help="Dictionary file (default: found by id in the skill's folder "
+                                 "or the store).")
+@store_option
+@click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Draw the decoded path and, with --goal/--start, the moved one.")
+def command(skill_file, output, goal, start, time_scale, rate, dictionary_file, store, as_json,
+            plot):
+    """Decode SKILL into a path CSV (t,x,y,z) in the source platform's frame.
+
+    The path is the weighted combination of the bases' DMP rollouts; --goal
+    and --start move it (its shape is kept), --time-scale stretches it in
+    time. Without --rate the rows are at the clip's original time stamps.
+    """
+    import os
+
+    from stx.core.dictionary.model import MotionDictionary
+    from stx.core.dictionary.pathcsv import write_path_csv
+    from stx.core.dictionary.skill import check_dictionary, decode_skill
+    from stx.core.dictionary.skillfile import read_skill
+    from stx.core.dictionary.store import find_dictionary
+
+    goal_point = parse_point(goal, "--goal")
+    start_point = parse_point(start, "--start")
+    skill = read_skill(skill_file)
+    if dictionary_file is not None:
+        dictionary = MotionDictionary.load(dictionary_file)
+        check_dictionary(skill, dictionary)
+    else:
+        dictionary = find_dictionary(skill.dictionary_id, store,
+                                     also=[os.path.dirname(os.path.abspath(skill_file))])
+    path = decode_skill(skill, dictionary, goal=goal_point, start=start_point,
+                        time_scale=time_scale, rate=rate)
+    write_path_csv(path, output)
+    stats = skill.stats
+    out = {"skill": skill_file, "output": output, "dictionary_id": dictionary.id,
+           "platform": skill.platform, "frame": skill.frame, "rows": len(path),
+           "duration": path.duration, "windows": skill.n_windows, "nnz": skill.nnz,
+           "rmse": stats.get("rmse"), "max_error": stats.get("max_error"),
+           "bytes": os.path.getsize(skill_file), "payload_bytes": skill.payload_bytes,
+           "start": path.positions[0].tolist(), "end": path.positions[-1].tolist()}
+    if plot:
+        from stx.core.dictionary.plots import plot_goal_change
+
+        moved = path if (goal_point or start_point) else None
+        plain = decode_skill(skill, dictionary, time_scale=time_scale, rate=rate) \
+            if moved is not None else path
+        plot_goal_change(plain, moved, plot, title=f"{os.path.basename(skill_file)}")
+        out["plot"] = plot
+    if as_json:
+        echo_json(out)
+        return
+    click.echo(f"{output}: {len(path)} rows over {path.duration:.3f} s in frame "
+               f"{skill.frame or skill.platform!r}, from {skill.nnz} weights "
+               f"(encoded RMS {1000 * (stats.get('rmse') or 0):.3f} mm)")

@@ -1,0 +1,104 @@
+"""``stx encode``: code a demonstration as a skill file on its platform's dictionary."""
+
+import click
+
+from ..common import echo_json, make_platform, param_option, registry
+from ._dictionary_options import learning_options, obtain_dictionary, store_option
+
+
+def read_clip(clip, platform, asf, raw):
+    """The path of CLIP: a ``t,x,y,z`` CSV, or any file a reader of the platform claims."""
+    from pathlib import Path
+
+    from stx.core.dictionary.pathcsv import looks_like_path_csv, read_path_csv
+
+    with open(clip, "rb") as handle:
+        head = handle.read(4096)
+    if looks_like_path_csv(head):
+        return read_path_csv(clip, frame=platform.name)
+    options = {}
+    if asf is not None:
+        options["asf"] = Path(asf)
+    if raw:
+        options["raw"] = True
+    reader = registry().reader_for(clip, platform_name=platform.name)
+    return reader.read(Path(clip), platform=None, **options).path
+
+
+@click.command(name="encode")
+@click.argument("clip", type=click.Path(exists=True, dir_okay=False))
+@click.option("--from", "source", required=True, help="Platform the clip belongs to.")
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+              help="Skill file to write (.stx).")
+@click.option("--asf", type=click.Path(exists=True, dir_okay=False), default=None,
+              help="Skeleton file for motion capture clips.")
+@click.option("--nnz", type=click.IntRange(0), default=None,
+              help="At most K non-zero weights per window.")
+@click.option("--tol", type=click.FloatRange(0, min_open=False), default=None,
+              help="Largest RMS error per window, mm (default 1 mm).")
+@click.option("--raw", is_flag=True, help="Code the unfiltered path.")
+@click.option("--window", type=click.FloatRange(0, min_open=True), default=None,
+              help="Window duration, s (default 0.4).")
+@click.option("--overlap", type=click.FloatRange(0), default=0.0, show_default=True,
+              help="Seconds shared by consecutive windows.")
+@click.option("--dictionary", "dictionary_file", type=click.Path(exists=True, dir_okay=False),
+              default=None, help="Use this dictionary file instead of the store's.")
+@learning_options
+@store_option
+@click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Draw original against reconstruction and the error distribution.")
+@param_option
+def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionary_file,
+            trajectories, bases, seed, store, as_json, plot, params):
+    """Code CLIP (a demonstration of platform --from) as sparse weights in SKILL.stx.
+
+    The path is cut into windows, each coded by the Lasso on the platform's
+    dictionary (learned first if it is not stored). Budget: --nnz K weights
+    per window, or --tol MM of RMS error per window.
+    """
+    import os
+
+    from stx.core.dictionary.model import MotionDictionary
+    from stx.core.dictionary.skill import decode_skill, encode_path
+    from stx.core.dictionary.skillfile import write_skill
+    from stx.core.errors import InputError
+
+    if nnz is not None and tol is not None:
+        raise click.UsageError("give --nnz or --tol, not both")
+    plat = make_platform(source, params)
+    path = read_clip(clip, plat, asf, raw)
+    if dictionary_file is not None:
+        dictionary = MotionDictionary.load(dictionary_file)
+        if dictionary.platform and dictionary.platform != plat.name:
+            raise InputError(f"dictionary {dictionary.id} is for platform "
+                             f"{dictionary.platform!r}, not {plat.name!r}", source=dictionary_file)
+    else:
+        dictionary, _, _ = obtain_dictionary(plat, store, trajectories, bases, seed,
+                                             quiet=as_json)
+    skill = encode_path(path, dictionary, nnz=nnz, tol=None if tol is None else tol / 1000,
+                        window=window, overlap=overlap, platform=plat.name)
+    write_skill(skill, output)
+    stats = skill.stats
+    file_bytes = os.path.getsize(output)
+    out = {"clip": clip, "skill": output, "platform": plat.name, "dictionary_id": dictionary.id,
+           "frames": len(path), "duration": path.duration, "windows": skill.n_windows,
+           "nnz": skill.nnz, "rmse": stats["rmse"], "max_error": stats["max_error"],
+           "bytes": file_bytes, "payload_bytes": skill.payload_bytes,
+           "raw_float32_bytes": stats["raw_float32_bytes"],
+           "compression": stats["raw_float32_bytes"] / skill.payload_bytes}
+    if plot:
+        from stx.core.dictionary.plots import plot_reconstruction
+
+        plot_reconstruction(path, decode_skill(skill, dictionary), plot,
+                            title=f"{os.path.basename(clip)}: {skill.nnz} weights in "
+                                  f"{skill.n_windows} windows")
+        out["plot"] = plot
+    if as_json:
+        echo_json(out)
+        return
+    click.echo(f"{output}: {len(path)} frames ({path.duration:.2f} s) as {skill.nnz} weights in "
+               f"{skill.n_windows} windows, {skill.payload_bytes} bytes "
+               f"({out['compression']:.1f}x smaller than float32), file {file_bytes} bytes")
+    click.echo(f"  reconstruction RMS {1000 * stats['rmse']:.3f} mm, max "
+               f"{1000 * stats['max_error']:.3f} mm (dictionary {dictionary.id})")

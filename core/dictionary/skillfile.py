@@ -1,0 +1,202 @@
+"""The ``.stx`` skill file: a zip of one JSON document and NumPy ``.npy`` arrays.
+
+Members:
+
+``skill.json``
+    ``format`` ("stx-skill"), ``version``, ``dictionary_id``, ``platform``,
+    ``frame``, ``window`` (duration, overlap, samples, reference),
+    ``time`` (``t0``, ``n_samples``, ``dt`` or null), ``n_windows``,
+    ``n_bases``, ``budget``, ``stats``.
+``support.npy``
+    uint8: the (n_windows x n_bases) boolean support, row-major, packed 8 to
+    a byte (``numpy.packbits``).
+``values.npy``
+    float16: the non-zero weights in support order.
+``anchor.npy``
+    float64 (3,): the start point, metres.
+``offsets.npy`` (dictionaries relative to the mean)
+    float32 (n_windows, 3): window means, metres.
+``times.npy`` (non-uniform time stamps only)
+    float64 (n_samples,): seconds.
+
+Arrays are read with ``allow_pickle=False``; nothing is ever unpickled. Any
+damage (not a zip, a truncated or altered member, a missing member, a wrong
+type or shape, NaN) raises :class:`~stx.core.errors.InputError` naming the
+file and the member.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import write_bytes_atomic
+from ..errors import InputError
+from .skill import Skill
+from .windows import WindowSpec
+
+FORMAT = "stx-skill"
+VERSION = 1
+JSON_MEMBER = "skill.json"
+MAX_MEMBER_BYTES = 1 << 30
+
+
+def _npy(array) -> bytes:
+    buffer = io.BytesIO()
+    np.save(buffer, np.ascontiguousarray(array), allow_pickle=False)
+    return buffer.getvalue()
+
+
+def skill_to_bytes(skill: Skill) -> bytes:
+    """The ``.stx`` file content of ``skill``."""
+    document = {
+        "format": FORMAT, "version": VERSION, "dictionary_id": skill.dictionary_id,
+        "platform": skill.platform, "frame": skill.frame, "window": skill.window.to_dict(),
+        "time": {"t0": skill.t0, "n_samples": skill.n_samples,
+                 "dt": skill.dt if skill.times is None else None},
+        "n_windows": skill.n_windows, "n_bases": skill.n_bases, "budget": skill.budget,
+        "stats": skill.stats,
+    }
+    members = {JSON_MEMBER: json.dumps(document, indent=1, sort_keys=True).encode(),
+               "support.npy": _npy(np.packbits(skill.support.ravel())),
+               "values.npy": _npy(skill.values.astype(np.float16)),
+               "anchor.npy": _npy(skill.anchor.astype(np.float64))}
+    if skill.offsets is not None:
+        members["offsets.npy"] = _npy(skill.offsets.astype(np.float32))
+    if skill.times is not None:
+        members["times.npy"] = _npy(np.asarray(skill.times, dtype=np.float64))
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        for name, data in members.items():
+            archive.writestr(name, data)
+    return buffer.getvalue()
+
+
+def write_skill(skill: Skill, path) -> Path:
+    """Write ``skill`` to ``path`` atomically; returns the path."""
+    return write_bytes_atomic(path, skill_to_bytes(skill))
+
+
+class _Reader:
+    def __init__(self, path, archive: zipfile.ZipFile):
+        self.path = path
+        self.archive = archive
+        self.names = set(archive.namelist())
+
+    def fail(self, reason, member=None):
+        where = f"{member}: " if member else ""
+        raise InputError(f"{where}{reason}", source=self.path)
+
+    def raw(self, member, required=True):
+        if member not in self.names:
+            if required:
+                self.fail("missing from the skill file", member)
+            return None
+        if self.archive.getinfo(member).file_size > MAX_MEMBER_BYTES:
+            self.fail("is implausibly large", member)
+        try:
+            return self.archive.read(member)
+        except (zipfile.BadZipFile, zipfile.LargeZipFile, EOFError, OSError, ValueError) as exc:
+            self.fail(f"is damaged ({exc})", member)
+        except Exception as exc:  # zlib.error and friends from a corrupt stream
+            self.fail(f"is damaged ({type(exc).__name__}: {exc})", member)
+
+    def array(self, member, dtype, shape=None, required=True):
+        data = self.raw(member, required)
+        if data is None:
+            return None
+        try:
+            array = np.load(io.BytesIO(data), allow_pickle=False)
+        except (ValueError, OSError, EOFError) as exc:
+            self.fail(f"is not a readable .npy array ({exc})", member)
+        if not isinstance(array, np.ndarray) or array.dtype != np.dtype(dtype):
+            self.fail(f"has type {getattr(array, 'dtype', type(array))}, expected {dtype}", member)
+        if shape is not None and array.shape != shape:
+            self.fail(f"has shape {array.shape}, expected {shape}", member)
+        if array.dtype.kind == "f" and not np.isfinite(array).all():
+            index = tuple(int(i) for i in np.argwhere(~np.isfinite(array))[0])
+            self.fail(f"has a non-finite value at index {index}", member)
+        return array
+
+
+def _field(reader, document, key, kind, what=None):
+    value = document.get(key)
+    if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
+        reader.fail(f"field {key!r} is {value!r}, expected {what or kind.__name__}", JSON_MEMBER)
+    return value
+
+
+def read_skill(path) -> Skill:
+    """Read a ``.stx`` file; any damage raises InputError naming the file."""
+    path = Path(path)
+    try:
+        archive = zipfile.ZipFile(path)
+    except FileNotFoundError:
+        raise
+    except (zipfile.BadZipFile, OSError, EOFError, ValueError) as exc:
+        raise InputError(f"not an stx skill file: it is not a complete zip archive ({exc})",
+                         source=path) from None
+    with archive:
+        reader = _Reader(path, archive)
+        try:
+            bad = archive.testzip()
+        except Exception as exc:  # a truncated or altered stream
+            reader.fail(f"the archive is damaged ({type(exc).__name__}: {exc})")
+        if bad is not None:
+            reader.fail("fails its checksum (the file is damaged)", bad)
+        try:
+            document = json.loads(reader.raw(JSON_MEMBER).decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+            reader.fail(f"is not valid JSON ({exc})", JSON_MEMBER)
+        if not isinstance(document, dict) or document.get("format") != FORMAT:
+            reader.fail(f"is not an stx skill (format {document.get('format') if isinstance(document, dict) else None!r})",
+                        JSON_MEMBER)
+        if document.get("version") != VERSION:
+            reader.fail(f"has version {document.get('version')!r}; this stx reads version "
+                        f"{VERSION}", JSON_MEMBER)
+        dictionary_id = _field(reader, document, "dictionary_id", str)
+        platform = _field(reader, document, "platform", str)
+        frame = _field(reader, document, "frame", str)
+        n_windows = _field(reader, document, "n_windows", int, "a whole number")
+        n_bases = _field(reader, document, "n_bases", int, "a whole number")
+        window = _field(reader, document, "window", dict, "an object")
+        time = _field(reader, document, "time", dict, "an object")
+        if n_windows < 1 or not 1 <= n_bases <= 4096:
+            reader.fail(f"has {n_windows} windows of {n_bases} bases", JSON_MEMBER)
+        try:
+            spec = WindowSpec.from_dict(window)
+            t0 = float(time["t0"])
+            n_samples = int(time["n_samples"])
+            dt = None if time.get("dt") is None else float(time["dt"])
+        except InputError as exc:
+            reader.fail(f"window: {exc.reason}", JSON_MEMBER)
+        except (KeyError, TypeError, ValueError) as exc:
+            reader.fail(f"window or time is incomplete ({type(exc).__name__}: {exc})", JSON_MEMBER)
+        if not (math.isfinite(t0) and n_samples >= 1 and (dt is None or (math.isfinite(dt)
+                                                                          and dt >= 0))):
+            reader.fail(f"has an impossible time base (t0 {t0}, {n_samples} samples, dt {dt})",
+                        JSON_MEMBER)
+        packed = reader.array("support.npy", np.uint8, (math.ceil(n_windows * n_bases / 8),))
+        bits = np.unpackbits(packed)
+        if bits[n_windows * n_bases:].any():
+            reader.fail("has bits set beyond its windows' support", "support.npy")
+        support = bits[:n_windows * n_bases].astype(bool).reshape(n_windows, n_bases)
+        values = reader.array("values.npy", np.float16, (int(support.sum()),))
+        anchor = reader.array("anchor.npy", np.float64, (3,))
+        offsets = reader.array("offsets.npy", np.float32, (n_windows, 3),
+                               required=spec.reference == "mean")
+        times = reader.array("times.npy", np.float64, (n_samples,), required=dt is None)
+        if times is not None and n_samples > 1 and (np.diff(times) <= 0).any():
+            reader.fail("time stamps do not increase", "times.npy")
+        budget = document.get("budget") if isinstance(document.get("budget"), dict) else {}
+        stats = document.get("stats") if isinstance(document.get("stats"), dict) else {}
+        try:
+            return Skill(dictionary_id, platform, frame, spec, t0, n_samples, dt, times, support,
+                         values, anchor, offsets, budget, stats)
+        except InputError as exc:
+            reader.fail(exc.reason)
