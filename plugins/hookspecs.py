@@ -70,3 +70,24 @@ def stx_controllers():
     trajectory, ``write`` writes the platform's program, ``read`` reads it
     back (``stx verify`` checks what ``read`` returns).
     """
+
+
+# -- registration ------------------------------------------------------------
+
+@hookspec
+def stx_registration_pairs():
+    """Return the registration pairs this plugin declares (a list).
+
+    Each item is a tuple ``(source, target)`` or ``(source, target,
+    motions)``: two platform names (or aliases) and, optionally, the names
+    of the standard motions to match (default: every motion both platforms
+    have, see :mod:`stx.core.registration.motions`). A pair is an edge of the
+    registration graph: ``stx chain`` and the transfer pipeline register
+    its two platforms' workspaces on first use (initial guess from the
+    matched standard motions, then Scale-ICP), cache the result under
+    ``$STX_HOME`` and compose such edges into chains, so a platform needs a
+    pair with only one platform already in the graph. The built-in pair is
+    ``("motoman", "baxter")``; the human platform declares
+    ``("human", "baxter")``. Declaring a pair another plugin declares with
+    other motions is an error naming both distributions.
+    """

@@ -180,6 +180,15 @@ class Registry:
                              "(it has no program writer)") from None
         return cls(platform)
 
+    # -- registration pairs -------------------------------------------------
+    def registration_pairs(self) -> list:
+        """Declared registration pairs (:class:`stx.plugins.pairs.RegistrationPair`)."""
+        if "stx_registration_pairs" not in self._cache:
+            from .pairs import collect_pairs
+
+            self._cache["stx_registration_pairs"] = collect_pairs(self)
+        return list(self._cache["stx_registration_pairs"])
+
 
 def _register_builtins(pm: pluggy.PluginManager, distributions: dict) -> None:
     for name, module_path in BUILTIN_PLUGINS:

@@ -79,3 +79,11 @@ class BaxterRightArm(ChainPlatform):
         limits = JointLimits(JOINT_NAMES, LOWER, UPPER, VELOCITY, ACCELERATION, JERK)
         super().__init__(chain, limits, {"tool_length": float(tool_length), "frame": frame},
                          home=np.array(NEUTRAL))
+
+    def standard_motions(self) -> dict:
+        """"sweep", "reach" and "raise" (see stx.core.registration.motions), computed once."""
+        if "_standard_motions" not in self.__dict__:
+            from .standard_motions import standard_motions
+
+            self._standard_motions = standard_motions(self)
+        return dict(self._standard_motions)

@@ -102,6 +102,14 @@ class MotomanHP3JC(ChainPlatform):
             "pulses_per_degree": ppd.tolist(), "pulse_signs": signs.tolist()},
             home=np.zeros(6))
 
+    def standard_motions(self) -> dict:
+        """"sweep", "reach" and "raise" (see stx.core.registration.motions), computed once."""
+        if "_standard_motions" not in self.__dict__:
+            from .standard_motions import standard_motions
+
+            self._standard_motions = standard_motions(self)
+        return dict(self._standard_motions)
+
     def angles_to_pulses(self, q) -> np.ndarray:
         """Joint angles (..., 6) in radians to integer encoder pulses (..., 6)."""
         deg = np.degrees(np.asarray(q, dtype=float))

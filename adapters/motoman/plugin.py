@@ -1,4 +1,4 @@
-"""Plugin module: registers the HP3JC platform."""
+"""Plugin module: registers the HP3JC platform and its registration with Baxter."""
 
 from stx.plugins import hookimpl
 
@@ -8,3 +8,9 @@ def stx_platforms():
     from .platform import MotomanHP3JC
 
     return [MotomanHP3JC]
+
+
+@hookimpl
+def stx_registration_pairs():
+    # thesis section 5.2: the HP3JC's workspace registered onto Baxter's
+    return [("motoman", "baxter", ("sweep", "reach", "raise"))]
