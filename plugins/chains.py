@@ -144,7 +144,7 @@ def transform_between(registry, source, target, store=None, via: Sequence[str] |
         (report.computed if origin == "computed" else report.cached).append(f"{a}->{b}")
         edges.append(Edge(a, b, registration.transform, registration.rms,
                           registration.relative_rms, registration.inlier_fraction,
-                          registration.iterations, origin))
+                          registration.iterations, origin, registration.target_inlier_fraction))
     graph = RegistrationGraph(edges)
     if average:
         graph, report.loops = graph.averaged()

@@ -29,7 +29,8 @@ class Edge:
     transform : Sim3, source frame -> target frame.
     rms : float, metres in the target frame.
     relative_rms : float, ``rms`` over the target workspace's RMS radius (the weight).
-    inlier_fraction : float; iterations : int.
+    inlier_fraction, target_inlier_fraction : float, shares of the source
+        and target points kept; iterations : int.
     origin : "computed", "cached", "averaged" or "" (who made it).
     """
 
@@ -41,17 +42,21 @@ class Edge:
     inlier_fraction: float = 1.0
     iterations: int = 0
     origin: str = ""
+    target_inlier_fraction: float = 1.0
 
     def reversed(self) -> "Edge":
         return replace(self, source=self.target, target=self.source,
-                       transform=self.transform.inverse(), rms=self.rms / self.transform.scale)
+                       transform=self.transform.inverse(), rms=self.rms / self.transform.scale,
+                       inlier_fraction=self.target_inlier_fraction,
+                       target_inlier_fraction=self.inlier_fraction)
 
     def to_dict(self) -> dict:
         out = {"source": self.source, "target": self.target}
         out.update(self.transform.to_dict())
         out.update({"rms": self.rms, "relative_rms": self.relative_rms,
-                    "inlier_fraction": self.inlier_fraction, "iterations": self.iterations,
-                    "origin": self.origin})
+                    "inlier_fraction": self.inlier_fraction,
+                    "target_inlier_fraction": self.target_inlier_fraction,
+                    "iterations": self.iterations, "origin": self.origin})
         return out
 
 

@@ -1,0 +1,41 @@
+"""Helpers shared by ``stx register`` and ``stx chain`` (not a command)."""
+
+import contextlib
+
+import click
+
+
+@contextlib.contextmanager
+def progress_bar(label: str):
+    """A click progress bar on stderr, fed by ``progress(done, total, what)`` callbacks."""
+    state = {"bar": None, "done": 0}
+    stack = contextlib.ExitStack()
+
+    def progress(done, total, what):
+        if state["bar"] is None:
+            state["bar"] = stack.enter_context(click.progressbar(
+                length=total, label=label, file=click.get_text_stream("stderr"),
+                item_show_func=lambda item: item))
+        bar = state["bar"]
+        bar.update(max(0, done - state["done"]), what)
+        state["done"] = done
+        if done >= total:  # the next registration starts a new bar
+            stack.close()
+            state["bar"], state["done"] = None, 0
+
+    with stack:
+        yield progress
+
+
+def transform_lines(data: dict, indent: str = "  ") -> list:
+    """Text lines for a transform dict (scale, rotation, translation)."""
+    import numpy as np
+
+    angle = np.degrees(np.arccos(np.clip((np.trace(np.array(data["rotation"])) - 1) / 2, -1, 1)))
+    rows = [" ".join(f"{v:+.6f}" for v in row) for row in data["rotation"]]
+    lines = [f"{indent}scale        {data['scale']:.6g}",
+             f"{indent}rotation     {rows[0]}   ({angle:.3f} deg)"]
+    lines += [f"{indent}             {r}" for r in rows[1:]]
+    lines.append(f"{indent}translation  " + " ".join(f"{v:+.6f}" for v in data["translation"])
+                 + " m")
+    return lines
