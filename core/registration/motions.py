@@ -80,7 +80,7 @@ def solve_positions(platform, targets, q_start, joints: Sequence[int],
             step = np.linalg.solve(jac.T @ jac + damping * np.eye(len(joints)), jac.T @ error)
             q[joints] += step
         residual = float(np.linalg.norm(target - platform.tool_positions(q)))
-        if residual > 1e-6:
+        if not residual <= 1e-6:
             raise InputError(f"{platform.name}: standard motion sample {i} is unreachable "
                              f"(off by {residual:.3g} m)")
         out[i] = q

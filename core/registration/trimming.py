@@ -44,7 +44,9 @@ def frmsd_overlap(distances: np.ndarray, total: int, min_overlap: float) -> int:
     rms = np.sqrt(np.cumsum(d2) / counts)
     lo = min(k, max(3, int(np.ceil(min_overlap * total))))
     xi = counts[lo - 1:] / total
-    return lo + int(np.argmin(rms[lo - 1:] / xi ** FRMSD_LAMBDA))
+    psi = rms[lo - 1:] / xi ** FRMSD_LAMBDA
+    # ties (exact data: every error zero) go to the largest overlap
+    return lo + (len(psi) - 1 - int(np.argmin(psi[::-1])))
 
 
 def smallest(distances: np.ndarray, count: int) -> np.ndarray:
