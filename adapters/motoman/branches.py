@@ -1,0 +1,186 @@
+"""Choosing one IK branch per frame so that the joints move continuously.
+
+At every frame the closed form gives 8 candidate joint vectors
+(:func:`.closed_form.all_branches`); some are outside the joint limits or out
+of reach. From a given branch at frame t-1, the *continuous* choice at frame
+t is the valid candidate nearest to where the joints' motion from frame t-2
+to t-1 would carry them, in time at full speed (each joint's angle divided
+by its speed limit; R and T compared modulo 2*pi). That defines a map
+``next_t: branch -> branch`` per frame. Following the maps from each of the 8
+starting branches is a prefix composition of maps, done for all frames at
+once by recursive doubling (log2(n) vectorized gathers instead of a Python
+loop over frames). Of the 8 resulting paths the one with the fewest invalid
+frames, then the fewest jumps, then the largest joint-limit margin wins.
+
+R and T are then unwrapped along time and shifted by a multiple of 2*pi
+that keeps the whole path inside their limits with the most margin.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .closed_form import TWO_PI, WRIST_SINGULAR, HP3JCGeometry, wrap
+
+PERIODIC = (3, 5)   # R and T: any 2*pi equivalent inside the limits may be used
+
+
+@dataclass(frozen=True, eq=False)
+class BranchChoice:
+    """The chosen joint path.
+
+    Attributes
+    ----------
+    q : ndarray, shape (n, 6)
+        Joint angles, radians, R and T unwrapped and shifted into the limits.
+    branch : ndarray, shape (n,), int
+        Branch index per frame (``4*back + 2*down + flip``).
+    valid : ndarray, shape (n,), bool
+        Frame reached with every joint inside its limits.
+    """
+
+    q: np.ndarray
+    branch: np.ndarray
+    valid: np.ndarray
+
+
+def _embed(q, velocity):
+    """Joint vectors (..., 6) as points (..., 8) in which squared Euclidean distance is
+    the squared time at full speed between them: R and T go onto circles (cos, sin),
+    so that 2*pi equivalents coincide."""
+    x = q / velocity
+    out = np.empty(q.shape[:-1] + (8,))
+    out[..., :3] = x[..., :3]
+    out[..., 3] = x[..., 4]
+    for k, j in ((4, 3), (6, 5)):
+        out[..., k] = np.cos(q[..., j]) / velocity[j]
+        out[..., k + 1] = np.sin(q[..., j]) / velocity[j]
+    return out
+
+
+def _sqdist(a, b):
+    """Squared distances between every row of a (m, k, 8) and b (m, l, 8): (m, k, l)."""
+    aa = np.einsum("mkd,mkd->mk", a, a)
+    bb = np.einsum("mld,mld->ml", b, b)
+    return aa[:, :, None] + bb[:, None, :] - 2.0 * (a @ np.swapaxes(b, 1, 2))
+
+
+def _transition_maps(e, ok):
+    """``maps[t, a]``: the branch at frame t continuing branch a of frame t-1, shape (n, 8).
+
+    ``e`` (n, 8, 8) are the embedded candidates (:func:`_embed`). The distance
+    is measured from where a's motion (from its nearest candidate at t-2 to
+    t-1) would carry it: at a singularity, where two branches touch, the one
+    the joints continue into wins over the one that bounces back.
+    """
+    n = e.shape[0]
+    maps = np.empty((n, 8), dtype=np.intp)
+    maps[0] = np.arange(8)
+    if n < 2:
+        return maps
+    prev = e[:-1]
+    before = prev.copy()
+    if n > 2:
+        pick = np.argmin(_sqdist(e[1:-1], e[:-2]), axis=2)                # (n-2, 8)
+        before[1:] = np.take_along_axis(e[:-2], pick[..., None], axis=1)
+    d = _sqdist(2.0 * prev - before, e[1:])                                # (n-1, 8, 8)
+    best = np.argmin(np.where(ok[1:, None, :], d, np.inf), axis=2)
+    stuck = ~ok[1:].any(axis=1)          # nothing valid: follow the nearest candidate
+    maps[1:] = np.where(stuck[:, None], np.argmin(d, axis=2), best)
+    return maps
+
+
+def _compose_prefix(maps: np.ndarray) -> np.ndarray:
+    """``out[t] = maps[t] o maps[t-1] o ... o maps[0]`` for maps (n, k) of int indices."""
+    out = maps.copy()
+    shift = 1
+    n = out.shape[0]
+    while shift < n:
+        out[shift:] = np.take_along_axis(out[shift:], out[:-shift], axis=1)
+        shift *= 2
+    return out
+
+
+def _unwrap_into_limits(q: np.ndarray, geom: HP3JCGeometry, joints) -> np.ndarray:
+    q = q.copy()
+    for j in joints:
+        col = np.unwrap(q[:, j])
+        lo, hi = geom.lower[j], geom.upper[j]
+        k_min = np.ceil((lo - col.min()) / TWO_PI)
+        k_max = np.floor((hi - col.max()) / TWO_PI)
+        centre = ((lo + hi) - (col.min() + col.max())) / 2 / TWO_PI
+        if k_min <= k_max:
+            k = np.clip(np.round(centre), k_min, k_max)
+        else:   # the excursion is wider than the range: leave it centred, frames get flagged
+            k = np.round(centre)
+        q[:, j] = col + k * TWO_PI
+    return q
+
+
+def _fill_singular_wrist(q: np.ndarray) -> np.ndarray:
+    """At exact wrist singularities keep R from the last regular frame (T takes the rest)."""
+    singular = np.abs(np.sin(q[:, 4])) < WRIST_SINGULAR
+    if not singular.any() or singular.all():
+        return q
+    q = q.copy()
+    idx = np.where(~singular, np.arange(len(q)), -1)
+    idx = np.maximum.accumulate(idx)
+    first = int(np.argmax(~singular))
+    idx[idx < 0] = first
+    sign = np.where(np.cos(q[:, 4]) >= 0, 1.0, -1.0)    # B = 0: R + T fixed; B = pi: R - T fixed
+    total = q[:, 3] + sign * q[:, 5]
+    new_r = q[idx, 3]
+    q[singular, 3] = new_r[singular]
+    q[singular, 5] = wrap(sign[singular] * (total[singular] - new_r[singular]))
+    return q
+
+
+def choose_branches(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarray,
+                    start=None, jump: float = 0.1) -> BranchChoice:
+    """Pick one branch per frame, continuous along the path.
+
+    Parameters
+    ----------
+    solutions : array, shape (n, 8, 6)
+        Candidates from :func:`.closed_form.all_branches`, radians.
+    ok : array, shape (n, 8), bool
+        Candidate reachable and inside the limits.
+    start : array, shape (6,), optional
+        Configuration the robot starts from: the first frame takes the
+        branch nearest to it. By default every starting branch is tried.
+    jump : float
+        A step needing more than ``jump`` seconds at full speed counts as a
+        jump when comparing the candidate paths.
+    """
+    n = solutions.shape[0]
+    velocity = geom.velocity
+    e = _embed(solutions, velocity)
+    maps = _transition_maps(e, ok)
+    paths = _compose_prefix(maps)                       # (n, 8): branch at t for start b0
+    starts = np.arange(8)
+    if start is not None:
+        e0 = _embed(np.asarray(start, dtype=float), velocity)
+        d0 = ((e[0] - e0) ** 2).sum(axis=1)
+        d0 = np.where(ok[0], d0, np.inf) if ok[0].any() else d0
+        starts = np.array([int(np.argmin(d0))])
+    candidates = []
+    frames = np.arange(n)
+    span = geom.upper - geom.lower
+    seen = set()
+    for b0 in starts:
+        br = paths[:, b0]
+        if br.tobytes() in seen:      # starts that merge into the same path
+            continue
+        seen.add(br.tobytes())
+        q = _fill_singular_wrist(solutions[frames, br])
+        q = _unwrap_into_limits(q, geom, PERIODIC)
+        valid = ok[frames, br] & ((q >= geom.lower) & (q <= geom.upper)).all(axis=1)
+        steps = np.abs(np.diff(q, axis=0)) / velocity if n > 1 else np.zeros((0, 6))
+        jumps = int((steps.max(axis=1) > jump).sum()) if n > 1 else 0
+        margin = float((np.minimum(q - geom.lower, geom.upper - q) / span).min())
+        candidates.append(((int((~valid).sum()), jumps, -margin, int(b0)), q, br, valid))
+    candidates.sort(key=lambda c: c[0])
+    _, q, br, valid = candidates[0]
+    return BranchChoice(q, br, valid)

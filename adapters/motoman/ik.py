@@ -1,0 +1,163 @@
+"""Inverse kinematics of the HP3JC along a Cartesian path (issue 6, requirements 1-2).
+
+::
+
+    from stx.adapters.motoman.ik import solve_path
+    result = solve_path(robot, path, orientation="fixed")   # IKResult
+    trajectory = result.to_trajectory()                      # at the path's time stamps
+
+Closed form for all 8 branches (:mod:`.closed_form`), one branch per frame
+continuous with the previous frame (:mod:`.branches`), tool orientation by
+policy (:mod:`.orientation`). Units: metres, radians, seconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from stx.core.trajectory import JointTrajectory
+from stx.core.validation import check_finite_array, check_rotations
+
+from .branches import choose_branches
+from .closed_form import BRANCH_NAMES, HP3JCGeometry, all_branches, within_limits
+from .orientation import ORIENTATIONS, target_rotations
+
+
+@dataclass(frozen=True, eq=False)
+class IKResult:
+    """Joint solution of a tool path and what it achieved.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Time stamps, seconds (the path's).
+    q : ndarray, shape (n, 6)
+        Joint angles S, L, U, R, B, T, radians.
+    joint_names : tuple of str
+    branch : ndarray, shape (n,), int
+        Branch per frame, ``4*back + 2*down + flip`` (:data:`BRANCH_NAMES`).
+    valid : ndarray, shape (n,), bool
+        Target reached with every joint inside its limits.
+    reachable : ndarray, shape (n,), bool
+        The wrist centre is within the arm's reach (joint limits aside).
+    rotations : ndarray, shape (n, 3, 3)
+        The tool rotations that were targeted.
+    orientation : str
+        The policy used (``source``, ``fixed``, ``free`` or ``poses``).
+    position_error : ndarray, shape (n,)
+        |FK(q) - target| of the tool point, metres.
+    orientation_error : ndarray, shape (n,)
+        Angle between FK(q)'s rotation and the target, radians.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    joint_names: tuple
+    branch: np.ndarray
+    valid: np.ndarray
+    reachable: np.ndarray
+    rotations: np.ndarray
+    orientation: str
+    position_error: np.ndarray
+    orientation_error: np.ndarray
+    limits: object
+
+    @property
+    def ok(self) -> bool:
+        """Every frame reached within the joint limits."""
+        return bool(self.valid.all())
+
+    @property
+    def steps(self) -> np.ndarray:
+        """|q[t+1] - q[t]| per joint, shape (n - 1, 6), radians."""
+        return np.abs(np.diff(self.q, axis=0))
+
+    def largest_step(self) -> dict:
+        """The largest joint step between consecutive frames: ``{"value" (rad),
+        "frame" (the later frame), "joint"}``."""
+        if len(self.t) < 2:
+            return {"value": 0.0, "frame": 0, "joint": self.joint_names[0]}
+        steps = self.steps
+        i, j = np.unravel_index(int(np.argmax(steps)), steps.shape)
+        return {"value": float(steps[i, j]), "frame": int(i + 1), "joint": self.joint_names[j]}
+
+    def to_trajectory(self) -> JointTrajectory:
+        """The joint motion at the path's time stamps."""
+        return JointTrajectory(self.t, self.q, self.joint_names)
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (metres, radians)."""
+        valid = self.valid
+        span = self.limits.upper - self.limits.lower
+        margin = np.minimum(self.q - self.limits.lower, self.limits.upper - self.q)
+        branches, counts = np.unique(self.branch, return_counts=True)
+        return {
+            "frames": int(len(self.t)), "valid": int(valid.sum()),
+            "unreachable": int((~self.reachable).sum()),
+            "outside_limits": int((self.reachable & ~valid).sum()),
+            "orientation": self.orientation,
+            "max_position_error": float(self.position_error[valid].max()) if valid.any() else None,
+            "max_orientation_error": float(self.orientation_error[valid].max()) if valid.any() else None,
+            "largest_step": self.largest_step(),
+            "min_margin": {n: float(margin[:, k].min()) for k, n in enumerate(self.joint_names)},
+            "min_margin_fraction": float((margin / span).min()),
+            "branches": {BRANCH_NAMES[int(b)]: int(c) for b, c in zip(branches, counts)},
+        }
+
+
+def _rotation_angle(a, b) -> np.ndarray:
+    c = (np.einsum("nij,nij->n", a, b) - 1.0) / 2.0
+    return np.arccos(np.clip(c, -1.0, 1.0))
+
+
+def solve_poses(platform, positions, rotations, t=None, start=None,
+                orientation: str = "poses") -> IKResult:
+    """IK of tool poses: points (n, 3) metres and rotations (n, 3, 3), base frame.
+
+    ``t`` (n,) seconds defaults to the frame index; ``start`` (6,) radians is
+    the configuration the first frame's branch should be nearest to.
+    Unreachable or limit-blocked frames are flagged in ``valid``, not raised.
+    """
+    positions = check_finite_array(positions, "positions", (None, 3))
+    n = positions.shape[0]
+    rotations = check_rotations(np.broadcast_to(rotations, (n, 3, 3)), "rotations")
+    geom = HP3JCGeometry(platform)
+    solutions, reach = all_branches(geom, positions, rotations)
+    ok = reach & within_limits(geom, solutions)
+    choice = choose_branches(geom, solutions, ok, start=start)
+    pose = platform.fk(choice.q)
+    position_error = np.linalg.norm(pose[:, :3, 3] - positions, axis=1)
+    orientation_error = _rotation_angle(pose[:, :3, :3], rotations)
+    reachable = reach.any(axis=1)
+    # A closed-form solution off its target can only be an unreachable frame's stand-in.
+    valid = choice.valid & (position_error < 1e-6)
+    return IKResult(np.arange(n, dtype=float) if t is None else np.asarray(t, dtype=float),
+                    choice.q, tuple(platform.joint_names), choice.branch, valid, reachable,
+                    np.asarray(rotations), orientation, position_error, orientation_error,
+                    platform.limits)
+
+
+def solve_path(platform, path, orientation: str = "fixed", fixed_rotation=None,
+               start=None) -> IKResult:
+    """IK of a CartesianPath (metres, HP3JC base frame) under an orientation policy.
+
+    Parameters
+    ----------
+    platform : MotomanHP3JC
+    path : CartesianPath
+    orientation : {"source", "fixed", "free"}
+        See :mod:`.orientation`. ``free`` solves for position only.
+    fixed_rotation : array (3, 3), optional
+        The rotation ``fixed`` holds (default: the path's first orientation,
+        else tool pointing down).
+    start : array (6,), optional
+        Configuration to start nearest to (radians).
+    """
+    if orientation not in ORIENTATIONS:
+        target_rotations(platform, path, orientation)   # raises the InputError
+    geom = HP3JCGeometry(platform)
+    rotations = target_rotations(platform, path, orientation, fixed_rotation, geom)
+    return solve_poses(platform, path.positions, rotations, t=path.t, start=start,
+                       orientation=orientation)
