@@ -104,18 +104,28 @@ def _compose_prefix(maps: np.ndarray) -> np.ndarray:
 
 
 def _unwrap_into_limits(q: np.ndarray, geom: HP3JCGeometry, joints) -> np.ndarray:
+    """Unwrap the periodic ``joints`` along time, shift them by the multiple of
+    2*pi that keeps most frames inside the limits (centred among ties), then
+    fold any frame still outside by a multiple of 2*pi into the limits (the
+    robot unwinds there: a jump the report shows)."""
     q = q.copy()
     for j in joints:
         col = np.unwrap(q[:, j])
         lo, hi = geom.lower[j], geom.upper[j]
-        k_min = np.ceil((lo - col.min()) / TWO_PI)
-        k_max = np.floor((hi - col.max()) / TWO_PI)
-        centre = ((lo + hi) - (col.min() + col.max())) / 2 / TWO_PI
-        if k_min <= k_max:
-            k = np.clip(np.round(centre), k_min, k_max)
-        else:   # the excursion is wider than the range: leave it centred, frames get flagged
-            k = np.round(centre)
-        q[:, j] = col + k * TWO_PI
+        k_lo = np.floor((lo - col.max()) / TWO_PI) - 1
+        k_hi = np.ceil((hi - col.min()) / TWO_PI) + 1
+        ks = np.arange(k_lo, k_hi + 1)
+        if ks.size > 64:      # a wild excursion: only the shifts near centring matter
+            centre = np.round(((lo + hi) - (col.min() + col.max())) / 2 / TWO_PI)
+            ks = np.arange(centre - 3, centre + 4)
+        shifted = col[None, :] + TWO_PI * ks[:, None]
+        inside = ((shifted >= lo) & (shifted <= hi)).sum(axis=1)
+        off_centre = np.abs(shifted.min(axis=1) + shifted.max(axis=1) - (lo + hi))
+        k = ks[np.lexsort((off_centre, -inside))[0]]
+        col = col + TWO_PI * k
+        outside = (col < lo) | (col > hi)
+        col = np.where(outside, lo + (col - lo) % TWO_PI, col)
+        q[:, j] = col
     return q
 
 
