@@ -42,6 +42,8 @@ class IKResult:
         Target reached with every joint inside its limits.
     reachable : ndarray, shape (n,), bool
         The wrist centre is within the arm's reach (joint limits aside).
+    targets : ndarray, shape (n, 3)
+        The tool points that were targeted, metres.
     rotations : ndarray, shape (n, 3, 3)
         The tool rotations that were targeted.
     orientation : str
@@ -58,6 +60,7 @@ class IKResult:
     branch: np.ndarray
     valid: np.ndarray
     reachable: np.ndarray
+    targets: np.ndarray
     rotations: np.ndarray
     orientation: str
     position_error: np.ndarray
@@ -135,7 +138,7 @@ def solve_poses(platform, positions, rotations, t=None, start=None,
     valid = choice.valid & (position_error < 1e-6)
     return IKResult(np.arange(n, dtype=float) if t is None else np.asarray(t, dtype=float),
                     choice.q, tuple(platform.joint_names), choice.branch, valid, reachable,
-                    np.asarray(rotations), orientation, position_error, orientation_error,
+                    positions, np.asarray(rotations), orientation, position_error, orientation_error,
                     platform.limits)
 
 

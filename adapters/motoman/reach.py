@@ -1,0 +1,235 @@
+"""Reachability of a registered path and fitting it into the workspace (issue 6, req. 3).
+
+::
+
+    report = reach_report(robot, ik_result)                # counts, worst distance
+    adjusted, fit = fit_workspace(robot, source_path, source2robot, orientation="free")
+
+Whether a frame is reachable is the IK's verdict (exact). How far outside
+the workspace it is comes from the signed distance field of
+:mod:`.workspace` (accurate to a few millimetres): of the tool point when
+the orientation is free, of the wrist centre when it is given.
+
+:func:`fit_workspace` changes only the registration's scale and translation
+(never its rotation): the registered path is shrunk about its centroid by a
+factor ``alpha <= 1`` and shifted by ``delta`` (metres) until every point is
+inside the workspace by ``margin``; it keeps the largest ``alpha`` for
+which some shift works (bisection) and, for that ``alpha``, the shift found
+from no shift by minimizing the squared violations (L-BFGS on the distance
+field). The IK then checks the result; if it still finds frames out of
+reach the margin grows and the fit runs again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from stx.core.errors import UnreachableError
+from stx.core.path import CartesianPath
+from stx.core.sim3 import Sim3
+
+from .closed_form import HP3JCGeometry
+from .ik import IKResult, solve_path
+from .orientation import target_rotations
+from .workspace import signed_distance
+
+
+@dataclass(frozen=True)
+class ReachReport:
+    """How much of a path the arm reaches.
+
+    Attributes: ``frames``; ``unreachable`` frames the IK cannot serve
+    (out of reach or beyond a joint limit); ``worst_distance`` metres the
+    farthest frame lies outside the workspace (0 when all are inside);
+    ``worst_frame`` its index; ``orientation`` the policy.
+    """
+
+    frames: int
+    unreachable: int
+    worst_distance: float
+    worst_frame: int
+    orientation: str
+
+    @property
+    def reachable_fraction(self) -> float:
+        return 1.0 - self.unreachable / self.frames if self.frames else 1.0
+
+    @property
+    def ok(self) -> bool:
+        return self.unreachable == 0
+
+    def message(self) -> str:
+        return (f"{self.unreachable} of {self.frames} points are out of the arm's reach "
+                f"(worst {self.worst_distance * 1000:.1f} mm outside the workspace at frame "
+                f"{self.worst_frame}); --fit-workspace scales and shifts the path to fit")
+
+    def to_dict(self) -> dict:
+        return {"frames": self.frames, "unreachable": self.unreachable,
+                "reachable_fraction": self.reachable_fraction,
+                "worst_distance": self.worst_distance, "worst_frame": self.worst_frame,
+                "orientation": self.orientation}
+
+
+def _field_points(geom: HP3JCGeometry, positions, rotations, free: bool) -> np.ndarray:
+    return positions if free else geom.wrist_centres(positions, rotations)
+
+
+def reach_report(platform, result: IKResult) -> ReachReport:
+    """Reachability of the path an :class:`IKResult` solved."""
+    geom = HP3JCGeometry(platform)
+    free = result.orientation == "free"
+    points = _field_points(geom, result.targets, result.rotations, free)
+    outside = np.maximum(signed_distance(geom, points, free), 0.0)
+    outside[result.valid] = 0.0
+    worst = int(np.argmax(outside)) if len(outside) else 0
+    return ReachReport(len(result.t), int((~result.valid).sum()), float(outside[worst]),
+                       worst, result.orientation)
+
+
+@dataclass(frozen=True, eq=False)
+class FitReport:
+    """What :func:`fit_workspace` did.
+
+    ``scale_factor`` (alpha, <= 1) shrank the registered path about its
+    ``centroid`` (metres, robot frame) and ``shift`` (metres) moved it;
+    ``transform`` is the adjusted source-to-robot similarity; ``margin``
+    (metres) is how far inside the workspace every point was put;
+    ``before`` and ``after`` are the reach reports.
+    """
+
+    scale_factor: float
+    shift: np.ndarray
+    centroid: np.ndarray
+    margin: float
+    transform: Sim3
+    before: ReachReport
+    after: ReachReport
+
+    @property
+    def changed(self) -> bool:
+        return self.scale_factor < 1.0 or bool(np.any(self.shift != 0.0))
+
+    def message(self) -> str:
+        if not self.changed:
+            return "the path fits the workspace as registered"
+        dx, dy, dz = self.shift * 1000
+        return (f"fitted the path into the workspace: scaled by {self.scale_factor:.4f} about its "
+                f"centroid and shifted by ({dx:.1f}, {dy:.1f}, {dz:.1f}) mm "
+                f"({self.before.unreachable} points were out of reach, worst "
+                f"{self.before.worst_distance * 1000:.1f} mm; margin {self.margin * 1000:.0f} mm)")
+
+    def to_dict(self) -> dict:
+        return {"scale_factor": self.scale_factor, "shift": self.shift.tolist(),
+                "centroid": self.centroid.tolist(), "margin": self.margin,
+                "transform": self.transform.to_dict(), "before": self.before.to_dict(),
+                "after": self.after.to_dict()}
+
+
+def _shift_for(geom, base, offsets, free, alpha, centroid, margin, delta0):
+    """The shift minimizing the squared violations of the path shrunk by ``alpha``;
+    returns (shift, largest violation in metres: <= 0 means it fits)."""
+    from scipy.optimize import minimize
+
+    shrunk = alpha * (base - centroid) + centroid + offsets
+
+    def objective(delta):
+        d, g = signed_distance(geom, shrunk + delta, free, gradient=True)
+        v = np.maximum(d + margin, 0.0)
+        return float((v ** 2).sum()), 2.0 * (v[:, None] * g).sum(axis=0)
+
+    res = minimize(objective, np.asarray(delta0, dtype=float), jac=True, method="L-BFGS-B",
+                   options={"maxiter": 200, "gtol": 1e-12, "ftol": 1e-15})
+    worst = float((signed_distance(geom, shrunk + res.x, free) + margin).max())
+    return res.x, worst
+
+
+def _deepest_shift(geom, base, offsets, free, alpha, centroid):
+    """A shift that puts the (shrunk) path's centroid at the workspace's deepest point."""
+    from .workspace import tool_field, wrist_field
+
+    field = tool_field(geom) if free else wrist_field(geom)
+    front = field.values[field.values.shape[0] // 2:]          # r >= 0 half
+    i, k = np.unravel_index(int(np.argmin(front)), front.shape)
+    r = field.r0 + (i + field.values.shape[0] // 2) * field.cell
+    h = field.h0 + k * field.cell
+    azimuth = np.arctan2(centroid[1], centroid[0])
+    if not geom.lower[0] <= azimuth <= geom.upper[0]:
+        azimuth = 0.0
+    target = np.array([r * np.cos(azimuth), r * np.sin(azimuth), h + geom.d1])
+    return target - (centroid + offsets.mean(axis=0))
+
+
+def _fit(geom, base, offsets, free, margin):
+    centroid = base.mean(axis=0)
+    delta, worst = _shift_for(geom, base, offsets, free, 1.0, centroid, margin, np.zeros(3))
+    if worst <= 0:
+        return 1.0, delta, centroid
+    lo, hi, best = 0.0, 1.0, None
+    for _ in range(14):
+        alpha = (lo + hi) / 2 if best is not None or lo > 0 else 0.05
+        starts = [delta, _deepest_shift(geom, base, offsets, free, alpha, centroid)]
+        found = None
+        for d0 in starts:
+            d, w = _shift_for(geom, base, offsets, free, alpha, centroid, margin, d0)
+            if w <= 0:
+                found = d
+                break
+        if found is not None:
+            lo, best, delta = alpha, (alpha, found), found
+        elif best is None and alpha <= 0.05:
+            raise UnreachableError(f"no scale and shift fit the path into the workspace with a "
+                                   f"{margin * 1000:.0f} mm margin")
+        else:
+            hi = alpha
+    return best[0], best[1], centroid
+
+
+def fit_workspace(platform, path, transform: Sim3, orientation: str = "free",
+                  fixed_rotation=None, margin: float = 0.02, rounds: int = 4):
+    """Adjust ``transform``'s scale and translation until the path fits the workspace.
+
+    Parameters
+    ----------
+    platform : MotomanHP3JC
+    path : CartesianPath or array (n, 3)
+        The path in its source frame (metres).
+    transform : Sim3
+        The registration source -> HP3JC base frame.
+    orientation, fixed_rotation
+        The policy the IK will use (:func:`.ik.solve_path`).
+    margin : float
+        Metres every point is kept inside the workspace; it grows (x1.5 + 5 mm)
+        for up to ``rounds`` rounds while the IK still finds unreachable frames.
+
+    Returns ``(adjusted Sim3, FitReport)``; raises UnreachableError when no
+    fit exists.
+    """
+    if not isinstance(path, CartesianPath):
+        points = np.asarray(path, dtype=float)
+        path = CartesianPath(np.arange(len(points), dtype=float), points)
+    geom = HP3JCGeometry(platform)
+    free = orientation == "free"
+    registered = path.transformed(transform, platform.name)
+    first = solve_path(platform, registered, orientation, fixed_rotation)
+    before = reach_report(platform, first)
+    if first.ok:
+        return transform, FitReport(1.0, np.zeros(3), registered.positions.mean(axis=0), 0.0,
+                                    transform, before, before)
+    rotations = target_rotations(platform, registered, orientation, fixed_rotation, geom)
+    base = registered.positions
+    offsets = np.zeros_like(base) if free else geom.l6 * np.asarray(rotations)[:, :, 2]
+    for _ in range(rounds):
+        alpha, delta, centroid = _fit(geom, base, offsets, free, margin)
+        adjusted = Sim3(alpha * transform.scale, transform.rotation,
+                        alpha * (transform.translation - centroid) + centroid + delta)
+        result = solve_path(platform, path.transformed(adjusted, platform.name), orientation,
+                            fixed_rotation)
+        if result.ok:
+            return adjusted, FitReport(alpha, delta, centroid, margin, adjusted, before,
+                                       reach_report(platform, result))
+        margin = margin * 1.5 + 0.005
+    after = reach_report(platform, result)
+    raise UnreachableError(f"--fit-workspace: after scaling by {alpha:.4f} and shifting, "
+                           f"{after.unreachable} of {after.frames} points are still out of reach")

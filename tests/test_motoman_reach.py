@@ -1,0 +1,104 @@
+"""Reachability reports and --fit-workspace for the HP3JC (issue 6, requirement 3)."""
+
+import numpy as np
+import pytest
+
+from stx.adapters.motoman import MotomanHP3JC
+from stx.adapters.motoman.closed_form import HP3JCGeometry
+from stx.adapters.motoman.ik import solve_path
+from stx.adapters.motoman.orientation import tool_down_rotation
+from stx.adapters.motoman.reach import fit_workspace, reach_report
+from stx.adapters.motoman.workspace import signed_distance
+from stx.core import CartesianPath, Sim3, UnreachableError
+from stx.core.sim3 import rotation_about
+
+ROBOT = MotomanHP3JC()
+GEOM = HP3JCGeometry(ROBOT)
+CELL_TOL = 0.004     # the distance fields are rasters of 2-3 mm cells
+
+
+def test_distance_of_points_straight_out_by_hand():
+    # Along +x at the L axis height the wrist region ends at a2 + c from the L axis,
+    # and with a free orientation the tool reaches l6 further.
+    out = np.array([0.1, 0.25])
+    wrist = np.column_stack([GEOM.a2 + GEOM.c + out, [0, 0], [GEOM.d1, GEOM.d1]])
+    np.testing.assert_allclose(signed_distance(GEOM, wrist, free=False), out, atol=CELL_TOL)
+    tool = np.column_stack([GEOM.a2 + GEOM.c + GEOM.l6 + out, [0, 0], [GEOM.d1, GEOM.d1]])
+    np.testing.assert_allclose(signed_distance(GEOM, tool, free=True), out, atol=CELL_TOL)
+    # rotating about the S axis changes nothing inside S's range
+    turned = tool @ rotation_about([0, 0, 1], 1.0).T
+    np.testing.assert_allclose(signed_distance(GEOM, turned, free=True), out, atol=CELL_TOL)
+
+
+def test_reachable_configurations_lie_inside_the_wrist_field():
+    q = np.random.default_rng(0).uniform(ROBOT.limits.lower, ROBOT.limits.upper, (5000, 6))
+    pose = ROBOT.fk(q)
+    wrist = GEOM.wrist_centres(pose[:, :3, 3], pose[:, :3, :3])
+    assert signed_distance(GEOM, wrist, free=False).max() < CELL_TOL
+
+
+def test_report_counts_the_ik_verdict_and_the_worst_distance():
+    t = np.linspace(0, 1, 101)
+    x = np.linspace(0.3, 0.9, 101)
+    path = CartesianPath(t, np.column_stack([x, np.zeros(101), np.full(101, GEOM.d1 - GEOM.l6)]))
+    result = solve_path(ROBOT, path, "fixed")        # tool down: wrist centre at L height
+    report = reach_report(ROBOT, result)
+    assert report.unreachable == (~result.valid).sum() > 0
+    assert report.worst_frame == 100
+    assert report.worst_distance == pytest.approx(0.9 - (GEOM.a2 + GEOM.c), abs=CELL_TOL)
+    assert report.reachable_fraction == pytest.approx(result.valid.mean())
+    assert "out of the arm's reach" in report.message()
+    assert set(report.to_dict()) >= {"frames", "unreachable", "reachable_fraction", "worst_distance"}
+
+
+def big_circle(n=1500):
+    t = np.linspace(0, 10, n)
+    return CartesianPath(t, np.column_stack([0.5 * np.cos(t), 0.5 * np.sin(t), 0.3 * np.sin(2 * t)]))
+
+
+@pytest.mark.parametrize("orientation", ["free", "fixed"])
+def test_fit_workspace_shrinks_and_shifts_until_every_point_is_reached(orientation):
+    path = big_circle()
+    rot = rotation_about([0, 0, 1], 0.3)
+    registration = Sim3(1.2, rot, [0.4, 0.0, 0.3])
+    assert not solve_path(ROBOT, path.transformed(registration, "motoman"), orientation).ok
+    adjusted, fit = fit_workspace(ROBOT, path, registration, orientation=orientation)
+    moved = path.transformed(adjusted, "motoman")
+    assert solve_path(ROBOT, moved, orientation).ok
+    assert fit.after.unreachable == 0 and fit.before.unreachable > 0
+    # only scale and translation change, as the report says
+    np.testing.assert_allclose(adjusted.rotation, rot)
+    assert adjusted.scale == pytest.approx(fit.scale_factor * 1.2)
+    registered = registration.apply(path.positions)
+    expected = fit.scale_factor * (registered - fit.centroid) + fit.centroid + fit.shift
+    np.testing.assert_allclose(moved.positions, expected, atol=1e-12)
+    assert 0 < fit.scale_factor <= 1 and fit.changed and "scaled by" in fit.message()
+    # every point inside by about the margin
+    free = orientation == "free"
+    pts = moved.positions if free else GEOM.wrist_centres(
+        moved.positions, np.broadcast_to(tool_down_rotation(ROBOT), (len(path), 3, 3)))
+    assert signed_distance(GEOM, pts, free).max() <= -fit.margin + 1e-6
+
+
+def test_fit_workspace_only_shifts_a_small_path_out_of_reach():
+    t = np.linspace(0, 4, 400)
+    small = CartesianPath(t, np.column_stack([0.05 * np.cos(t), 0.05 * np.sin(t), np.zeros(400)]))
+    registration = Sim3(1.0, np.eye(3), [0.9, 0.0, 0.2])          # 0.9 m out: too far
+    adjusted, fit = fit_workspace(ROBOT, small, registration, orientation="free")
+    assert fit.scale_factor == 1.0
+    assert fit.shift[0] < -0.1                                       # pulled in towards the base
+    assert solve_path(ROBOT, small.transformed(adjusted, "motoman"), "free").ok
+
+
+def test_fit_workspace_leaves_a_fitting_path_alone():
+    t = np.linspace(0, 4, 200)
+    small = CartesianPath(t, np.column_stack([0.05 * np.cos(t), 0.05 * np.sin(t), np.zeros(200)]))
+    registration = Sim3(1.0, np.eye(3), [0.35, 0.0, 0.15])
+    adjusted, fit = fit_workspace(ROBOT, small, registration, orientation="fixed")
+    assert adjusted is registration and not fit.changed
+    assert fit.message() == "the path fits the workspace as registered"
+
+
+def test_fit_workspace_reports_an_impossible_margin():
+    with pytest.raises(UnreachableError, match="no scale and shift"):
+        fit_workspace(ROBOT, big_circle(200), Sim3(1.0, np.eye(3), [2.0, 0, 0]), margin=0.5)
