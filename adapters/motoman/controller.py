@@ -1,0 +1,95 @@
+"""The HP3JC's controller and source reader for the plugin hooks (issue 6).
+
+* :class:`MotomanController` (``stx_controllers``): IK of a Cartesian path,
+  reachability and workspace fitting, the INFORM writer, the INFORM reader
+  that ``stx verify`` uses.
+* :class:`InformReader` (``stx_readers``): an INFORM job as a source
+  recording (joint motion plus the tool path by forward kinematics), so a
+  robot program can be transferred to another robot.
+
+Retiming (joint trajectory within velocity, acceleration and jerk limits)
+is not done here: the transfer retimes the IK's trajectory before
+:meth:`MotomanController.write`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from stx.core.errors import UnreachableError
+from stx.core.path import CartesianPath
+from stx.core.recording import Recording
+
+from .ik import IKResult, solve_path
+from .inform import write_jobs
+from .inform_reader import InformProgram, read_program
+from .reach import ReachReport, fit_workspace, reach_report
+
+
+class MotomanController:
+    """Drives a :class:`~stx.adapters.motoman.MotomanHP3JC` through INFORM jobs."""
+
+    platform_name = "motoman"
+    formats = (".jbi",)
+
+    def __init__(self, platform):
+        self.platform = platform
+
+    def ik(self, path: CartesianPath, orientation: str = "fixed", fixed_rotation=None,
+           start=None, allow_unreachable: bool = False):
+        """Joint motion for ``path`` (metres, HP3JC base frame) at its time stamps.
+
+        Returns ``(JointTrajectory, IKResult)``. ``orientation`` is
+        ``source``, ``fixed`` or ``free`` (:mod:`.orientation`). Raises
+        UnreachableError with the reach report's message when a frame cannot
+        be reached within the joint limits, unless ``allow_unreachable``.
+        """
+        result = solve_path(self.platform, path, orientation, fixed_rotation, start)
+        if not result.ok and not allow_unreachable:
+            raise UnreachableError(reach_report(self.platform, result).message())
+        return result.to_trajectory(), result
+
+    def reachability(self, result: IKResult) -> ReachReport:
+        """Unreachable count and worst distance outside the workspace of a solved path."""
+        return reach_report(self.platform, result)
+
+    def fit_workspace(self, path, transform, orientation: str = "fixed", **options):
+        """``(adjusted Sim3, FitReport)``: see :func:`.reach.fit_workspace`."""
+        return fit_workspace(self.platform, path, transform, orientation, **options)
+
+    def write(self, trajectory, destination, name=None, **options) -> list:
+        """Write ``trajectory`` as INFORM job(s); see :func:`.inform.write_jobs` for
+        ``max_points``, ``tolerance``, ``pl``, ``approach_vj``, ``date``, ``comment``."""
+        return write_jobs(self.platform, trajectory, destination, name, **options)
+
+    def read_program(self, file) -> InformProgram:
+        """The job and the jobs it calls, with each sample's source line."""
+        return read_program(file, self.platform)
+
+    def read(self, file):
+        """The joint trajectory an INFORM job implies (positions from pulses, times from VJ)."""
+        return read_program(file, self.platform).trajectory
+
+
+class InformReader:
+    """INFORM jobs (``.JBI``) as a source: the HP3JC's joint motion and tool path."""
+
+    name = "inform"
+    platform_name = "motoman"
+    extensions = (".jbi",)
+
+    def claims(self, path, head: bytes) -> bool:
+        return head.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"/JOB")
+
+    def read(self, path, platform=None, **options) -> Recording:
+        if platform is None:
+            from .platform import MotomanHP3JC
+
+            platform = MotomanHP3JC()
+        program = read_program(path, platform)
+        joints = program.trajectory
+        pose = platform.fk(joints.positions)
+        tool = CartesianPath(joints.t, pose[:, :3, 3], pose[:, :3, :3], frame=platform.name)
+        return Recording(platform.name, tool, joints, str(Path(path)),
+                         {"format": self.name, "jobs": list(program.jobs),
+                          "kept_instructions": len(program.kept)})
