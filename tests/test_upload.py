@@ -23,7 +23,7 @@ def ftp_server(tmp_path):
     authorizer = DummyAuthorizer()
     authorizer.add_user("rcmaster", "9999", str(root), perm="elradfmw")
     authorizer.add_user("ftp", "", str(root), perm="elradfmw")      # the DX default login
-    handler = type("Handler", (FTPHandler,), {"authorizer": authorizer})
+    handler = type("Handler", (FTPHandler,), {"authorizer": authorizer, "auth_failed_timeout": 0.05})
     server = FTPServer(("127.0.0.1", 0), handler)
     stop = threading.Event()
 

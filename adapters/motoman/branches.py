@@ -4,9 +4,10 @@ At every frame the closed form gives 8 candidate joint vectors
 (:func:`.closed_form.all_branches`); some are outside the joint limits or out
 of reach. From a given branch at frame t-1, the *continuous* choice at frame
 t is the valid candidate nearest to where the joints' motion from frame t-2
-to t-1 would carry them, in time at full speed (each joint's angle divided
-by its speed limit; R and T compared modulo 2*pi). That defines a map
-``next_t: branch -> branch`` per frame. Following the maps from each of the 8
+to t-1 (along the path being followed) would carry them, in time at full
+speed (each joint's angle divided by its speed limit; R and T compared
+modulo 2*pi). With the state (branch now, branch before; the same or one
+singularity apart) that defines a map ``next_t: state -> state`` per frame. Following the maps from each of the 8
 starting branches is a prefix composition of maps, done for all frames at
 once by recursive doubling (log2(n) vectorized gathers instead of a Python
 loop over frames). Of the 8 resulting paths the one with the fewest invalid
@@ -60,45 +61,71 @@ def _embed(q, velocity):
     return out
 
 
-def _sqdist(a, b):
-    """Squared distances between every row of a (m, k, 8) and b (m, l, 8): (m, k, l)."""
-    aa = np.einsum("mkd,mkd->mk", a, a)
-    bb = np.einsum("mld,mld->ml", b, b)
-    return aa[:, :, None] + bb[:, None, :] - 2.0 * (a @ np.swapaxes(b, 1, 2))
+# A step moves to the same branch or across one singularity (one label bit).
+BITS = np.array([0, 1, 2, 4])
+NEIGHBOURS = np.array([[a ^ m for m in BITS] for a in range(8)])      # (8, 4)
 
 
 def _transition_maps(e, ok):
-    """``maps[t, a]``: the branch at frame t continuing branch a of frame t-1, shape (n, 8).
+    """``maps[t, s]``: the state at frame t that continues state s of frame t-1, shape (n, 32).
 
-    ``e`` (n, 8, 8) are the embedded candidates (:func:`_embed`). The distance
-    is measured from where a's motion (from its nearest candidate at t-2 to
-    t-1) would carry it: at a singularity, where two branches touch, the one
-    the joints continue into wins over the one that bounces back.
+    A state ``4 * a + k`` is branch a now, having come from branch
+    ``a ^ BITS[k]`` the frame before, so that the joints' velocity along the
+    path being followed is known. From it the next branch b (a or a
+    one-bit neighbour) is the valid candidate nearest to the constant-velocity
+    prediction ``2 q[t-1, a] - q[t-2, a ^ BITS[k]]`` (in the embedding of
+    :func:`_embed`): at a singularity, where two branches touch, the one the
+    joints continue into wins over the one that bounces back. When no
+    neighbour is valid the valid branch nearest to branch a is taken (a jump;
+    the velocity is forgotten). The state at frame 0 is ``4 * a``: no velocity.
+    ``e`` (n, 8, 8) are the embedded candidates.
     """
     n = e.shape[0]
-    maps = np.empty((n, 8), dtype=np.intp)
-    maps[0] = np.arange(8)
+    maps = np.empty((n, 32), dtype=np.intp)
+    maps[0] = np.arange(32)
     if n < 2:
         return maps
-    prev = e[:-1]
-    before = prev.copy()
-    if n > 2:
-        pick = np.argmin(_sqdist(e[1:-1], e[:-2]), axis=2)                # (n-2, 8)
-        before[1:] = np.take_along_axis(e[:-2], pick[..., None], axis=1)
-    d = _sqdist(2.0 * prev - before, e[1:])                                # (n-1, 8, 8)
-    best = np.argmin(np.where(ok[1:, None, :], d, np.inf), axis=2)
-    stuck = ~ok[1:].any(axis=1)          # nothing valid: follow the nearest candidate
-    maps[1:] = np.where(stuck[:, None], np.argmin(d, axis=2), best)
+    # d[t, a, k, j] = |2 e[t-1, a] - e[t-2, a'] - e[t, c]|^2 with a' = a ^ BITS[k] and
+    # c = a ^ BITS[j], expanded into Gram matrices of consecutive frames (cheap 8x8
+    # products); the terms that do not depend on c do not change the nearest and are left out.
+    prev, cur = e[:-1], e[1:]
+    before = np.concatenate([e[:1], e[:-2]])
+    g_pc = prev @ np.swapaxes(cur, 1, 2)                  # (n-1, 8, 8): prev a . cur c
+    g_bc = before @ np.swapaxes(cur, 1, 2)                # before a' . cur c
+    n_c = np.einsum("nad,nad->na", cur, cur)
+    m = n - 1
+
+    def take(x, index):      # x (m, 8[, 8]) gathered at flat index arrays: np.take is fast
+        return np.take(x.reshape(m, -1), index.ravel(), axis=1).reshape((m,) + index.shape)
+
+    a_ = np.arange(8)[:, None, None]
+    k_ = NEIGHBOURS[:, :, None]                           # a' per (a, k)
+    j_ = NEIGHBOURS[:, None, :]                           # c per (a, j)
+    d = take(n_c, j_) - 4.0 * take(g_pc, 8 * a_ + j_) + 2.0 * take(g_bc, 8 * k_ + j_)  # (m, a, k, j)
+    ok_c = take(ok[1:], j_)                                                  # (m, a, 1, j)
+    c = np.argmin(np.where(ok_c, d, np.inf), axis=3)                         # (m, a, k)
+    stuck = ~ok[1:].any(axis=1)[:, None, None]
+    c = np.where(stuck, np.argmin(d, axis=3), c)
+    b = np.take(NEIGHBOURS.ravel(), 4 * np.arange(8)[None, :, None] + c)   # NEIGHBOURS[a, c]
+    nxt = b * 4 + c
+    blocked = ~ok_c[:, :, 0, :].any(axis=2) & ~stuck[:, :, 0]                # (m, a)
+    if blocked.any():
+        ts, aa = np.nonzero(blocked)
+        dj = ((e[ts, aa][:, None, :] - e[ts + 1]) ** 2).sum(axis=-1)             # (q, 8)
+        nxt[ts, aa, :] = 4 * np.argmin(np.where(ok[ts + 1], dj, np.inf), axis=1)[:, None]
+    maps[1:] = nxt.reshape(n - 1, 32)
     return maps
 
 
 def _compose_prefix(maps: np.ndarray) -> np.ndarray:
     """``out[t] = maps[t] o maps[t-1] o ... o maps[0]`` for maps (n, k) of int indices."""
     out = maps.copy()
+    n, k = out.shape
     shift = 1
-    n = out.shape[0]
     while shift < n:
-        out[shift:] = np.take_along_axis(out[shift:], out[:-shift], axis=1)
+        # out[t] <- out[t][out[t - shift]], as one flat gather
+        rows = np.arange(n - shift)[:, None] * k
+        out[shift:] = np.take(out[shift:].ravel(), out[:-shift] + rows)
         shift *= 2
     return out
 
@@ -168,7 +195,7 @@ def choose_branches(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarray,
     velocity = geom.velocity
     e = _embed(solutions, velocity)
     maps = _transition_maps(e, ok)
-    paths = _compose_prefix(maps)                       # (n, 8): branch at t for start b0
+    paths = _compose_prefix(maps) // 4                  # (n, 32): branch at t per start state
     starts = np.arange(8)
     if start is not None:
         e0 = _embed(np.asarray(start, dtype=float), velocity)
@@ -180,7 +207,7 @@ def choose_branches(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarray,
     span = geom.upper - geom.lower
     seen = set()
     for b0 in starts:
-        br = paths[:, b0]
+        br = paths[:, 4 * b0]                           # start state: b0, no velocity
         if br.tobytes() in seen:      # starts that merge into the same path
             continue
         seen.add(br.tobytes())
