@@ -202,3 +202,18 @@ def test_planar_wrist_solutions_put_the_tool_on_the_point():
 def test_other_platforms_are_refused():
     with pytest.raises(ValidationError, match="not an HP3JC"):
         HP3JCGeometry(BaxterRightArm())
+
+
+def test_elbow_singularity_is_crossed_not_bounced_off():
+    # U sweeps through gamma (forearm straight out from the L link): the elbow-up and
+    # elbow-down solutions touch there; the joints must carry on, not reflect.
+    t = np.linspace(0, 2, 201)
+    q = np.zeros((201, 6))
+    q[:, 1] = 0.4
+    q[:, 2] = GEOM.gamma + np.radians(np.linspace(-20, 20, 201)) + 1e-4
+    q[:, 4] = -0.7
+    poses = ROBOT.fk(q)
+    result = solve_poses(ROBOT, poses[:, :3, 3], poses[:, :3, :3], t=t, start=q[0])
+    assert result.ok
+    assert len(set(result.branch[:50]) ^ set(result.branch[-50:])) == 2   # labels switch
+    np.testing.assert_allclose(result.q, q, atol=1e-7)

@@ -22,7 +22,7 @@ from stx.core.validation import check_finite_array, check_rotations
 
 from .branches import choose_branches
 from .closed_form import BRANCH_NAMES, HP3JCGeometry, all_branches, within_limits
-from .orientation import ORIENTATIONS, target_rotations
+from .orientation import target_rotations
 
 
 @dataclass(frozen=True, eq=False)
@@ -158,8 +158,6 @@ def solve_path(platform, path, orientation: str = "fixed", fixed_rotation=None,
     start : array (6,), optional
         Configuration to start nearest to (radians).
     """
-    if orientation not in ORIENTATIONS:
-        target_rotations(platform, path, orientation)   # raises the InputError
     geom = HP3JCGeometry(platform)
     rotations = target_rotations(platform, path, orientation, fixed_rotation, geom)
     return solve_poses(platform, path.positions, rotations, t=path.t, start=start,
