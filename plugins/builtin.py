@@ -3,4 +3,5 @@
 BUILTIN_PLUGINS = (
     ("motoman", "stx.adapters.motoman.plugin"),
     ("baxter", "stx.adapters.baxter.plugin"),
+    ("human", "stx.adapters.human.plugin"),
 )
