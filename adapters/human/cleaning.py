@@ -158,22 +158,25 @@ def lowpass(values, fps: float, cutoff: float = CUTOFF_HZ) -> np.ndarray:
 
     Returns the filtered copy, same shape; sequences too short for the filter's
     padding are filtered with shorter padding, and below 4 samples returned as
-    they are. ``cutoff`` must be below the Nyquist frequency fps / 2.
+    they are. ``cutoff`` must be below the Nyquist frequency fps / 2. The two
+    passes together are -3 dB at ``cutoff`` exactly (the design frequency is
+    raised to make up for the second pass).
     """
     from scipy.signal import butter, sosfiltfilt
 
     values = np.asarray(values, dtype=float)
     if not 0 < cutoff:
         raise InputError(f"the filter cut-off must be positive, got {cutoff} Hz")
-    # two passes of an order-2 filter are -3 dB at cutoff when designed this much higher
-    design = cutoff / _two_pass_factor(FILTER_ORDER)
-    nyquist = fps / 2.0
-    if design >= nyquist:
-        design = 0.99 * nyquist  # the data hold nothing above Nyquist to remove
     n = len(values)
     if n < 4:
         return values.copy()
-    sos = butter(FILTER_ORDER, design / nyquist, output="sos")
+    if cutoff >= fps / 2:
+        raise InputError(f"the filter cut-off {cutoff:g} Hz is not below the Nyquist frequency "
+                         f"{fps / 2:g} Hz of {fps:g} Hz data")
+    # Digital Butterworth: |H|^2 = 1 / (1 + (tan(w/2) / tan(wd/2))^2N) per pass; two passes
+    # are -3 dB at the cut-off when tan(wd/2) = tan(pi cutoff / fps) / factor.
+    design = 2 / np.pi * np.arctan(np.tan(np.pi * cutoff / fps) / _two_pass_factor(FILTER_ORDER))
+    sos = butter(FILTER_ORDER, design, output="sos")
     padlen = min(3 * (2 * len(sos) + 1), n - 1)
     return sosfiltfilt(sos, values, axis=0, padlen=padlen)
 
