@@ -142,3 +142,17 @@ def test_an_asf_without_the_cmu_arm_is_refused():
 def test_definitions_differ_between_subjects(generic, subject13):
     assert generic.definition_hash() != subject13.definition_hash()
     assert HumanArm().definition_hash() == generic.definition_hash()
+
+
+def test_potential_trajectories_stay_within_the_arms_reach(subject13):
+    paths = subject13.potential_trajectories(n=200, samples=30, seed=3)
+    assert paths.shape == (200, 30, 3)
+    clavicle = subject13.skeleton.bones["rclavicle"].length
+    reach = sum(subject13.segment_lengths.values())
+    # the clavicle turns about the origin, the arm about the clavicle's end
+    distance = np.linalg.norm(paths, axis=2)
+    assert distance.max() <= clavicle + reach + 1e-9
+    # they cover the arm's workspace: in front, above and below the shoulder
+    rel = paths.reshape(-1, 3) - subject13.shoulder_rest
+    assert rel[:, 1].min() < -0.5 * reach and rel[:, 1].max() > 0.3 * reach
+    assert rel[:, 2].max() > 0.5 * reach

@@ -102,22 +102,38 @@ def _uniform(points, times, fps):
     return out, grid, True
 
 
+class DegenerateFrame(Exception):
+    """A frame whose shoulders coincide or whose spine is parallel to them (no body frame)."""
+
+    def __init__(self, index: int):
+        super().__init__(index)
+        self.index = index
+
+
 def body_frame_points(joints: np.ndarray) -> np.ndarray:
-    """Right shoulder, elbow, wrist, hand (n, 4, 3) in the body frame of each frame (metres)."""
+    """Right shoulder, elbow, wrist, hand (n, 4, 3) in the body frame of each frame (metres).
+
+    Raises DegenerateFrame (with the frame index) when a frame has no body frame.
+    """
     left, right = joints[:, JOINT["SHOULDER_LEFT"]], joints[:, JOINT["SHOULDER_RIGHT"]]
     centre, spine = joints[:, JOINT["SHOULDER_CENTER"]], joints[:, JOINT["SPINE"]]
     x = left - right
-    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    width = np.linalg.norm(x, axis=1, keepdims=True)
     y = centre - spine
-    y -= np.einsum("ij,ij->i", y, x)[:, None] * x
-    y /= np.linalg.norm(y, axis=1, keepdims=True)
+    y -= np.einsum("ij,ij->i", y, x)[:, None] * x / np.maximum(width, 1e-12) ** 2
+    height = np.linalg.norm(y, axis=1, keepdims=True)
+    degenerate = (width[:, 0] < 1e-6) | (height[:, 0] < 1e-6)
+    if degenerate.any():
+        raise DegenerateFrame(int(np.argmax(degenerate)))
+    x /= width
+    y /= height
     z = np.cross(x, y)
     camera2body = np.stack([x, y, z], axis=1)  # rows are the body axes
     arm = joints[:, [JOINT[f"{name}_RIGHT"] for name in ARM]] - centre[:, None]
     return np.einsum("nij,nkj->nki", camera2body, arm)
 
 
-def normalized_arm(points: np.ndarray, platform) -> np.ndarray:
+def normalized_arm(points: np.ndarray, platform, source=None) -> np.ndarray:
     """Shoulder at the model's rest shoulder, segments at the model's lengths: (n, 4, 3)."""
     lengths = platform.segment_lengths
     out = np.empty_like(points)
@@ -126,7 +142,8 @@ def normalized_arm(points: np.ndarray, platform) -> np.ndarray:
         seg = points[:, k] - points[:, k - 1]
         norm = np.linalg.norm(seg, axis=1, keepdims=True)
         if (norm < 1e-9).any():
-            raise InputError(f"the {name} has zero length in some frame", source=None)
+            raise InputError(f"the {name} has zero length (sample {int(np.argmax(norm < 1e-9))})",
+                             source=source)
         out[:, k] = out[:, k - 1] + seg / norm * lengths[name]
     return out
 
@@ -149,14 +166,19 @@ def kinect_recording(skeletons: KinectSkeletons, platform, fps: float, raw: bool
     swapped = not right_side_is_labelled_right(joints)
     if swapped:
         joints = _swap_sides(joints)
-    measured = body_frame_points(joints)
+    try:
+        measured = body_frame_points(joints)
+    except DegenerateFrame as exc:
+        line = int(skeletons.lines[first + exc.index])
+        raise InputError("the shoulders coincide or line up with the spine: no body frame",
+                         source=source, line=line) from None
     flat, t, resampled = _uniform(measured.reshape(len(measured), -1), times - times[0], fps)
     glitches = find_glitches(flat[:, 9:12], t) if repair_glitches else []
     flat = repair(flat, glitches)
     cutoff = KINECT_CUTOFF_HZ if cutoff is None else float(cutoff)
     if not raw:
         flat = lowpass(flat, 1.0 / float(np.median(np.diff(t))), cutoff)
-    arm = normalized_arm(flat.reshape(-1, 4, 3), platform)
+    arm = normalized_arm(flat.reshape(-1, 4, 3), platform, source)
     lengths = np.linalg.norm(np.diff(measured, axis=1), axis=2)
     notes = {
         "format": skeletons.format, "fps": fps, "fps_assumed": fps_assumed and skeletons.t is None,
