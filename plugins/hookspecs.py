@@ -88,6 +88,6 @@ def stx_registration_pairs():
     ``$STX_HOME`` and compose such edges into chains, so a platform needs a
     pair with only one platform already in the graph. The built-in pair is
     ``("motoman", "baxter")``; the human platform declares
-    ``("human", "baxter")``. Declaring a pair another plugin declares with
+    ``("human", "baxter", ("sweep", "reach"))``. Declaring a pair another plugin declares with
     other motions is an error naming both distributions.
     """

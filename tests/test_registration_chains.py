@@ -49,9 +49,11 @@ def plugin(pairs):
     return Declares
 
 
-def test_the_builtin_plugin_declares_motoman_to_baxter():
+def test_the_builtin_plugins_declare_the_thesis_pairs():
+    # through the stx_registration_pairs hook of the motoman and human plugins
     pairs = load_registry(autoload=False).registration_pairs()
-    assert [(p.source, p.target, p.motions, p.distribution) for p in pairs] == [
+    assert sorted((p.source, p.target, p.motions, p.distribution) for p in pairs) == [
+        ("human", "baxter", ("sweep", "reach"), "stx"),
         ("motoman", "baxter", ("sweep", "reach", "raise"), "stx")]
 
 
@@ -72,7 +74,7 @@ def test_bad_declarations_name_the_plugin(pairs, message):
 def test_the_same_declaration_twice_is_harmless():
     reg = load_registry(autoload=False,
                         plugins=[("again", plugin([("baxter", "hp3jc", ["raise", "reach", "sweep"])]))])
-    assert len(reg.registration_pairs()) == 1
+    assert len(reg.registration_pairs()) == 2  # motoman-baxter and human-baxter
 
 
 def test_stx_home_decides_the_default_store(monkeypatch, tmp_path):
@@ -176,3 +178,18 @@ def _platform_only():
         def stx_platforms():
             return [HighBase]
     return Only
+
+
+def test_human_to_motoman_goes_through_baxter(tmp_path):
+    reg = load_registry(autoload=False)
+    h2m, report = transform_between(reg, "human", "motoman", store=tmp_path, settings=SMALL)
+    assert report.path == ["human", "baxter", "motoman"]
+    assert sorted(report.computed) == ["human->baxter", "motoman->baxter"]
+    h2b, m2b = transform_between(reg, "human", "baxter", store=tmp_path, settings=SMALL)[0], \
+        transform_between(reg, "motoman", "baxter", store=tmp_path, settings=SMALL)[0]
+    assert h2m.allclose(m2b.inverse() @ h2b, atol=1e-12)
+    # the human frame has y up and z ahead; Baxter's and the HP3JC's z up and x ahead
+    up, ahead = h2m.rotation @ [0, 1, 0], h2m.rotation @ [0, 0, 1]
+    assert up[2] > 0.95 and ahead[0] > 0.9
+    # a human arm (0.65 m) is about the HP3JC's size
+    assert 0.8 < h2m.scale < 1.3

@@ -36,30 +36,42 @@ def test_every_motion_is_feasible(robot):
         robot.limits.check_positions(motion.positions)  # raises LimitError when outside
 
 
-def test_sweep_is_horizontal_at_shoulder_height_from_right_to_left(robot):
+def test_sweep_is_horizontal_at_shoulder_height_from_the_right_side_across(robot):
     shoulder, axis = shoulder_and_axis(robot)
     path = robot.tool_positions(robot.standard_motions()["sweep"].positions)
     np.testing.assert_allclose(path[:, 2], shoulder[2], atol=1e-6)
     azimuth = np.degrees(np.arctan2(path[:, 1] - axis[1], path[:, 0] - axis[0]))
-    assert azimuth[0] == pytest.approx(-45, abs=0.5) and azimuth[-1] == pytest.approx(45, abs=0.5)
+    assert azimuth[0] == pytest.approx(-90, abs=0.5) and azimuth[-1] == pytest.approx(20, abs=0.5)
     assert (np.diff(azimuth) > 0).all()
+    # minimum-jerk phases, like the human's: slow at both ends, fastest in the middle
+    steps = np.diff(azimuth)
+    assert steps[0] < 0.05 * steps.max() and steps[-1] < 0.05 * steps.max()
+    assert np.argmax(steps) in (23, 24, 25)
     radius = np.linalg.norm(path[:, :2] - axis[:2], axis=1)
     np.testing.assert_allclose(radius, radius[0], rtol=1e-9)  # the straight arm turns rigidly
 
 
-def test_reach_goes_straight_ahead_at_shoulder_height(robot):
-    shoulder, _ = shoulder_and_axis(robot)
+def test_reach_moves_the_tool_from_before_the_chest_to_the_straight_arm_ahead(robot):
+    shoulder, axis = shoulder_and_axis(robot)
     motions = robot.standard_motions()
     path = robot.tool_positions(motions["reach"].positions)
-    np.testing.assert_allclose(path[:, 2], shoulder[2], atol=1e-6)
-    steps = np.diff(path, axis=0)
-    direction = steps / np.linalg.norm(steps, axis=1, keepdims=True)
+    straight_ahead = path[-1]
+    length = np.linalg.norm(straight_ahead - shoulder)
+    ahead = (straight_ahead - shoulder) / length
+    assert straight_ahead[2] == pytest.approx(shoulder[2], abs=1e-6) and abs(ahead[2]) < 1e-6
     # (Baxter's arm mount is turned by -0.7854 rad, not exactly -pi/4)
-    np.testing.assert_allclose(direction, np.tile([1.0, 0.0, 0.0], (len(steps), 1)), atol=1e-5)
-    distance = np.linalg.norm(path[:, :2] - shoulder[:2], axis=1)
-    ahead = robot.tool_positions(motions["raise"].positions[SAMPLES // 2])  # arm nearly level
-    assert distance[-1] == pytest.approx(np.linalg.norm(ahead[:2] - shoulder[:2]), rel=0.01)
-    assert distance[0] == pytest.approx(0.5 * distance[-1], rel=0.02)
+    np.testing.assert_allclose(ahead, [1.0, 0.0, 0.0], atol=1e-5)
+    start = shoulder + length * (0.63 * ahead + np.array([0, 0, -0.11]))
+    np.testing.assert_allclose(path[0], start, atol=1e-6)
+    # a straight line, always moving forward
+    offsets = path - path[0]
+    line = (path[-1] - path[0]) / np.linalg.norm(path[-1] - path[0])
+    np.testing.assert_allclose(offsets - np.outer(offsets @ line, line), 0, atol=1e-6)
+    assert (np.diff(offsets @ line) > 0).all()
+    # it ends on the circle the straight arm sweeps
+    sweep = robot.tool_positions(motions["sweep"].positions)
+    radius = np.linalg.norm(sweep[0, :2] - axis[:2])
+    assert np.linalg.norm(straight_ahead[:2] - axis[:2]) == pytest.approx(radius, rel=1e-6)
 
 
 def test_raise_lifts_the_straight_arm_from_45_below_to_45_above(robot):

@@ -11,8 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from stx.core.registration.motions import (HALF_SPAN, REACH_START, SAMPLES, root,
-                                           solve_positions, trajectory)
+from stx.core.registration import motions as shared
 
 S0, S1, E1 = 0, 1, 3
 AHEAD_S0 = np.pi / 4
@@ -28,36 +27,35 @@ def _straight(arm):
         q[S1] = s1
         return arm.tool_positions(q)[2] - shoulder[2]
 
-    s1_flat = root(height, -0.6, 0.6, "horizontal straight-arm s1 angle")
-    return shoulder, s1_flat
+    return shoulder, shared.root(height, -0.6, 0.6, "horizontal straight-arm s1 angle")
 
 
 def standard_motions(arm) -> dict:
     """``{"sweep", "reach", "raise"}`` of the Baxter right arm ``arm``, JointTrajectory each."""
     shoulder, s1_flat = _straight(arm)
-    span = np.linspace(-HALF_SPAN, HALF_SPAN, SAMPLES)
-    names = arm.joint_names
-
-    sweep = np.zeros((SAMPLES, 7))
-    sweep[:, S0] = AHEAD_S0 + span  # from the right (-y) to the left (+y)
-    sweep[:, S1] = s1_flat
-
-    raise_ = np.zeros((SAMPLES, 7))
-    raise_[:, S0] = AHEAD_S0
-    raise_[:, S1] = s1_flat - span  # decreasing s1 raises the arm
-
+    phase = shared.progress()
     straight = np.zeros(7)
     straight[S0], straight[S1] = AHEAD_S0, s1_flat
+
+    sweep = np.tile(straight, (len(phase), 1))
+    sweep[:, S0] = AHEAD_S0 + shared.SWEEP_FROM + (shared.SWEEP_TO - shared.SWEEP_FROM) * phase
+
+    raise_ = np.tile(straight, (len(phase), 1))
+    raise_[:, S1] = s1_flat - (shared.RAISE_FROM + (shared.RAISE_TO - shared.RAISE_FROM) * phase)
+
     end = arm.tool_positions(straight)
-    ahead = np.array([end[0] - shoulder[0], end[1] - shoulder[1], 0.0])
-    distance = np.linalg.norm(ahead)
-    ahead /= distance
-    fractions = np.linspace(REACH_START, 1.0, SAMPLES)
-    targets = end - np.outer((1.0 - fractions) * distance, ahead)
-    # solved from the straight end backwards; e1 only bends one way
+    length = np.linalg.norm(end - shoulder)
+    ahead = (end - shoulder) / length
+    start = shoulder + length * (shared.REACH_START[0] * ahead
+                                 + shared.REACH_START[1] * np.array([0.0, 0.0, 1.0]))
+    targets = start + np.outer(phase, end - start)
+    # solved from the straight end backwards; e1 only bends one way, and
+    # Baxter's link offsets make the tool's farthest point one with the
+    # elbow bent (about 20 degrees), which is where the reach ends
     bent = straight.copy()
     bent[E1] = 0.2
-    reach = solve_positions(arm, targets[::-1], bent, joints=(S1, E1))[::-1]
+    reach = shared.solve_positions(arm, targets[::-1], bent, joints=(S1, E1))[::-1]
 
-    return {"sweep": trajectory(sweep, names), "reach": trajectory(reach, names),
-            "raise": trajectory(raise_, names)}
+    names = arm.joint_names
+    return {"sweep": shared.trajectory(sweep, names), "reach": shared.trajectory(reach, names),
+            "raise": shared.trajectory(raise_, names)}

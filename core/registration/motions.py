@@ -3,27 +3,32 @@
 Every platform that takes part in a registration pair provides
 ``standard_motions()``: a mapping from a motion name to a
 :class:`~stx.core.trajectory.JointTrajectory` in its own joint space. The
-names and their meaning are shared by all platforms (the human platform
-included), so that motions of the same name are the same gesture:
+names and their meaning are shared by all platforms (the human platform's
+are in :mod:`stx.adapters.human.motions`), so that motions of the same name
+are the same gesture, sampled at the same phases (:data:`SAMPLES` samples,
+minimum-jerk progress), and sample ``i`` of one platform's motion
+corresponds to sample ``i`` of another's (the ordered correspondences of
+thesis section 3.2):
 
 ``"sweep"``
     The straight arm, horizontal at shoulder height, swept across the front
-    from 45 degrees to the right of straight ahead to 45 degrees to the left.
+    from pointing to the right side (-90 degrees) to 20 degrees left of
+    straight ahead.
 ``"reach"``
-    A forward reach: the tool moves straight ahead at shoulder height from
-    halfway out (50 % of the arm's horizontal reach) until the arm
-    is straight.
+    A forward reach: the hand (tool) moves from in front of the chest to the
+    straight arm pointing ahead at shoulder height. For a human (upper arm
+    60 degrees below horizontal, elbow bent 100 degrees, equal segments) the
+    hand starts 63 % of the arm's length ahead and 11 % below the shoulder;
+    robots move their tool on the straight line from that point.
 ``"raise"``
-    The straight arm, pointing straight ahead, raised from 45 degrees below
-    the horizontal to 45 degrees above it.
+    The straight arm, pointing ahead, raised from low to high. Robots raise
+    it from 45 degrees below the horizontal to 45 degrees above; the human
+    arm from hanging down to overhead, a span no robot's joint limits allow,
+    so pairs with the human match "sweep" and "reach" only.
 
-"Right", "left", "ahead" are the platform's own: ahead is the direction its
-arm points when it reaches forward. Each motion has :data:`SAMPLES` samples;
-sample ``i`` of one platform's motion corresponds to sample ``i`` of the
-other's (the ordered correspondences of thesis section 3.2).
-
-This module also holds the small numerical helpers the adapters use to build
-their tables: position-only inverse kinematics on chosen joints and a
+"Right", "left", "ahead" are the platform's own. This module also holds the
+small numerical helpers the robot adapters use to build their tables:
+position-only inverse kinematics on chosen joints, root finding, and a
 matched pair of tool paths.
 """
 
@@ -40,12 +45,21 @@ from ..trajectory import JointTrajectory
 STANDARD_MOTIONS = ("sweep", "reach", "raise")
 #: Samples per standard motion.
 SAMPLES = 50
-#: Duration of each standard motion, seconds (the timing is not used by
-#: registration; it makes each motion a valid, slow trajectory).
+#: Duration of a robot's standard motion, seconds (registration uses only
+#: the order of the samples; 4 s keeps every robot below its speed limits).
 DURATION = 4.0
-#: Sweep and raise span +-45 degrees; reach starts at half the reach.
-HALF_SPAN = np.radians(45.0)
-REACH_START = 0.5
+#: The sweep's azimuths (0 ahead, positive to the left), radians.
+SWEEP_FROM, SWEEP_TO = np.radians(-90.0), np.radians(20.0)
+#: The robots' raise: elevations, radians.
+RAISE_FROM, RAISE_TO = np.radians(-45.0), np.radians(45.0)
+#: Where the reach starts, as shares of the straight arm's length (ahead, up).
+REACH_START = (0.63, -0.11)
+
+
+def progress(samples: int = SAMPLES) -> np.ndarray:
+    """Phase of each sample in [0, 1]: minimum jerk, 10 u^3 - 15 u^4 + 6 u^5 at even times."""
+    u = np.linspace(0.0, 1.0, samples)
+    return u ** 3 * (10 - 15 * u + 6 * u ** 2)
 
 
 def trajectory(positions, joint_names) -> JointTrajectory:
