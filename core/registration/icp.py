@@ -37,6 +37,10 @@ from .steps import Move
 from .trimming import frmsd_overlap, smallest
 from .umeyama import check_cloud, check_spread, guess_from_extents, similarity_tuple
 
+#: A step at least this long (log scale, radians, translation / cloud size)
+#: is still a move: the coarse stage does not stop on it, and only such
+#: steps are extended by the line search.
+CREEP = 5e-4
 #: Smallest overlap the FRMSD estimate may choose.
 MIN_OVERLAP = 0.1
 #: The fine stage fixes its overlaps once they move less than this between
@@ -105,8 +109,8 @@ class ScaleICP:
 
     def __init__(self, max_iter: int = 100, tol: float = 1e-6, trim="auto",
                  coarse_overlap: float = 0.5, symmetric: bool = True, with_scale: bool = True,
-                 coarse_points: int | None = 500, fine_points: int | None = 2000,
-                 coarse_tol: float = 1e-4, line_search: float = 32.0,
+                 coarse_points: int | None = 300, fine_points: int | None = 1000,
+                 coarse_tol: float = 1e-2, line_search: float = 32.0,
                  max_scale_change: float = 10.0, min_inlier_fraction: float = 0.25,
                  random_state=0):
         self.max_iter = max_iter
@@ -162,7 +166,7 @@ class ScaleICP:
                 self.coarse_overlap if self.trim == "auto" else float(self.trim))
             T, pairs, n1, _ = self._stage(T, self._subset(p, self.coarse_points, rng),
                                           self._subset(q, self.coarse_points, rng),
-                                          self.coarse_tol, coarse)
+                                          self.coarse_tol, coarse, still=CREEP)
             fine = "frmsd" if self.trim == "auto" else coarse
             T, pairs, n2, converged = self._stage(T, self._subset(p, self.fine_points, rng),
                                                   self._subset(q, self.fine_points, rng),
@@ -187,11 +191,14 @@ class ScaleICP:
         return self
 
     # -- the loop ---------------------------------------------------------------
-    def _stage(self, T, p, q, tol, rule, bounds=(np.inf, np.inf)):
+    def _stage(self, T, p, q, tol, rule, bounds=(np.inf, np.inf), still: float = 0.0):
         """Iterate from ``T`` on the subsets ``p``, ``q``.
 
         ``rule`` chooses the kept pairs: a share (float), "frmsd" (estimated
         until it settles, then fixed counts) or fixed counts (n_f, n_b).
+        ``still``: the stage also waits until the next step is smaller than
+        this (norm of its log-scale, rotation vector and translation over
+        the cloud size): a creeping transform changes the error very little.
         Returns (T, pairs at T, updates, converged).
         """
         centre = p.mean(axis=0)
@@ -215,15 +222,16 @@ class ScaleICP:
                     rule, fixed_at = (pairs.n_f, pairs.n_b), pairs.rms
             errors.append(pairs.rms)
             self.history_.append(pairs.rms)
-            if _converged(errors, tol):
+            step = self._update(pairs)
+            move = Move(T, step, centre, self._size)
+            if _converged(errors, tol) and (not still or move.length < still):
                 return T, pairs, k, True
             if k == self.max_iter:
                 break
             bounds = pairs.bounds(3.0 if isinstance(rule, tuple) else 10.0)
-            step = self._update(pairs)
-            move = Move(T, step, centre, self._size)
             current, T, pairs = pairs, step, None
-            if self.line_search > 1 and last_move is not None and move.aligned(last_move):
+            if (self.line_search > 1 and last_move is not None and move.length > CREEP
+                    and move.aligned(last_move)):
                 # a creep: try the step taken several times, keeping the
                 # current counts so that the errors compare
                 trial_T = move.power(multiple)

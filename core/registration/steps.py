@@ -54,6 +54,7 @@ class Move:
         self.dt = s1 * R1 @ centre + t1 - self.c
         self.w = log_rotation(self.dR)
         self.vector = np.concatenate([[np.log(self.ds)], self.w, self.dt / size])
+        self.length = float(np.linalg.norm(self.vector))
 
     def aligned(self, other: "Move", cosine: float = 0.9) -> bool:
         """Whether this step points the way ``other`` did (cosine of the angle)."""
