@@ -21,8 +21,8 @@ from typing import Sequence
 from stx.core.errors import InputError
 from stx.core.hashing import content_hash
 from stx.core.registration.graph import Chain, Edge, RegistrationGraph
-from stx.core.registration.platforms import (PairRegistration, SAMPLES, SEED, TRAJECTORIES,
-                                             pair_key, register_platforms)
+from stx.core.registration.platforms import (SAMPLES, SEED, TRAJECTORIES, PairRegistration,
+                                             pair_key, register_platforms, registration_settings)
 from stx.core.registration.store import RegistrationStore
 from stx.core.sim3 import Sim3
 
@@ -75,14 +75,13 @@ def register_pair(registry, source, target, motions: Sequence[str] | None = None
         motions = _declared_motions(registry, src.name, dst.name)
     settings = {**DEFAULT_SETTINGS, **(settings or {})}
     store = as_store(store)
-    key = pair_key(src, dst, motions, settings)
+    key = pair_key(src, dst, motions, registration_settings(**settings))
     if not recompute:
         cached = store.get(key)
         if cached is not None:
             return cached, "cached"
     registration = register_platforms(src, dst, motions, settings["trajectories"],
                                       settings["samples"], settings["seed"], progress=progress)
-    registration = _with_key(registration, key)
     store.put(registration, src.definition(), dst.definition())
     return registration, "computed"
 
@@ -171,12 +170,6 @@ def _declared_motions(registry, a, b):
         if pair.platforms == frozenset((a, b)):
             return pair.motions
     return None
-
-
-def _with_key(registration: PairRegistration, key: str) -> PairRegistration:
-    from dataclasses import replace
-
-    return replace(registration, key=key)
 
 
 def _labelled(progress, label):

@@ -86,6 +86,15 @@ class PairRegistration:
                    tuple(data["motions"]), data.get("key", ""), dict(data.get("settings", {})))
 
 
+def registration_settings(trajectories: int = TRAJECTORIES, samples: int = SAMPLES,
+                          seed: int = SEED, estimator: ScaleICP | None = None) -> dict:
+    """Everything besides the platforms that decides a registration (part of its key)."""
+    params = (ScaleICP() if estimator is None else estimator).get_params()
+    return {"trajectories": int(trajectories), "samples": int(samples), "seed": int(seed),
+            "estimator": {k: v for k, v in params.items()
+                          if not isinstance(v, np.random.Generator)}}
+
+
 def pair_key(source, target, motions=None, settings: dict | None = None) -> str:
     """Content hash of both platforms' definitions, the motions and the settings."""
     return content_hash({"source": source.definition(), "target": target.definition(),
@@ -130,14 +139,12 @@ def register_platforms(source, target, motions=None, trajectories: int = TRAJECT
     report(2, f"{target.name} workspace")
     q = workspace_cloud(target, trajectories, samples, seed)
     report(3, "Scale-ICP")
+    settings = registration_settings(trajectories, samples, seed, estimator)
     icp = ScaleICP() if estimator is None else estimator
     icp.fit(p, q, init)
     report(4, "done")
     size = float(np.sqrt(((q - q.mean(axis=0)) ** 2).sum(axis=1).mean()))
     motion_rms = float(np.sqrt(((icp.transform_.apply(p_std) - q_std) ** 2).sum(axis=1).mean()))
-    settings = {"trajectories": trajectories, "samples": samples, "seed": seed,
-                "estimator": {k: v for k, v in icp.get_params().items()
-                              if not isinstance(v, np.random.Generator)}}
     return PairRegistration(source.name, target.name, icp.transform_, icp.rms_,
                             icp.inlier_fraction_, icp.target_inlier_fraction_, icp.n_iter_,
                             icp.rms_ / size, init, motion_rms, tuple(names),
