@@ -72,7 +72,7 @@ def register_pair(registry, source, target, motions: Sequence[str] | None = None
     """
     src, dst = _instance(registry, source), _instance(registry, target)
     if motions is None:
-        motions = _declared_motions(registry, src.name, dst.name)
+        motions = declared_motions(registry, src.name, dst.name)
     settings = {**DEFAULT_SETTINGS, **(settings or {})}
     store = as_store(store)
     key = pair_key(src, dst, motions, registration_settings(**settings))
@@ -165,7 +165,8 @@ def _remember(instances, registry, name):
     return instances[name]
 
 
-def _declared_motions(registry, a, b):
+def declared_motions(registry, a, b):
+    """The motions a declared pair of platforms ``a`` and ``b`` matches (None: undeclared)."""
     for pair in registry.registration_pairs():
         if pair.platforms == frozenset((a, b)):
             return pair.motions

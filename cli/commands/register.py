@@ -150,11 +150,12 @@ def _read_guess(path):
 
 def _standard_guess(spec):
     from stx.core.registration import guess_from_correspondences, matched_paths
+    from stx.plugins.chains import declared_motions
 
     names = [n.strip() for n in spec.split(",")]
     if len(names) != 2 or not all(names):
         raise click.BadParameter("expected two platform names A,B", param_hint="--init-from-standard")
     reg = registry()
     a, b = reg.platform(names[0]), reg.platform(names[1])
-    p, q, _ = matched_paths(a, b)
+    p, q, _ = matched_paths(a, b, declared_motions(reg, a.name, b.name))
     return guess_from_correspondences(p, q)
