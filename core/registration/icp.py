@@ -164,13 +164,16 @@ class ScaleICP:
             T = (init.scale, init.rotation, init.translation)
             coarse = 1.0 if self.trim is None else (
                 self.coarse_overlap if self.trim == "auto" else float(self.trim))
-            T, pairs, n1, _ = self._stage(T, self._subset(p, self.coarse_points, rng),
-                                          self._subset(q, self.coarse_points, rng),
-                                          self.coarse_tol, coarse, still=CREEP)
+            T, pairs, n1, settled = self._stage(T, self._subset(p, self.coarse_points, rng),
+                                                self._subset(q, self.coarse_points, rng),
+                                                self.coarse_tol, coarse, still=CREEP)
             fine = "frmsd" if self.trim == "auto" else coarse
+            # after a converged coarse stage the first overlap estimate is
+            # already the settled one
             T, pairs, n2, converged = self._stage(T, self._subset(p, self.fine_points, rng),
                                                   self._subset(q, self.fine_points, rng),
-                                                  self.tol, fine, bounds=pairs.bounds(10.0))
+                                                  self.tol, fine, bounds=pairs.bounds(10.0),
+                                                  settle=1 if settled else SETTLE_EVALUATIONS)
         finally:
             del self._p, self._q, self._tree_p, self._tree_q
         self._finish(T, pairs, n1 + n2, converged)
@@ -191,7 +194,8 @@ class ScaleICP:
         return self
 
     # -- the loop ---------------------------------------------------------------
-    def _stage(self, T, p, q, tol, rule, bounds=(np.inf, np.inf), still: float = 0.0):
+    def _stage(self, T, p, q, tol, rule, bounds=(np.inf, np.inf), still: float = 0.0,
+               settle: int = SETTLE_EVALUATIONS):
         """Iterate from ``T`` on the subsets ``p``, ``q``.
 
         ``rule`` chooses the kept pairs: a share (float), "frmsd" (estimated
@@ -199,6 +203,7 @@ class ScaleICP:
         ``still``: the stage also waits until the next step is smaller than
         this (norm of its log-scale, rotation vector and translation over
         the cloud size): a creeping transform changes the error very little.
+        ``settle``: most FRMSD estimates before the overlaps are fixed.
         Returns (T, pairs at T, updates, converged).
         """
         centre = p.mean(axis=0)
@@ -213,11 +218,11 @@ class ScaleICP:
             if estimate and isinstance(rule, tuple) and pairs.rms < REESTIMATE_DROP * fixed_at:
                 # the clouds came much closer since the overlaps were fixed:
                 # estimate them again
-                rule, shares = "frmsd", []
+                rule, shares, settle = "frmsd", [], SETTLE_EVALUATIONS
                 pairs = self._pairs(T, p, q, rule, bounds)
             if rule == "frmsd":
                 shares.append(pairs.shares())
-                if len(shares) >= SETTLE_EVALUATIONS or (
+                if len(shares) >= settle or (
                         len(shares) > 1 and np.abs(np.subtract(*shares[-2:])).max() <= SETTLE_CHANGE):
                     rule, fixed_at = (pairs.n_f, pairs.n_b), pairs.rms
             errors.append(pairs.rms)
@@ -279,7 +284,8 @@ class ScaleICP:
         if fixed is not None:
             wanted = fixed
         elif rule == "frmsd":
-            return frmsd_overlap(d[finite], total, MIN_OVERLAP)
+            # distances below the numbers' resolution are all alike (exact data)
+            return frmsd_overlap(np.maximum(d[finite], 1e-9 * self._size), total, MIN_OVERLAP)
         else:
             wanted = max(3, int(round(rule * total)))
         if n_finite < wanted:
