@@ -63,6 +63,8 @@ def test_a_plot_shows_both_clouds(clouds, tmp_path):
     ("0,0,0\n1,1,1\n2,2,2\n3,3,3\n", ".csv", "collinear"),
     ("1,2,3\n1,2,3\n", ".csv", "at least 3"),
     ("0,0,0\nabc,1,2\n", ".csv", "q.csv:2: 'abc,1,2' is not three numbers"),
+    ("0,0,0\n", ".xyz", "unknown cloud format '.xyz'"),
+    ("not numpy", ".npy", "q.npy: not a readable .npy array"),
 ])
 def test_bad_clouds_are_one_line_errors(clouds, tmp_path, content, suffix, message):
     folder, _ = clouds
@@ -79,6 +81,13 @@ def test_a_nan_in_an_npy_cloud_names_the_row(clouds, tmp_path):
     np.save(tmp_path / "nan.npy", p)
     result = run("register", "--source-cloud", tmp_path / "nan.npy", "--target-cloud", folder / "q.csv")
     assert_one_line_error(result, 2, "nan.npy: row 7 is not finite")
+
+
+def test_a_plot_in_an_unknown_format_is_an_input_error(clouds, tmp_path):
+    folder, _ = clouds
+    result = run("register", "--source-cloud", folder / "p.npy", "--target-cloud", folder / "q.csv",
+                 "--init", folder / "guess.json", "--plot", tmp_path / "fig.nosuch")
+    assert_one_line_error(result, 2, "fig.nosuch")
 
 
 def test_divergence_is_exit_1(clouds, tmp_path):

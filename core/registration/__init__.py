@@ -12,6 +12,7 @@ All points are metres; transforms are :class:`~stx.core.sim3.Sim3`.
 """
 
 from .averaging import average_sim3, loop_inconsistency
+from .clouds import read_cloud
 from .graph import Chain, Edge, RegistrationGraph
 from .icp import ScaleICP
 from .motions import STANDARD_MOTIONS, matched_paths
@@ -24,5 +25,6 @@ __all__ = [
     "Chain", "Edge", "PairRegistration", "RegistrationGraph", "RegistrationStore",
     "STANDARD_MOTIONS", "ScaleICP", "average_sim3", "default_home", "extent_scale",
     "guess_from_correspondences", "guess_from_extents", "loop_inconsistency", "matched_paths",
-    "pair_key", "principal_extent", "register_platforms", "umeyama", "workspace_cloud",
+    "pair_key", "principal_extent", "read_cloud", "register_platforms", "umeyama",
+    "workspace_cloud",
 ]

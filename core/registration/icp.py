@@ -15,12 +15,15 @@ What makes it reliable on clouds that overlap only partly:
   source: a similarity keeps closest points closest). One-way pairs let the
   scale shrink the source into the target's interior, or bias it toward
   the edge of a cut; pairs both ways leave no part of either cloud unheard.
-* **Trimming in two stages.** A coarse stage on a random subset keeps a fixed
-  share of the closest pairs (``coarse_overlap``), which is robust while the
-  clouds are still far apart. The fine stage estimates each direction's
-  overlap by FRMSD until the estimate settles, then keeps the counts fixed:
-  with fixed counts the trimmed error can only decrease (trimmed ICP), so
-  the stage converges without cycling.
+* **Trimming in two stages.** A coarse stage on a small random subset
+  (queried against trees of every point, so the true counterparts are
+  there) keeps a fixed share of the closest pairs (``coarse_overlap``),
+  which is robust while the clouds are still far apart; it ends when the
+  error has nearly stopped changing *and* the transform has stopped moving.
+  The fine stage, on a larger subset, estimates each direction's overlap by
+  FRMSD until the estimate settles, then keeps the counts fixed: with fixed
+  counts the trimmed error can only decrease (trimmed ICP), so the stage
+  converges without cycling, and it stops on ``tol`` alone.
 * **Line search.** When two successive steps point the same way (ICP's slow
   creep along a near-symmetry, such as a robot workspace's symmetry about
   its first axis) the step is doubled while the error keeps falling
@@ -76,7 +79,8 @@ class ScaleICP:
         Points of each cloud used by the stages (random subsets; None: all).
         The KD-trees always hold every point.
     coarse_tol : float
-        Relative error change that ends the coarse stage.
+        Relative error change that, with a step shorter than :data:`CREEP`,
+        ends the coarse stage.
     line_search : float
         Largest multiple of a step the line search tries (1 disables it).
     max_scale_change : float
@@ -86,6 +90,9 @@ class ScaleICP:
         Divergence guard: fewer source inliers than this share is an error.
     random_state : int or numpy Generator
         Seeds the subsets.
+
+    The defaults register 5,000-point clouds in about 10-15 ms (see
+    benchmarks/bench_registration.py).
 
     Attributes (after :meth:`fit`)
     ------------------------------

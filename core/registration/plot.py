@@ -55,6 +55,10 @@ def plot_registration(path, source, target, transform, labels=("source", "target
         fig.suptitle(title)
     buffer = io.BytesIO()
     suffix = str(path).rsplit(".", 1)[-1].lower() if "." in str(path) else "png"
-    fig.savefig(buffer, format=suffix, dpi=110)
-    plt.close(fig)
+    try:
+        fig.savefig(buffer, format=suffix, dpi=110)
+    except ValueError as exc:
+        raise InputError(f"cannot draw this format: {exc}", source=path) from None
+    finally:
+        plt.close(fig)
     return write_bytes_atomic(path, buffer.getvalue())
