@@ -45,8 +45,30 @@ def homogeneous(rotation, translation) -> np.ndarray:
     return m
 
 
-def _skew(v) -> np.ndarray:
-    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]], dtype=float)
+def _times_matrix(rot: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """``rot @ a`` for a stack ``rot`` (n, 3, 3) and one fixed (3, 3) ``a``.
+
+    Written as three broadcast multiply-adds rather than a matmul: BLAS
+    threads a tall (3n, 3) x (3, 3) product, which is slower than this on a
+    loaded machine and never faster.
+    """
+    return rot[:, :, 0:1] * a[0] + rot[:, :, 1:2] * a[1] + rot[:, :, 2:3] * a[2]
+
+
+def _times_vector(rot: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``rot @ v`` for a stack ``rot`` (n, 3, 3) and one fixed (3,) ``v``: shape (n, 3)."""
+    return rot[:, :, 0] * v[0] + rot[:, :, 1] * v[1] + rot[:, :, 2] * v[2]
+
+
+def _z_to(axis) -> np.ndarray:
+    """A rotation (3, 3) whose third column is the unit vector ``axis`` (identity for +z)."""
+    z = np.asarray(axis, dtype=float)
+    if np.allclose(z, (0, 0, 1)):
+        return np.eye(3)
+    helper = np.array([1.0, 0, 0]) if abs(z[0]) < 0.9 else np.array([0, 1.0, 0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,11 +122,19 @@ class SerialChain:
         self.base = frozen(np.eye(4) if base is None else check_finite_array(base, "base", (4, 4)))
         self.tool = frozen(np.eye(4) if tool is None else check_finite_array(tool, "tool", (4, 4)))
         self.joint_names = tuple(j.name for j in self.joints)
-        self._origin_r = [j.origin[:3, :3] for j in self.joints]
-        self._origin_t = [j.origin[:3, 3] for j in self.joints]
-        self._k = [_skew(j.axis) for j in self.joints]
-        self._k2 = [k @ k for k in self._k]
         self._offsets = np.array([j.offset for j in self.joints])
+        # Each joint frame is turned by a fixed P_k so that its axis is local z:
+        # Rot(axis_k, q) = P_k Rz(q) P_k^T, and the P's fold into the fixed
+        # transforms between joints, which makes every joint a cheap z-rotation.
+        turns = [_z_to(j.axis) for j in self.joints]
+        self._unturn = [p.T for p in turns]
+        self._fixed = []  # (rotation, translation) before each joint, then before the tool
+        previous = np.eye(3)
+        for joint, turn in zip(self.joints, turns):
+            self._fixed.append((previous.T @ joint.origin[:3, :3] @ turn,
+                                previous.T @ joint.origin[:3, 3]))
+            previous = turn
+        self._fixed.append((previous.T @ self.tool[:3, :3], previous.T @ self.tool[:3, 3]))
 
     @property
     def dof(self) -> int:
@@ -126,19 +156,18 @@ class SerialChain:
             all_rot = np.empty((n, self.dof + 1, 3, 3))
             all_pos = np.empty((n, self.dof + 1, 3))
         for k in range(self.dof):
-            flat = rot.reshape(-1, 3)
-            pos = pos + (flat @ self._origin_t[k]).reshape(n, 3)
-            rot = (flat @ self._origin_r[k]).reshape(n, 3, 3)
-            flat = rot.reshape(-1, 3)
-            s = np.sin(q[:, k])[:, None, None]
-            c1 = (1.0 - np.cos(q[:, k]))[:, None, None]
-            rot = rot + s * (flat @ self._k[k]).reshape(n, 3, 3) \
-                + c1 * (flat @ self._k2[k]).reshape(n, 3, 3)
+            fixed_r, fixed_t = self._fixed[k]
+            pos = pos + _times_vector(rot, fixed_t)
+            rot = _times_matrix(rot, fixed_r)
+            c, s = np.cos(q[:, k])[:, None], np.sin(q[:, k])[:, None]
+            x, y = rot[:, :, 0].copy(), rot[:, :, 1]
+            rot[:, :, 0] = c * x + s * y       # rot @ Rz(q): turn columns x and y
+            rot[:, :, 1] = c * y - s * x
             if frames:
-                all_rot[:, k], all_pos[:, k] = rot, pos
-        flat = rot.reshape(-1, 3)
-        pos = pos + (flat @ self.tool[:3, 3]).reshape(n, 3)
-        rot = (flat @ self.tool[:3, :3]).reshape(n, 3, 3)
+                all_rot[:, k], all_pos[:, k] = _times_matrix(rot, self._unturn[k]), pos
+        fixed_r, fixed_t = self._fixed[-1]
+        pos = pos + _times_vector(rot, fixed_t)
+        rot = _times_matrix(rot, fixed_r)
         if frames:
             all_rot[:, -1], all_pos[:, -1] = rot, pos
             return all_rot, all_pos
