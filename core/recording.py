@@ -29,7 +29,9 @@ class Recording:
         The file it came from.
     notes : mapping
         JSON-ready facts learned while reading (``fps``, ``glitches_repaired``,
-        ``format``...), for reports.
+        ``format``...), for reports. ``platform_parameters``, when present,
+        are the keyword arguments that rebuild the platform model the path
+        was computed with (a subject's ASF, a tool length).
     """
 
     platform: str

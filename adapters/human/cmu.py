@@ -84,6 +84,7 @@ def arm_recording(platform, q, t, source, notes) -> Recording:
     marks = platform.landmark_positions(q)
     path = CartesianPath(t, hand[:, :3, 3], hand[:, :3, :3], frame="human", landmarks=marks)
     joints = JointTrajectory(t, q, platform.joint_names)
+    notes = {**notes, "platform_parameters": dict(platform.parameters)}
     return Recording("human", path, joints, source=str(source), notes=notes)
 
 

@@ -193,6 +193,7 @@ def kinect_recording(skeletons: KinectSkeletons, platform, fps: float, raw: bool
         "model_segment_lengths": {k: round(v, 4) for k, v in platform.segment_lengths.items()},
         "asf": platform.skeleton_name, "bones": ["shoulder", "elbow", "wrist", "hand"],
         **skeletons.notes,
+        "platform_parameters": dict(platform.parameters),
     }
     path = CartesianPath(t, arm[:, 3], None, frame="human",
                          landmarks={"shoulder": arm[:, 0], "elbow": arm[:, 1], "wrist": arm[:, 2]})

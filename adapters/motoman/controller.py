@@ -92,4 +92,5 @@ class InformReader:
         tool = CartesianPath(joints.t, pose[:, :3, 3], pose[:, :3, :3], frame=platform.name)
         return Recording(platform.name, tool, joints, str(Path(path)),
                          {"format": self.name, "jobs": list(program.jobs),
-                          "kept_instructions": len(program.kept)})
+                          "kept_instructions": len(program.kept),
+                          "platform_parameters": dict(platform.parameters)})

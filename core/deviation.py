@@ -1,0 +1,45 @@
+"""How far a robot's tool path strays from the path it was asked to follow."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import ValidationError
+
+
+def densify(points, spacing: float) -> np.ndarray:
+    """Points (m, 3) of a polyline with extra points so no gap exceeds ``spacing`` metres."""
+    points = np.asarray(points, dtype=float)
+    if len(points) < 2:
+        return points
+    gaps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    pieces = np.maximum(np.ceil(gaps / spacing).astype(int), 1)
+    u = np.concatenate([np.arange(k) / k for k in pieces])
+    start = np.repeat(points[:-1], pieces, axis=0)
+    step = np.repeat(np.diff(points, axis=0), pieces, axis=0)
+    return np.vstack([start + u[:, None] * step, points[-1:]])
+
+
+def path_deviation(target, tool_path, spacing: float = 2e-4) -> np.ndarray:
+    """Distance (n,) metres from each target point to the tool path.
+
+    Parameters
+    ----------
+    target : array-like, shape (n, 3)
+        The points the robot was asked to pass through, metres.
+    tool_path : array-like, shape (m, 3)
+        The tool point along the robot's motion, sampled densely enough that
+        straight segments between samples follow it (metres).
+    spacing : float
+        The tool path is densified to this spacing; the distances are exact
+        to within half of it.
+    """
+    from scipy.spatial import cKDTree
+
+    target = np.asarray(target, dtype=float)
+    tool = np.asarray(tool_path, dtype=float)
+    if target.ndim != 2 or target.shape[1] != 3 or tool.ndim != 2 or tool.shape[1] != 3 \
+            or not len(target) or not len(tool):
+        raise ValidationError(f"deviation needs (n, 3) and (m, 3) points, got {target.shape} "
+                              f"and {tool.shape}")
+    return cKDTree(densify(tool, spacing)).query(target)[0]
