@@ -1,0 +1,223 @@
+"""Choosing one IK branch per frame so that the joints move continuously.
+
+At every frame the closed form gives 8 candidate joint vectors
+(:func:`.closed_form.all_branches`); some are outside the joint limits or out
+of reach. From a given branch at frame t-1, the *continuous* choice at frame
+t is the valid candidate nearest to where the joints' motion from frame t-2
+to t-1 (along the path being followed) would carry them, in time at full
+speed (each joint's angle divided by its speed limit; R and T compared
+modulo 2*pi). With the state (branch now, branch before; the same or one
+singularity apart) that defines a map ``next_t: state -> state`` per frame. Following the maps from each of the 8
+starting branches is a prefix composition of maps, done for all frames at
+once by recursive doubling (log2(n) vectorized gathers instead of a Python
+loop over frames). Of the 8 resulting paths the one with the fewest invalid
+frames, then the fewest jumps, then the largest joint-limit margin wins.
+
+R and T are then unwrapped along time and shifted by a multiple of 2*pi
+that keeps the whole path inside their limits with the most margin.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .closed_form import TWO_PI, WRIST_SINGULAR, HP3JCGeometry, wrap
+
+PERIODIC = (3, 5)   # R and T: any 2*pi equivalent inside the limits may be used
+
+
+@dataclass(frozen=True, eq=False)
+class BranchChoice:
+    """The chosen joint path.
+
+    Attributes
+    ----------
+    q : ndarray, shape (n, 6)
+        Joint angles, radians, R and T unwrapped and shifted into the limits.
+    branch : ndarray, shape (n,), int
+        Branch index per frame (``4*back + 2*down + flip``).
+    valid : ndarray, shape (n,), bool
+        Frame reached with every joint inside its limits.
+    """
+
+    q: np.ndarray
+    branch: np.ndarray
+    valid: np.ndarray
+
+
+def _embed(q, velocity):
+    """Joint vectors (..., 6) as points (..., 8) in which squared Euclidean distance is
+    the squared time at full speed between them: R and T go onto circles (cos, sin),
+    so that 2*pi equivalents coincide."""
+    x = q / velocity
+    out = np.empty(q.shape[:-1] + (8,))
+    out[..., :3] = x[..., :3]
+    out[..., 3] = x[..., 4]
+    for k, j in ((4, 3), (6, 5)):
+        out[..., k] = np.cos(q[..., j]) / velocity[j]
+        out[..., k + 1] = np.sin(q[..., j]) / velocity[j]
+    return out
+
+
+# A step moves to the same branch or across one singularity (one label bit).
+BITS = np.array([0, 1, 2, 4])
+NEIGHBOURS = np.array([[a ^ m for m in BITS] for a in range(8)])      # (8, 4)
+
+
+def _transition_maps(e, ok):
+    """``maps[t, s]``: the state at frame t that continues state s of frame t-1, shape (n, 32).
+
+    A state ``4 * a + k`` is branch a now, having come from branch
+    ``a ^ BITS[k]`` the frame before, so that the joints' velocity along the
+    path being followed is known. From it the next branch b (a or a
+    one-bit neighbour) is the valid candidate nearest to the constant-velocity
+    prediction ``2 q[t-1, a] - q[t-2, a ^ BITS[k]]`` (in the embedding of
+    :func:`_embed`): at a singularity, where two branches touch, the one the
+    joints continue into wins over the one that bounces back. When no
+    neighbour is valid the valid branch nearest to branch a is taken (a jump;
+    the velocity is forgotten). The state at frame 0 is ``4 * a``: no velocity.
+    ``e`` (n, 8, 8) are the embedded candidates.
+    """
+    n = e.shape[0]
+    maps = np.empty((n, 32), dtype=np.intp)
+    maps[0] = np.arange(32)
+    if n < 2:
+        return maps
+    # d[t, a, k, j] = |2 e[t-1, a] - e[t-2, a'] - e[t, c]|^2 with a' = a ^ BITS[k] and
+    # c = a ^ BITS[j], expanded into Gram matrices of consecutive frames (cheap 8x8
+    # products); the terms that do not depend on c do not change the nearest and are left out.
+    prev, cur = e[:-1], e[1:]
+    before = np.concatenate([e[:1], e[:-2]])
+    g_pc = prev @ np.swapaxes(cur, 1, 2)                  # (n-1, 8, 8): prev a . cur c
+    g_bc = before @ np.swapaxes(cur, 1, 2)                # before a' . cur c
+    n_c = np.einsum("nad,nad->na", cur, cur)
+    m = n - 1
+
+    def take(x, index):      # x (m, 8[, 8]) gathered at flat index arrays: np.take is fast
+        return np.take(x.reshape(m, -1), index.ravel(), axis=1).reshape((m,) + index.shape)
+
+    a_ = np.arange(8)[:, None, None]
+    k_ = NEIGHBOURS[:, :, None]                           # a' per (a, k)
+    j_ = NEIGHBOURS[:, None, :]                           # c per (a, j)
+    d = take(n_c, j_) - 4.0 * take(g_pc, 8 * a_ + j_) + 2.0 * take(g_bc, 8 * k_ + j_)  # (m, a, k, j)
+    ok_c = take(ok[1:], j_)                                                  # (m, a, 1, j)
+    c = np.argmin(np.where(ok_c, d, np.inf), axis=3)                         # (m, a, k)
+    stuck = ~ok[1:].any(axis=1)[:, None, None]
+    c = np.where(stuck, np.argmin(d, axis=3), c)
+    b = np.take(NEIGHBOURS.ravel(), 4 * np.arange(8)[None, :, None] + c)   # NEIGHBOURS[a, c]
+    nxt = b * 4 + c
+    blocked = ~ok_c[:, :, 0, :].any(axis=2) & ~stuck[:, :, 0]                # (m, a)
+    if blocked.any():
+        ts, aa = np.nonzero(blocked)
+        dj = ((e[ts, aa][:, None, :] - e[ts + 1]) ** 2).sum(axis=-1)             # (q, 8)
+        nxt[ts, aa, :] = 4 * np.argmin(np.where(ok[ts + 1], dj, np.inf), axis=1)[:, None]
+    maps[1:] = nxt.reshape(n - 1, 32)
+    return maps
+
+
+def _compose_prefix(maps: np.ndarray) -> np.ndarray:
+    """``out[t] = maps[t] o maps[t-1] o ... o maps[0]`` for maps (n, k) of int indices."""
+    out = maps.copy()
+    n, k = out.shape
+    shift = 1
+    while shift < n:
+        # out[t] <- out[t][out[t - shift]], as one flat gather
+        rows = np.arange(n - shift)[:, None] * k
+        out[shift:] = np.take(out[shift:].ravel(), out[:-shift] + rows)
+        shift *= 2
+    return out
+
+
+def _unwrap_into_limits(q: np.ndarray, geom: HP3JCGeometry, joints) -> np.ndarray:
+    """Unwrap the periodic ``joints`` along time, shift them by the multiple of
+    2*pi that keeps most frames inside the limits (centred among ties), then
+    fold any frame still outside by a multiple of 2*pi into the limits (the
+    robot unwinds there: a jump the report shows)."""
+    q = q.copy()
+    for j in joints:
+        col = np.unwrap(q[:, j])
+        lo, hi = geom.lower[j], geom.upper[j]
+        k_lo = np.floor((lo - col.max()) / TWO_PI) - 1
+        k_hi = np.ceil((hi - col.min()) / TWO_PI) + 1
+        ks = np.arange(k_lo, k_hi + 1)
+        if ks.size > 64:      # a wild excursion: only the shifts near centring matter
+            centre = np.round(((lo + hi) - (col.min() + col.max())) / 2 / TWO_PI)
+            ks = np.arange(centre - 3, centre + 4)
+        shifted = col[None, :] + TWO_PI * ks[:, None]
+        inside = ((shifted >= lo) & (shifted <= hi)).sum(axis=1)
+        off_centre = np.abs(shifted.min(axis=1) + shifted.max(axis=1) - (lo + hi))
+        k = ks[np.lexsort((off_centre, -inside))[0]]
+        col = col + TWO_PI * k
+        outside = (col < lo) | (col > hi)
+        col = np.where(outside, lo + (col - lo) % TWO_PI, col)
+        q[:, j] = col
+    return q
+
+
+def _fill_singular_wrist(q: np.ndarray) -> np.ndarray:
+    """At exact wrist singularities keep R from the last regular frame (T takes the rest)."""
+    singular = np.abs(np.sin(q[:, 4])) < WRIST_SINGULAR
+    if not singular.any() or singular.all():
+        return q
+    q = q.copy()
+    idx = np.where(~singular, np.arange(len(q)), -1)
+    idx = np.maximum.accumulate(idx)
+    first = int(np.argmax(~singular))
+    idx[idx < 0] = first
+    sign = np.where(np.cos(q[:, 4]) >= 0, 1.0, -1.0)    # B = 0: R + T fixed; B = pi: R - T fixed
+    total = q[:, 3] + sign * q[:, 5]
+    new_r = q[idx, 3]
+    q[singular, 3] = new_r[singular]
+    q[singular, 5] = wrap(sign[singular] * (total[singular] - new_r[singular]))
+    return q
+
+
+def choose_branches(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarray,
+                    start=None, jump: float = 0.1) -> BranchChoice:
+    """Pick one branch per frame, continuous along the path.
+
+    Parameters
+    ----------
+    solutions : array, shape (n, 8, 6)
+        Candidates from :func:`.closed_form.all_branches`, radians.
+    ok : array, shape (n, 8), bool
+        Candidate reachable and inside the limits.
+    start : array, shape (6,), optional
+        Configuration the robot starts from: the first frame takes the
+        branch nearest to it. By default every starting branch is tried.
+    jump : float
+        A step needing more than ``jump`` seconds at full speed counts as a
+        jump when comparing the candidate paths.
+    """
+    n = solutions.shape[0]
+    velocity = geom.velocity
+    e = _embed(solutions, velocity)
+    maps = _transition_maps(e, ok)
+    paths = _compose_prefix(maps) // 4                  # (n, 32): branch at t per start state
+    starts = np.arange(8)
+    if start is not None:
+        e0 = _embed(np.asarray(start, dtype=float), velocity)
+        d0 = ((e[0] - e0) ** 2).sum(axis=1)
+        d0 = np.where(ok[0], d0, np.inf) if ok[0].any() else d0
+        starts = np.array([int(np.argmin(d0))])
+    candidates = []
+    frames = np.arange(n)
+    span = geom.upper - geom.lower
+    seen = set()
+    for b0 in starts:
+        br = paths[:, 4 * b0]                           # start state: b0, no velocity
+        if br.tobytes() in seen:      # starts that merge into the same path
+            continue
+        seen.add(br.tobytes())
+        q = _fill_singular_wrist(solutions[frames, br])
+        q = _unwrap_into_limits(q, geom, PERIODIC)
+        valid = ok[frames, br] & ((q >= geom.lower) & (q <= geom.upper)).all(axis=1)
+        steps = np.abs(np.diff(q, axis=0)) / velocity if n > 1 else np.zeros((0, 6))
+        jumps = int((steps.max(axis=1) > jump).sum()) if n > 1 else 0
+        margin = float((np.minimum(q - geom.lower, geom.upper - q) / span).min())
+        candidates.append(((int((~valid).sum()), jumps, -margin, int(b0)), q, br, valid))
+    candidates.sort(key=lambda c: c[0])
+    _, q, br, valid = candidates[0]
+    return BranchChoice(q, br, valid)
