@@ -8,19 +8,22 @@ read through the plugin registry. All dictionaries learn from the same
 training windows: stretches of the human platform's 10,000 potential
 trajectories (:func:`stx.core.dictionary.learning.training_windows`).
 
-Every method codes the same windows (0.3 s relative to their start, coded
-in closed loop so no per-window offset is stored) and stores its weights as
-float16. Bytes per second of motion count everything a decoder needs:
+Every method codes windows relative to their start, in closed loop (no
+per-window offset is stored), with float16 weights. Bytes per second of
+motion count everything a decoder needs:
 
-* stx: Lasso codes on the sparse autoencoder's bases (DMP rollouts); per
-  window the support as K bits and a float16 per non-zero; rate control by
-  the per-window error tolerance.
-* PCA: the first k principal components per window (no support needed),
-  k fixed (``pca``) or chosen per window by the same tolerance as stx
-  (``pca-rc``, one byte per window for k).
-* MBDL: scikit-learn's MiniBatchDictionaryLearning, OMP codes with a fixed
-  number of non-zeros (``mbdl``) or by the same tolerance (``mbdl-rc``),
-  stored like stx's.
+* stx: ``encode_path`` with a tolerance (its default use): Lasso codes on the
+  sparse autoencoder's bases (DMP rollouts); per window the support as K
+  bits and a float16 per non-zero; the window duration (0.2-0.5 s) chosen
+  per skill as the one meeting the tolerance in the fewest bytes.
+* PCA (``pca``): the first k principal components of every 0.3 s window, k
+  fixed per clip (no support needed), as PCA is used.
+* MBDL (``mbdl``): scikit-learn's MiniBatchDictionaryLearning, OMP codes
+  with a fixed number of non-zeros per 0.3 s window, stored like stx's.
+* Ablations ``pca-rc`` and ``mbdl-rc``: the same dictionaries given stx's
+  coder features, the per-window tolerance (PCA: one byte per window for
+  k) and the best window duration, i.e. the lower envelope over every
+  duration stx may choose. They show how much of stx's lead is its coder.
 * B-spline: least-squares cubic B-spline per axis with uniform knots and as
   many float32 coefficients as the budget pays for (``bspline``; the
   float16 variant ``bspline16`` is shown for reference, not as a target).
@@ -123,11 +126,18 @@ def omp_coders(components, samples):
     K = len(D)
     support_bytes = K / 8
 
+    def omp(x, **budget):
+        import warnings
+
+        with warnings.catch_warnings():   # "ended prematurely": the budget is not reachable
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return orthogonal_mp_gram(gram, unit @ x, **budget)
+
     def fixed(k):
         def code(x):
             if k == 0 or x @ x == 0:
                 return np.zeros(K), support_bytes
-            c = orthogonal_mp_gram(gram, unit @ x, n_nonzero_coefs=k)
+            c = omp(x, n_nonzero_coefs=k)
             return c, support_bytes + 2 * np.count_nonzero(c)
         return code
 
@@ -137,7 +147,7 @@ def omp_coders(components, samples):
         def code(x):
             if x @ x <= allowed:
                 return np.zeros(K), support_bytes
-            c = orthogonal_mp_gram(gram, unit @ x, tol=allowed, norms_squared=np.array([x @ x]))
+            c = omp(x, tol=allowed, norms_squared=np.array([x @ x]))
             return c, support_bytes + 2 * np.count_nonzero(c)
         return code
 
@@ -191,18 +201,25 @@ def stx_curve(path, dictionary, window=None):
     return curve(pts)
 
 
-def baseline_curves(path, spec, pca_components, mbdl_components):
+def baseline_curves(path, spec, pca_components, mbdl_components, durations=()):
+    """Curves of the baselines: fixed budgets on ``spec``'s windows, and (``-rc``) stx's
+    rate control by tolerance on every window duration in ``durations`` (lower envelope)."""
+    from stx.core.dictionary.windows import WindowSpec
+
     out = {}
-    atoms, fixed, tolerant = pca_coders(pca_components, spec.samples)
-    codec = WindowCodec(atoms, spec)
-    K = len(atoms)
-    out["pca"] = curve([_rate(codec.run(path, fixed(k)), path) for k in range(1, K + 1)])
-    out["pca-rc"] = curve([_rate(codec.run(path, tolerant(t / 1000)), path) for t in TOLERANCES_MM])
-    atoms, fixed, tolerant = omp_coders(mbdl_components, spec.samples)
-    codec = WindowCodec(atoms, spec)
-    out["mbdl"] = curve([_rate(codec.run(path, fixed(k)), path) for k in range(1, K + 1)])
-    out["mbdl-rc"] = curve([_rate(codec.run(path, tolerant(t / 1000)), path)
-                            for t in TOLERANCES_MM])
+    specs = [WindowSpec(d, 0.0, spec.samples, spec.reference) for d in durations or
+             (spec.duration,)]
+    for name, coders, components in (("pca", pca_coders, pca_components),
+                                     ("mbdl", omp_coders, mbdl_components)):
+        atoms, fixed, tolerant = coders(components, spec.samples)
+        codec = WindowCodec(atoms, spec)
+        out[name] = curve([_rate(codec.run(path, fixed(k)), path)
+                           for k in range(1, len(atoms) + 1)])
+        points = []
+        for s in specs:
+            codec = WindowCodec(atoms, s)
+            points += [_rate(codec.run(path, tolerant(t / 1000)), path) for t in TOLERANCES_MM]
+        out[f"{name}-rc"] = curve(points)
     return out
 
 
@@ -225,14 +242,17 @@ def evaluate(clips, dictionary, X, ratios=RATIOS, window=None, out=print):
     """Print the comparison for ``clips`` [(name, CartesianPath)]; returns per-clip results."""
     from stx.core.dictionary.windows import WindowSpec
 
-    spec = WindowSpec(WindowSpec.duration if window is None else window, 0.0,
+    from stx.core.dictionary.skill import DEFAULT_WINDOW, WINDOW_CHOICES
+
+    spec = WindowSpec(DEFAULT_WINDOW if window is None else window, 0.0,
                       dictionary.samples, dictionary.reference)
+    durations = WINDOW_CHOICES if window is None else (window,)
     pca_c, mbdl_c = learn_baselines(X, dictionary.n_bases, 0)
     results = {}
     names = ["stx", "pca", "pca-rc", "mbdl", "mbdl-rc", "bspline", "bspline16"]
     for name, path in clips:
         curves = {"stx": stx_curve(path, dictionary, window)}
-        curves.update(baseline_curves(path, spec, pca_c, mbdl_c))
+        curves.update(baseline_curves(path, spec, pca_c, mbdl_c, durations))
         table = {}
         for ratio in ratios:
             rate = RAW_RATE / ratio

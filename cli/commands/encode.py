@@ -2,27 +2,25 @@
 
 import click
 
-from ..common import echo_json, make_platform, param_option, registry
+from ..common import echo_json, make_platform, param_option
 from ._dictionary_options import learning_options, obtain_dictionary, store_option
 
 
-def read_clip(clip, platform, asf, raw):
-    """The path of CLIP: a ``t,x,y,z`` CSV, or any file a reader of the platform claims."""
-    from pathlib import Path
-
+def read_path(clip, platform, asf, raw):
+    """The path of CLIP: a ``t,x,y,z`` CSV, else the clip as ``stx export`` reads it."""
     from stx.core.dictionary.pathcsv import looks_like_path_csv, read_path_csv
+    from stx.core.errors import InputError
 
     with open(clip, "rb") as handle:
         head = handle.read(4096)
     if looks_like_path_csv(head):
         return read_path_csv(clip, frame=platform.name)
-    options = {}
-    if asf is not None:
-        options["asf"] = Path(asf)
-    if raw:
-        options["raw"] = True
-    reader = registry().reader_for(clip, platform_name=platform.name)
-    return reader.read(Path(clip), platform=None, **options).path
+    if platform.name != "human":
+        raise InputError(f"only CSV t,x,y,z paths can be encoded for platform "
+                         f"{platform.name!r}", source=clip)
+    from ..sources import read_clip
+
+    return read_clip(clip, asf=asf, raw=raw).path
 
 
 @click.command(name="encode")
@@ -38,7 +36,8 @@ def read_clip(clip, platform, asf, raw):
               help="Largest RMS error per window, mm (default 1 mm).")
 @click.option("--raw", is_flag=True, help="Code the unfiltered path.")
 @click.option("--window", type=click.FloatRange(0, min_open=True), default=None,
-              help="Window duration, s (default 0.4).")
+              help="Window duration, s (default: with --tol the one among 0.2-0.5 s "
+                   "that meets it in the fewest bytes; with --nnz 0.3).")
 @click.option("--overlap", type=click.FloatRange(0), default=0.0, show_default=True,
               help="Seconds shared by consecutive windows.")
 @click.option("--dictionary", "dictionary_file", type=click.Path(exists=True, dir_okay=False),
@@ -67,7 +66,7 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
     if nnz is not None and tol is not None:
         raise click.UsageError("give --nnz or --tol, not both")
     plat = make_platform(source, params)
-    path = read_clip(clip, plat, asf, raw)
+    path = read_path(clip, plat, asf, raw)
     if dictionary_file is not None:
         dictionary = MotionDictionary.load(dictionary_file)
         if dictionary.platform and dictionary.platform != plat.name:

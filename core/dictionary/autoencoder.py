@@ -273,7 +273,7 @@ class SparseAutoencoder(TransformerAPI):
                                    np.zeros(K), np.zeros(F)])
         _, singular, vt = np.linalg.svd(Xs - Xs.mean(axis=0), full_matrices=False)
         spread_all = singular / np.sqrt(max(len(Xs) - 1, 1))
-        floor = 1e-3 * max(float(spread_all[0]), 1e-12)
+        floor = 1e-9 * max(float(spread_all[0]), 1e-300)
         # units beyond the data's (numerical) rank read random directions at the floor spread
         n = int(min(K, np.count_nonzero(spread_all > floor)))
         directions = np.zeros((K, F))

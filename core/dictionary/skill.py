@@ -34,6 +34,9 @@ from .windows import WindowSpec, reassemble, resample_windows
 #: relative spread of time steps below which time stamps count as uniform
 UNIFORM_TOLERANCE = 1e-6
 DEFAULT_TOLERANCE = 0.001  # metres, when no budget is given
+#: window durations (s) a tolerance-budgeted encoding chooses from, and the fixed default
+WINDOW_CHOICES = (0.2, 0.25, 0.3, 0.4, 0.5)
+DEFAULT_WINDOW = 0.3
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,7 +199,11 @@ def encode_path(path: CartesianPath, dictionary, nnz: int | None = None,
         Largest RMS error per window, metres (default 1 mm when neither
         budget is given).
     window : float, optional
-        Window duration, seconds (default :class:`WindowSpec`'s).
+        Window duration, seconds. Default: with a tolerance, the duration
+        among :data:`WINDOW_CHOICES` whose skill meets it in the fewest bytes
+        (short windows reach small errors, long ones cost fewer bytes; see
+        benchmarks/bench_rate_distortion.py); with ``nnz``,
+        :data:`DEFAULT_WINDOW`.
     overlap : float
         Seconds shared by consecutive windows.
     platform : str, optional
@@ -210,10 +217,22 @@ def encode_path(path: CartesianPath, dictionary, nnz: int | None = None,
     if not isinstance(path, CartesianPath):
         raise InputError("encode_path needs a CartesianPath")
     nnz, tol = _check_budget(nnz, tol, dictionary.n_bases)
-    spec = WindowSpec(WindowSpec.duration if window is None else float(window), float(overlap),
-                      dictionary.samples, dictionary.reference)
     if len(path) < 2:
         raise InputError(f"a path needs at least 2 samples to be coded, got {len(path)}")
+    if window is None and nnz is None:
+        skills = [_encode(path, dictionary, None, tol, d, overlap, platform)
+                  for d in WINDOW_CHOICES if overlap < d]
+        meeting = [s for s in skills if s.stats["rmse"] <= tol]
+        if meeting:
+            return min(meeting, key=lambda s: (s.payload_bytes, s.stats["rmse"]))
+        return min(skills, key=lambda s: (s.stats["rmse"], s.payload_bytes))
+    return _encode(path, dictionary, nnz, tol, DEFAULT_WINDOW if window is None else window,
+                   overlap, platform)
+
+
+def _encode(path, dictionary, nnz, tol, window, overlap, platform) -> "Skill":
+    """One encoding with a fixed window duration (see :func:`encode_path`)."""
+    spec = WindowSpec(float(window), float(overlap), dictionary.samples, dictionary.reference)
     starts, windows = resample_windows(path.t, path.positions, spec)
     coder = SparseCoder(dictionary.atoms)
     atoms = dictionary.atoms.reshape(dictionary.n_bases, spec.samples, 3)

@@ -45,7 +45,7 @@ class WindowSpec:
         Windows are expressed relative to their first sample or their mean.
     """
 
-    duration: float = 0.4
+    duration: float = 0.3
     overlap: float = 0.0
     samples: int = 33
     reference: str = "start"
