@@ -98,6 +98,11 @@ def main(argv=None):
     for label, atoms in candidates.items():
         b, rms = held_out_quality(atoms, held_out)
         print(f"{label:<44} {b:>12.1f} {1000 * rms:>8.3f}")
+    unit = dictionary.components / np.linalg.norm(dictionary.components, axis=1, keepdims=True)
+    similarity = np.abs(np.sum(unit * candidates["PCA components"], axis=1))
+    print(f"\nthe default's bases against the principal components: |cos| from "
+          f"{similarity.min():.4f} to {similarity.max():.4f} (basis k against component k);")
+    print("started there, 400 iterations of the autoencoder's cost barely move them")
     return 0 if median <= 60 else 1
 
 

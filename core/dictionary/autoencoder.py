@@ -274,10 +274,11 @@ class SparseAutoencoder(TransformerAPI):
         _, singular, vt = np.linalg.svd(Xs - Xs.mean(axis=0), full_matrices=False)
         spread_all = singular / np.sqrt(max(len(Xs) - 1, 1))
         floor = 1e-9 * max(float(spread_all[0]), 1e-300)
-        # units beyond the data's (numerical) rank read random directions at the floor spread
+        # units beyond the data's (numerical) rank read random directions, at the spread of
+        # the weakest real one
         n = int(min(K, np.count_nonzero(spread_all > floor)))
         directions = np.zeros((K, F))
-        spread = np.full(K, floor)
+        spread = np.full(K, float(spread_all[max(n - 1, 0)]) if n else 1.0)
         directions[:n] = vt[:n]
         spread[:n] = spread_all[:n]
         if n < K:
