@@ -1,6 +1,6 @@
 """Rate-distortion on real motion: stx against PCA, MiniBatchDictionaryLearning and a B-spline.
 
-Run: ``.venv/bin/python benchmarks/bench_rate_distortion.py [--raw] [--quick]``
+Run: ``.venv/bin/python benchmarks/bench_rate_distortion.py [--raw] [--quick] [--windows]``
 
 Data: every CMU clip in ../shared/data/cmu (the right hand's path in the
 human arm frame, 120 Hz, filtered as ``stx encode`` codes it unless --raw),
@@ -270,6 +270,35 @@ def evaluate(clips, dictionary, X, ratios=RATIOS, window=None, out=print):
     return results
 
 
+def window_study(clips, dictionary, ratios=RATIOS, out=print):
+    """stx's RMSE with each fixed window duration and overlap, against its automatic choice.
+
+    Justifies the defaults: no overlap (every shared sample is paid twice and
+    buys nothing, because closed-loop windows already join without a jump),
+    and the duration chosen per skill, since short windows reach the smallest
+    errors and long ones spend the fewest bytes.
+    """
+    from stx.core.dictionary.skill import WINDOW_CHOICES, encode_path
+
+    variants = [(d, 0.0) for d in WINDOW_CHOICES] + [(0.3, 0.075), (0.4, 0.1), (0.4, 0.2)]
+    for name, path in clips:
+        curves = {"auto": stx_curve(path, dictionary)}
+        for duration, overlap in variants:
+            pts = []
+            for tol in TOLERANCES_MM:
+                skill = encode_path(path, dictionary, tol=tol / 1000, window=duration,
+                                    overlap=overlap)
+                pts.append((skill.payload_bytes / path.duration, skill.stats["rmse"]))
+            curves[f"{duration:g}/{overlap:g}"] = curve(pts)
+        out(f"\n{name}: stx RMSE (mm) by window duration / overlap (s)")
+        out("  ratio " + " ".join(f"{k:>9}" for k in curves))
+        for ratio in ratios:
+            out(f"  {ratio:>4}x " + " ".join(
+                f"{1000 * at_rate(c, RAW_RATE / ratio):>9.3f}"
+                if not math.isnan(at_rate(c, RAW_RATE / ratio)) else f"{'-':>9}"
+                for c in curves.values()))
+
+
 def verdict(results, out=print):
     """Check the targets; returns True when every one is met."""
     ok = True
@@ -317,6 +346,8 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true", help="first 10 s of each clip")
     parser.add_argument("--window", type=float, default=None, help="window duration, s")
     parser.add_argument("--store", default=None, help="dictionary store (default $STX_HOME)")
+    parser.add_argument("--windows", action="store_true",
+                        help="instead: stx by window duration and overlap (requirement 1)")
     args = parser.parse_args(argv)
     try:
         human, clips = load_clips(args.raw, args.quick)
@@ -328,6 +359,9 @@ def main(argv=None):
     X = training_windows(human, learning_params(**dictionary.params))
     print(f"human dictionary {dictionary.id}: {dictionary.n_bases} bases, {len(X)} training "
           f"windows ({time.perf_counter() - started:.1f} s to load or learn)")
+    if args.windows:
+        window_study(clips, dictionary)
+        return 0
     results = evaluate(clips, dictionary, X, window=args.window)
     return 0 if verdict(results) else 1
 

@@ -240,7 +240,7 @@ class SparseAutoencoder(TransformerAPI):
         self.mean_ = X.mean(axis=0)
         self.input_map_, self.output_map_ = self._preprocessing(X - self.mean_)
         Xs = (X - self.mean_) @ self.input_map_
-        F, K = Xs.shape[1], int(self.n_components)
+        K = int(self.n_components)
         net = _Network(Xs, K, float(self.sparsity), float(self.beta), float(self.weight_decay))
         theta0 = self._initial_weights(Xs, K, rng)
         with _single_threaded_blas():
