@@ -96,6 +96,20 @@ def test_sparsity_pulls_mean_activation_to_rho():
     assert deviation[5.0] < 0.05 < deviation[0.0]
 
 
+def test_satisfies_the_dictionary_interface():
+    X, _ = low_rank_windows(80)
+    sae = SparseAutoencoder(5, max_iter=20, random_state=0).fit(X)
+    assert sae.components_.shape == (5, X.shape[1])
+    codes = sae.transform(X)
+    assert codes.shape == (80, 5) and ((codes > 0) & (codes < 1)).all()
+    assert sae.inverse_transform(codes).shape == X.shape
+    np.testing.assert_allclose(sae.inverse_transform(codes), codes @ sae.components_ + sae.intercept_)
+    with pytest.raises(ValueError, match="features"):
+        sae.transform(X[:, :-3])          # windows shorter than the bases
+    with pytest.raises(ValueError, match="NaN"):
+        sae.transform(np.where(X == X[0, 4], np.nan, X))
+
+
 def test_seeded_and_reproducible():
     X, _ = low_rank_windows(100)
     a = SparseAutoencoder(4, random_state=3, max_iter=40).fit(X).components_

@@ -102,6 +102,23 @@ def test_time_scale_and_rate():
     np.testing.assert_allclose(at50.positions[::5], plain.positions[::12][:21], atol=1e-9)
 
 
+def test_a_goal_for_a_cyclic_skill_translates_instead_of_scaling():
+    d = small_dictionary()
+    t = np.linspace(0, 4, 401)
+    wipe = CartesianPath(t, np.stack([0.5 + 0.15 * np.sin(2 * np.pi * t), 0.02 * t,
+                                      0.3 + 0.05 * np.cos(2 * np.pi * t)], 1), frame="motoman")
+    skill = encode_path(wipe, d, tol=0.001)
+    plain = decode_skill(skill, d)
+    offset = np.array([0.0, 0.2, 0.1])
+    moved = decode_skill(skill, d, goal=plain.positions[-1] + offset)
+    np.testing.assert_allclose(moved.positions[-1], plain.positions[-1] + offset, atol=1e-9)
+    # the wiping keeps its size: the path moves by at most the offset
+    shift = np.linalg.norm(moved.positions - plain.positions, axis=1)
+    assert shift.max() <= np.linalg.norm(offset) + 1e-9
+    np.testing.assert_allclose(np.ptp(moved.positions[:, 0]), np.ptp(plain.positions[:, 0]),
+                               rtol=1e-6)
+
+
 def test_a_goal_for_a_skill_that_returns_to_its_start():
     d = small_dictionary()
     t = np.linspace(0, 2, 201)
@@ -131,6 +148,23 @@ def test_overlapping_windows():
     skill = encode_path(path, d, tol=0.001, window=0.4, overlap=0.1)
     assert skill.window.overlap == pytest.approx(0.1)
     assert skill.stats["rmse"] < 0.002
+
+
+def test_a_path_shorter_than_one_window():
+    d = small_dictionary()
+    path = CartesianPath([0.0, 0.02, 0.05], [[0.5, 0.0, 0.3], [0.501, 0.001, 0.3],
+                                            [0.503, 0.002, 0.301]], frame="motoman")
+    skill = encode_path(path, d, tol=0.0001)
+    assert skill.n_windows == 1
+    decoded = decode_skill(skill, d)
+    np.testing.assert_allclose(decoded.t, path.t, atol=1e-12)
+    np.testing.assert_allclose(decoded.positions, path.positions, atol=2e-4)
+
+
+def test_automatic_window_skips_durations_an_overlap_does_not_fit():
+    d = small_dictionary()
+    skill = encode_path(robot_path(), d, tol=0.001, overlap=0.1)   # fits 0.2 s and 0.4 s only
+    assert skill.window.duration in (0.2, 0.4)
 
 
 def test_non_uniform_time_stamps_are_kept():

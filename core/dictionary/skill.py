@@ -220,8 +220,17 @@ def encode_path(path: CartesianPath, dictionary, nnz: int | None = None,
     if len(path) < 2:
         raise InputError(f"a path needs at least 2 samples to be coded, got {len(path)}")
     if window is None and nnz is None:
-        skills = [_encode(path, dictionary, None, tol, d, overlap, platform)
-                  for d in WINDOW_CHOICES if overlap < d]
+        skills = []
+        for duration in WINDOW_CHOICES:
+            try:
+                spec = WindowSpec(duration, float(overlap), dictionary.samples,
+                                  dictionary.reference)
+            except InputError:   # this overlap does not fit that duration's sample steps
+                continue
+            skills.append(_encode(path, dictionary, None, tol, spec.duration, overlap, platform))
+        if not skills:
+            raise InputError(f"an overlap of {overlap!r} s fits none of the window durations "
+                             f"{', '.join(f'{d:g}' for d in WINDOW_CHOICES)} s; give --window")
         meeting = [s for s in skills if s.stats["rmse"] <= tol]
         if meeting:
             return min(meeting, key=lambda s: (s.payload_bytes, s.stats["rmse"]))
@@ -280,14 +289,19 @@ def check_dictionary(skill: Skill, dictionary) -> None:
                          f"{dictionary.samples}")
 
 
+#: a new goal turns and scales the path only when the skill's start-to-goal displacement is
+#: at least this fraction of its extent (a reach); otherwise (a cyclic motion such as
+#: wiping, which ends near where it began) scaling by the ratio of displacements would
+#: blow the motion up, so the path is translated and the rest of the goal offset blended in
+REACH_FRACTION = 0.5
+
+
 def _similarity(displacement, new_displacement, extent):
-    """The similarity used for a new goal (see :class:`~.dmp.DMP` "similarity")."""
+    """The similarity used for a new goal, or None when the skill is not a reach."""
     from .dmp import smallest_rotation
 
-    # below 1 % of the path's extent the direction of travel is noise, not intent
-    floor = 1e-2 * max(extent, 1e-9)
     old, new = np.linalg.norm(displacement), np.linalg.norm(new_displacement)
-    if old <= floor or new <= floor:
+    if old < REACH_FRACTION * extent or old <= 1e-9 or new <= 1e-9:
         return None
     return (new / old) * smallest_rotation(displacement, new_displacement)
 
@@ -331,9 +345,12 @@ def decode_skill(skill: Skill, dictionary, goal=None, start=None, time_scale: fl
     dictionary : MotionDictionary
         Must be the one the skill was coded with (else InputError).
     goal, start : array-like, shape (3,), optional
-        New goal and start, metres. A new start alone translates the path;
-        a new goal turns and scales it about its start (the bases' DMPs are
-        all moved by that one similarity), so its shape is kept.
+        New goal and start, metres. A new start alone translates the path.
+        A new goal turns and scales a reach (a skill whose start-to-goal
+        displacement is at least :data:`REACH_FRACTION` of its extent) about
+        its start, every basis DMP moved by that one similarity, so its shape
+        is kept; any other skill is translated and the remaining offset
+        blended in along a minimum-jerk ramp, keeping its shape and size.
     time_scale : float
         Multiplies every duration (2 = twice as slow).
     rate : float, optional
@@ -364,8 +381,8 @@ def decode_skill(skill: Skill, dictionary, goal=None, start=None, time_scale: fl
         new_goal = p_end + (new_start - p0) if goal is None else _point(goal, "goal")
         S = _similarity(p_end - p0, new_goal - new_start, float(np.ptp(plain, axis=0).max()))
         if S is None:
-            # the skill ends where it began: no direction to turn it by; translate
-            # it and blend the rest of the goal offset in smoothly
+            # not a reach: translate it and blend the rest of the goal offset in over the
+            # whole motion (minimum-jerk), so its shape and size are kept
             ramp_to = new_goal - (new_start + (p_end - p0))
     positions = _reassembled(skill, dictionary, codes, S, new_start, time_scale, t_out)
     if ramp_to is not None and t_out.size > 1:
