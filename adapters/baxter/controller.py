@@ -1,0 +1,91 @@
+"""Baxter's controller: IK, retiming, playback files (the ``stx_controllers`` hook).
+
+Pipeline for a Cartesian path in Baxter's ``base`` frame::
+
+    ik(path) -> joint waypoints -> retime within the limits (100 Hz)
+             -> write(.csv playback file | .json ROS JointTrajectory)
+
+and ``read`` turns either file back into the right arm's trajectory, which is
+what ``stx verify OUT.csv --to baxter`` checks.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from stx.core.errors import InputError
+from stx.core.path import CartesianPath
+from stx.core.trajectory import JointTrajectory
+
+from .ik import BaxterIK, IKResult
+from .playback import parse_playback, write_playback
+from .ros_json import looks_like_ros_json, read_ros_json, write_ros_json
+
+
+class BaxterController:
+    """Drives a :class:`~stx.adapters.baxter.BaxterRightArm` instance.
+
+    Parameters
+    ----------
+    platform : BaxterRightArm
+    """
+
+    platform_name = "baxter"
+    formats = (".csv", ".json")
+
+    def __init__(self, platform):
+        self.platform = platform
+        self._ik = None
+
+    @property
+    def ik_solver(self) -> BaxterIK:
+        if self._ik is None:
+            self._ik = BaxterIK(self.platform)
+        return self._ik
+
+    def ik(self, path: CartesianPath, orientation: str = "free", elbow="auto", **options) -> IKResult:
+        """Joint waypoints for ``path``; see :meth:`BaxterIK.solve` for the
+        options (``q0``, ``rotation``, ``on_unreachable``) and the report.
+        Returns ``IKResult(trajectory, report)``; the trajectory keeps the
+        path's time stamps and has no velocities (retime it)."""
+        return self.ik_solver.solve(path, orientation=orientation, elbow=elbow, **options)
+
+    def retime(self, waypoints: JointTrajectory, limits=None, rate_hz: float | None = None):
+        """The waypoints retimed within ``limits`` (the platform's by default),
+        sampled at ``rate_hz`` (the controller's 100 Hz by default)."""
+        from stx.core.retiming import retime
+
+        retimed = retime(waypoints.positions, limits or self.platform.limits)
+        return retimed.to_trajectory(rate_hz or self.platform.controller_rate)
+
+    def solve(self, path: CartesianPath, orientation: str = "free", elbow="auto",
+              limits=None, rate_hz: float | None = None, **options) -> JointTrajectory:
+        """IK then retiming: a limit-respecting trajectory sampled at ``rate_hz``."""
+        trajectory, _ = self.ik(path, orientation=orientation, elbow=elbow, **options)
+        return self.retime(trajectory, limits, rate_hz)
+
+    def write(self, trajectory: JointTrajectory, destination, **options) -> list:
+        """Write ``trajectory`` by the destination's suffix; returns ``[path]``.
+
+        ``.csv``: the playback file (options ``left`` (7 rad, the left arm's
+        pose), ``left_gripper``, ``right_gripper`` (percent)). ``.json``: the
+        ROS JointTrajectory (option ``indent``). LimitError beyond the limits.
+        """
+        destination = Path(destination)
+        suffix = destination.suffix.lower()
+        if suffix == ".csv":
+            return [write_playback(trajectory, destination, self.platform, **options)]
+        if suffix == ".json":
+            return [write_ros_json(trajectory, destination, self.platform, **options)]
+        raise InputError(f"Baxter writes {' or '.join(self.formats)} files, not {suffix or 'no suffix'!r}",
+                         source=destination)
+
+    def read(self, file) -> JointTrajectory:
+        """The right arm's trajectory from a playback CSV or a trajectory JSON
+        (chosen by content). Bad files raise InputError with file and line."""
+        file = Path(file)
+        with open(file, "rb") as handle:
+            head = handle.read(4096)
+        if looks_like_ros_json(head) or head.lstrip().startswith(b"{"):
+            return read_ros_json(file, self.platform)
+        return parse_playback(file).right_arm(self.platform)

@@ -1,0 +1,269 @@
+"""The CasADi expressions of Baxter's IK problem, built once per arm model.
+
+One frame of the path is the nonlinear program
+
+    minimize    H(q) = w_prev/2 |q - q_anchor|^2
+                     + w_limit/2 sum_j ((q_j - mid_j) / half_j)^2
+                     + 1/2 |r_swivel(q)|^2
+    subject to  task(q) = target          (position; orientation too when asked)
+                lower <= q <= upper
+
+where ``q_anchor`` is the previous frame's solution (continuity), the second
+term keeps the joints away from their limits, and ``r_swivel`` (3,) pulls the
+elbow towards a target swivel angle (see :mod:`.swivel`), weighted per frame.
+
+:func:`build_step` turns a fixed number of equality-constrained Gauss-Newton
+(SQP) iterations on that program into one CasADi function: each iteration
+solves the KKT system by a Schur complement with hand-written Cholesky
+factorizations (exact on the constraint, no penalty), then a second pass
+with the joints that would leave their limits fixed at the limit (a one-step
+active set), then clips to the limits. :func:`build_nlp` states the same
+program for IPOPT, which checks frames the fast step leaves unsolved.
+
+Units: radians, metres. Matrices are column-major inside CasADi parameters.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: fk_all frame indices of the points that define Baxter's arm plane
+SHOULDER, ELBOW, WRIST = 1, 3, 5
+#: reference direction of the swivel angle: straight down in Baxter's base frame
+REFERENCE = (0.0, 0.0, -1.0)
+#: elbow offset (a fraction of the upper arm) below which the arm counts as straight
+STRAIGHT = 0.1
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Weights of the secondary objective (all dimensionless per rad^2).
+
+    prev : pull towards the previous frame's configuration
+    limit : pull towards the middle of each joint's range
+    swivel : pull of the elbow's swivel angle towards its target (per frame
+        it is multiplied by the target's confidence in [0, 1])
+    damping : Tikhonov term on the step and Schur regularization
+    """
+
+    prev: float = 0.1
+    limit: float = 0.005
+    swivel: float = 1.0
+    damping: float = 1e-9
+
+
+def _rot(axis, angle, ca):
+    """Rotation matrix (SX) about a constant unit ``axis`` by symbolic ``angle``."""
+    c, s = ca.cos(angle), ca.sin(angle)
+    if np.allclose(axis, (0, 0, 1)):
+        return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return ca.DM(np.eye(3)) + s * ca.DM(k) + (1 - c) * ca.DM(k @ k)
+
+
+def chain_frames(chain, q, ca):
+    """Symbolic FK of a :class:`~stx.core.kinematics.SerialChain`.
+
+    Returns (joint positions list of (3,1), joint axes list of (3,1),
+    tool position (3,1), tool rotation (3,3)), base frame.
+    """
+    rot = ca.DM(chain.base[:3, :3])
+    pos = ca.DM(chain.base[:3, 3])
+    origins, axes = [], []
+    for k, joint in enumerate(chain.joints):
+        pos = pos + ca.mtimes(rot, ca.DM(joint.origin[:3, 3]))
+        rot = ca.mtimes(rot, ca.DM(joint.origin[:3, :3]))
+        rot = ca.mtimes(rot, _rot(joint.axis, q[k] + joint.offset, ca))
+        origins.append(pos)
+        axes.append(ca.mtimes(rot, ca.DM(joint.axis)))
+    tool_pos = pos + ca.mtimes(rot, ca.DM(chain.tool[:3, 3]))
+    tool_rot = ca.mtimes(rot, ca.DM(chain.tool[:3, :3]))
+    return origins, axes, tool_pos, tool_rot
+
+
+def swivel_residual(origins, swivel_params, ca):
+    """Residual (3,1) whose squared norm is w |n|^2 / (|n|^2 + (c L)^2) * 4 sin^2(dpsi/2).
+
+    ``n`` is the elbow's offset from the shoulder-wrist line, ``L`` the
+    upper-arm length, ``dpsi`` the difference between the arm's swivel angle
+    and the target; ``swivel_params`` is (cos psi*, sin psi*, sqrt(w)). For a
+    bent arm (|n| >> c L, c = :data:`STRAIGHT`) the cost is w 4 sin^2(dpsi/2),
+    about w dpsi^2; it fades out as the arm straightens and the angle loses
+    its meaning.
+    """
+    s, e, w = origins[SHOULDER], origins[ELBOW], origins[WRIST]
+    u = (w - s) / ca.norm_2(w - s)
+    ref = ca.DM(REFERENCE)
+    r_perp = ref - ca.dot(ref, u) * u
+    r_perp = r_perp / ca.sqrt(ca.dot(r_perp, r_perp) + 1e-12)
+    n = (e - s) - ca.dot(e - s, u) * u
+    length = ca.norm_2(e - s)
+    target_dir = swivel_params[0] * r_perp + swivel_params[1] * ca.cross(u, r_perp)
+    n_norm = ca.sqrt(ca.dot(n, n) + 1e-16)
+    scale = ca.sqrt(ca.dot(n, n) + (STRAIGHT * length) ** 2)
+    return swivel_params[2] * (n - n_norm * target_dir) / scale
+
+
+def _cholesky_solve(a, b, ca):
+    """Solve a b-by-columns SPD system with an unrolled Cholesky factorization (SX)."""
+    n = a.shape[0]
+    low = [[None] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(i + 1):
+            acc = a[i, j]
+            for k in range(j):
+                acc = acc - low[i][k] * low[j][k]
+            low[i][j] = ca.sqrt(acc) if i == j else acc / low[j][j]
+    cols = []
+    for c in range(b.shape[1]):
+        y = [None] * n
+        for i in range(n):
+            acc = b[i, c]
+            for k in range(i):
+                acc = acc - low[i][k] * y[k]
+            y[i] = acc / low[i][i]
+        x = [None] * n
+        for i in reversed(range(n)):
+            acc = y[i]
+            for k in range(i + 1, n):
+                acc = acc - low[k][i] * x[k]
+            x[i] = acc / low[i][i]
+        cols.append(ca.vertcat(*x))
+    return ca.horzcat(*cols)
+
+
+def _kkt_step(hess, grad, jac, err, damping, ca):
+    """Step of min 1/2 dq'H dq + g'dq s.t. J dq = e, by the Schur complement."""
+    m = jac.shape[0]
+    sol = _cholesky_solve(hess, ca.horzcat(jac.T, grad), ca)
+    h_jt, h_g = sol[:, :m], sol[:, m]
+    schur = ca.mtimes(jac, h_jt) + damping * ca.DM.eye(m)
+    nu = _cholesky_solve(schur, err + ca.mtimes(jac, h_g), ca)
+    return ca.mtimes(h_jt, nu) - h_g
+
+
+class ProblemModel:
+    """Symbolic pieces of the IK problem for one arm model.
+
+    Parameters
+    ----------
+    platform : ChainPlatform
+        The arm (its chain and limits).
+    weights : Weights
+    """
+
+    N_TARGET = 3 + 9 + 3  # position, rotation (column-major), swivel (cos, sin, sqrt weight)
+
+    def __init__(self, platform, weights: Weights = Weights()):
+        import casadi as ca
+
+        self.ca = ca
+        self.platform = platform
+        self.weights = weights
+        self.dof = platform.dof
+        lim = platform.limits
+        self.lower, self.upper = np.asarray(lim.lower), np.asarray(lim.upper)
+        self.mid = (self.lower + self.upper) / 2
+        self.half = (self.upper - self.lower) / 2
+
+    def task(self, q, target, orientation: bool):
+        """(error (3 or 6,1) = target - task(q), Jacobian, origins) for symbolic q."""
+        ca = self.ca
+        origins, axes, p, rot = chain_frames(self.platform.chain, q, self.ca)
+        err = target[0:3] - p
+        cols = [ca.cross(z, p - o) for z, o in zip(axes, origins)]
+        jac = ca.horzcat(*cols)
+        if orientation:
+            rt = ca.reshape(target[3:12], 3, 3)
+            e_rot = 0.5 * sum(ca.cross(rot[:, i], rt[:, i]) for i in range(3))
+            err = ca.vertcat(err, e_rot)
+            jac = ca.vertcat(jac, ca.horzcat(*axes))
+        return err, jac, origins
+
+    def objective_terms(self, q, anchor, origins, swivel_params):
+        """(gradient (dof,1), Gauss-Newton Hessian (dof,dof), value) of H at q."""
+        ca, w = self.ca, self.weights
+        r_sw = swivel_residual(origins, swivel_params, ca)
+        j_sw = ca.jacobian(r_sw, q)
+        inv_half2 = ca.DM(1.0 / self.half ** 2)
+        grad = w.prev * (q - anchor) + w.limit * inv_half2 * (q - ca.DM(self.mid)) \
+            + ca.mtimes(j_sw.T, r_sw)
+        diag = w.prev + w.limit * inv_half2 + w.damping
+        hess = ca.diag(diag) + ca.mtimes(j_sw.T, j_sw)
+        value = 0.5 * w.prev * ca.sumsqr(q - anchor) \
+            + 0.5 * w.limit * ca.sumsqr((q - ca.DM(self.mid)) / ca.DM(self.half)) \
+            + 0.5 * ca.sumsqr(r_sw)
+        return grad, hess, value
+
+    def iteration(self, q, anchor, target, orientation: bool, max_step: float):
+        """One bounded SQP iteration: the new q (SX)."""
+        ca = self.ca
+        lb, ub = ca.DM(self.lower), ca.DM(self.upper)
+        err, jac, origins = self.task(q, target, orientation)
+        grad, hess, _ = self.objective_terms(q, anchor, origins, target[12:15])
+        damping = self.weights.damping + ca.sumsqr(err[0:3]) * 1e-2
+        dq0 = _kkt_step(hess, grad, jac, err, damping, ca)
+        # joints that would leave their range are fixed at the limit; re-solve for the rest
+        trial = q + dq0
+        fixed = ca.logic_or(trial > ub, trial < lb)
+        free = 1 - fixed
+        d_fix = fixed * (ca.fmin(ca.fmax(trial, lb), ub) - q)
+        hess_f = ca.mtimes(ca.mtimes(ca.diag(free), hess), ca.diag(free)) + ca.diag(fixed)
+        grad_f = free * (grad + ca.mtimes(hess, d_fix))
+        jac_f = ca.mtimes(jac, ca.diag(free))
+        dq = free * _kkt_step(hess_f, grad_f, jac_f, err - ca.mtimes(jac, d_fix), damping, ca) \
+            + d_fix
+        scale = ca.fmin(1.0, max_step / (ca.mmax(ca.fabs(dq)) + 1e-300))
+        return ca.fmin(ca.fmax(q + scale * dq, lb), ub)
+
+    def build_step(self, orientation: bool, iterations: int, max_step: float = 0.4):
+        """CasADi functions of ``iterations`` SQP iterations.
+
+        Returns (refine, advance):
+
+        * ``refine(q_init (dof), anchor (dof), target (15)) -> q (dof)``;
+        * ``advance(x (2 dof) = [q_prev; q_before], target (15)) -> x_next``,
+          warm-started by linear extrapolation ``2 q_prev - q_before``,
+          anchored at ``q_prev``; ``x_next = [q; q_prev]``, made for
+          ``Function.mapaccum`` along a path.
+        """
+        ca, n = self.ca, self.dof
+        q0, anchor = ca.SX.sym("q0", n), ca.SX.sym("anchor", n)
+        target = ca.SX.sym("target", self.N_TARGET)
+        q_sym = ca.SX.sym("q", n)
+        one = ca.Function("iteration", [q_sym, anchor, target],
+                          [self.iteration(q_sym, anchor, target, orientation, max_step)])
+        q = q0
+        for _ in range(iterations):
+            q = one(q, anchor, target)
+        refine = ca.Function("refine", [q0, anchor, target], [q])
+        x = ca.SX.sym("x", 2 * n)
+        guess = ca.fmin(ca.fmax(2 * x[:n] - x[n:], ca.DM(self.lower)), ca.DM(self.upper))
+        q_new = refine(guess, x[:n], target)
+        advance = ca.Function("advance", [x, target], [ca.vertcat(q_new, x[:n])])
+        return refine, advance
+
+    def build_nlp(self, orientation: bool, objective: str = "secondary"):
+        """The same frame problem as an IPOPT ``nlpsol`` with parameters.
+
+        ``objective="secondary"``: minimize H s.t. task(q) = target (the
+        problem the fast step solves). ``objective="distance"``: minimize the
+        task error squared (metres^2, plus rad^2 for orientation) with a tiny
+        pull to the anchor, s.t. the limits only: the closest reachable pose,
+        used to report unreachable frames. Parameters: [target (15); anchor (dof)].
+        """
+        ca, n = self.ca, self.dof
+        q = ca.SX.sym("q", n)
+        par = ca.SX.sym("p", self.N_TARGET + n)
+        target, anchor = par[:self.N_TARGET], par[self.N_TARGET:]
+        err, _, origins = self.task(q, target, orientation)
+        _, _, value = self.objective_terms(q, anchor, origins, target[12:15])
+        opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
+                "ipopt.tol": 1e-12, "ipopt.max_iter": 200}
+        if objective == "secondary":
+            nlp = {"x": q, "p": par, "f": value, "g": err}
+        else:
+            nlp = {"x": q, "p": par, "f": ca.sumsqr(err) + 1e-10 * ca.sumsqr(q - anchor)}
+        return ca.nlpsol(f"baxter_ik_{objective}", "ipopt", nlp, opts)

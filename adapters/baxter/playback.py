@@ -1,0 +1,213 @@
+"""Baxter's joint trajectory CSV: what ``joint_recorder.py`` writes and the
+``joint_trajectory_file_playback.py`` / ``joint_position_file_playback.py``
+scripts of ``baxter_examples`` read (shared/reference/baxter.md section 4).
+
+One header line, then one row per sample with 17 columns::
+
+    time,left_s0,...,left_w2,left_gripper,right_s0,...,right_w2,right_gripper
+
+``time`` is seconds from the start of the file, printed with ``%f`` (6
+decimals) as the recorder does; joint angles in radians (written with
+Python's shortest round-trip repr); grippers in percent, 0 closed to 100
+open. stx moves the right arm; the left arm holds one pose (by default
+``move_to_neutral``'s) and both grippers hold one value (by default 100.0,
+open, which is also what the playback script needs when there is no gripper).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+
+from stx.core.atomic import write_text_atomic
+from stx.core.errors import InputError, LimitError
+from stx.core.trajectory import JointTrajectory
+from stx.core.verification import verify_trajectory
+
+from .platform import JOINT_NAMES, NEUTRAL
+
+ARM_JOINTS = JOINT_NAMES
+COLUMNS = ("time",) + tuple(f"left_{j}" for j in ARM_JOINTS) + ("left_gripper",) \
+    + tuple(f"right_{j}" for j in ARM_JOINTS) + ("right_gripper",)
+HEADER = ",".join(COLUMNS)
+TIME_DECIMALS = 6  # %f
+
+
+def right_arm_names(platform) -> tuple:
+    """File names (``right_s0``...) of the platform's joints, in its order."""
+    return tuple(f"right_{j}" for j in platform.joint_names)
+
+
+def arm_trajectory(trajectory: JointTrajectory, platform) -> JointTrajectory:
+    """``trajectory`` with the platform's joint names and order.
+
+    Accepts the platform's names (``s0``...) or the files' (``right_s0``...),
+    in any order; anything else is an InputError.
+    """
+    names = tuple(trajectory.joint_names)
+    want = tuple(platform.joint_names)
+    bare = tuple(n[len("right_"):] if n.startswith("right_") else n for n in names)
+    if sorted(bare) != sorted(want):
+        raise InputError(f"trajectory joints {list(names)} are not {platform.name}'s right arm "
+                         f"{list(want)}")
+    order = [bare.index(j) for j in want]
+
+    def pick(a):
+        return None if a is None else a[:, order]
+
+    return JointTrajectory(trajectory.t, trajectory.positions[:, order], want,
+                           pick(trajectory.velocities), pick(trajectory.accelerations))
+
+
+def check_writable(trajectory: JointTrajectory, platform, what: str) -> None:
+    """Raise LimitError when ``trajectory`` breaks the platform's position or
+    velocity limits (the check ``stx verify`` makes on the file)."""
+    report = verify_trajectory(platform, trajectory)
+    if not report.ok:
+        v = report.violations[0]
+        unit = "rad" if v["kind"] == "position" else "rad/s"
+        raise LimitError(f"refusing to write {what}: {len(report.violations)} limit violations, "
+                         f"first at sample {v['sample']}: joint {v['joint']} {v['kind']} "
+                         f"{v['value']:.6g} {unit} beyond {v['limit']:.6g} {unit}")
+
+
+def _pose(values, name: str, platform) -> np.ndarray:
+    q = np.asarray(values, dtype=float)
+    if q.shape != (platform.dof,) or not np.isfinite(q).all():
+        raise InputError(f"{name} must be {platform.dof} finite joint angles (rad)")
+    platform.limits.check_positions(q, what=name)  # Baxter's arms have the same limits
+    return q
+
+
+def _gripper(value, name: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number in [0, 100], got {value!r}") from None
+    if not 0.0 <= v <= 100.0:
+        raise InputError(f"{name} must be in [0, 100] percent, got {v!r}")
+    return v
+
+
+def format_playback(trajectory: JointTrajectory, platform, left=NEUTRAL,
+                    left_gripper: float = 100.0, right_gripper: float = 100.0) -> str:
+    """The CSV text for ``trajectory`` (the right arm, radians, seconds).
+
+    Time is written from 0 (the first sample) with 6 decimals. Raises
+    LimitError when the trajectory, as written, breaks the limits, and
+    InputError for samples closer than the 1 microsecond the time column resolves.
+    """
+    traj = arm_trajectory(trajectory, platform)
+    left_q = _pose(left, "left arm pose", platform)
+    grips = (_gripper(left_gripper, "left gripper"), _gripper(right_gripper, "right gripper"))
+    t = np.round(traj.t - traj.t[0], TIME_DECIMALS)
+    if (np.diff(t) <= 0).any():
+        i = int(np.argmax(np.diff(t) <= 0)) + 1
+        raise InputError(f"samples {i - 1} and {i} are closer than the CSV's 1 us time resolution")
+    check_writable(JointTrajectory(t, traj.positions, traj.joint_names), platform,
+                   "the playback file")
+    left_cells = ",".join(repr(float(v)) for v in left_q)
+    out = io.StringIO()
+    out.write(HEADER + "\n")
+    for ti, row in zip(t, traj.positions):
+        right = ",".join(repr(float(v)) for v in row)
+        out.write(f"{ti:.{TIME_DECIMALS}f},{left_cells},{grips[0]!r},{right},{grips[1]!r}\n")
+    return out.getvalue()
+
+
+def write_playback(trajectory: JointTrajectory, destination, platform, **options) -> Path:
+    """Write the playback CSV atomically; returns its path. Options as :func:`format_playback`."""
+    return write_text_atomic(destination, format_playback(trajectory, platform, **options),
+                             newline="\n")
+
+
+class PlaybackFile:
+    """A parsed playback CSV: time (n,), every column by name (n,), line numbers."""
+
+    def __init__(self, t, columns: dict, source: str):
+        self.t = t
+        self.columns = columns
+        self.source = source
+
+    def right_arm(self, platform) -> JointTrajectory:
+        q = np.column_stack([self.columns[n] for n in right_arm_names(platform)])
+        return JointTrajectory(self.t, q, platform.joint_names)
+
+    def notes(self) -> dict:
+        left = [float(self.columns[f"left_{j}"][0]) for j in ARM_JOINTS]
+        return {"format": "baxter-csv", "samples": int(self.t.size),
+                "rate": float(1 / np.median(np.diff(self.t))) if self.t.size > 1 else None,
+                "left_start": left,
+                "left_moves": bool(any(np.ptp(self.columns[f"left_{j}"]) > 0 for j in ARM_JOINTS)),
+                "grippers": {g: [float(self.columns[g].min()), float(self.columns[g].max())]
+                             for g in ("left_gripper", "right_gripper")}}
+
+
+def header_columns(first_line: str) -> list:
+    return [c.strip() for c in first_line.strip().lstrip("\ufeff").split(",")]
+
+
+def looks_like_playback(first_line: str) -> bool:
+    """True when a header line has ``time`` and every right-arm column."""
+    cols = set(header_columns(first_line))
+    return "time" in cols and all(f"right_{j}" in cols for j in ARM_JOINTS)
+
+
+def parse_playback(path) -> PlaybackFile:
+    """Read a playback CSV. InputError (file and line) for a missing column,
+    a short row, a non-numeric or non-finite cell, or time that does not increase."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not a text file ({exc.reason})", source=path) from None
+    lines = text.splitlines()
+    if not lines or not lines[0].strip():
+        raise InputError("the file is empty (no header line)", source=path, line=1)
+    names = header_columns(lines[0])
+    missing = [c for c in COLUMNS if c not in names]
+    if missing:
+        raise InputError(f"missing column{'s' if len(missing) > 1 else ''} "
+                         f"{', '.join(missing)} (a Baxter playback file has 17: time, left_s0..left_w2, "
+                         "left_gripper, right_s0..right_w2, right_gripper)",
+                         source=path, line=1)
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise InputError(f"column {dup[0]!r} appears twice", source=path, line=1)
+    index = [names.index(c) for c in COLUMNS]
+    rows, prev = [], -math.inf
+    for number, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        cells = line.split(",")
+        if len(cells) != len(names):
+            raise InputError(f"{len(cells)} values, expected {len(names)} (one per column)",
+                             source=path, line=number)
+        values = []
+        for k in index:
+            try:
+                v = float(cells[k])
+            except ValueError:
+                raise InputError(f"{names[k]}: {cells[k].strip()!r} is not a number",
+                                 source=path, line=number) from None
+            if not math.isfinite(v):
+                raise InputError(f"{names[k]}: {v} is not a finite number", source=path, line=number)
+            values.append(v)
+        if values[0] <= prev:
+            raise InputError(f"time {values[0]:.6f} s does not increase (previous row "
+                             f"{prev:.6f} s)", source=path, line=number)
+        prev = values[0]
+        rows.append(values)
+    if not rows:
+        raise InputError("no data rows after the header", source=path, line=2)
+    data = np.array(rows)
+    return PlaybackFile(data[:, 0], {c: data[:, k] for k, c in enumerate(COLUMNS) if k},
+                        str(path))
+
+
+def read_playback(path, platform) -> JointTrajectory:
+    """The right arm's trajectory (rad, s from the file's time column) of a playback CSV."""
+    return parse_playback(path).right_arm(platform)

@@ -1,0 +1,138 @@
+"""A joint trajectory as JSON shaped like ROS ``trajectory_msgs/JointTrajectory``.
+
+The message's fields, as ``rospy_message_converter`` or ``rosbridge`` spell
+them, so a few lines of Python on the robot's side turn the file into a
+``FollowJointTrajectory`` goal for ``robot/limb/right/follow_joint_trajectory``::
+
+    {"header": {"seq": 0, "stamp": {"secs": 0, "nsecs": 0}, "frame_id": "base"},
+     "joint_names": ["right_s0", ..., "right_w2"],
+     "points": [{"positions": [...], "velocities": [...], "accelerations": [...],
+                 "effort": [], "time_from_start": {"secs": 0, "nsecs": 10000000}}, ...]}
+
+Units as in ROS: radians, rad/s, rad/s^2; ``time_from_start`` is seconds
+plus nanoseconds from the first point (0). Velocities and accelerations are
+the trajectory's own (a retimed trajectory has them); when it has none they
+are estimated by central differences (``numpy.gradient``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from stx.core.atomic import write_text_atomic
+from stx.core.errors import InputError
+from stx.core.trajectory import JointTrajectory
+
+from .playback import arm_trajectory, check_writable, right_arm_names
+
+NANO = 1_000_000_000
+
+
+def _duration(seconds: float) -> dict:
+    ns = int(round(seconds * NANO))
+    return {"secs": ns // NANO, "nsecs": ns % NANO}
+
+
+def to_message(trajectory: JointTrajectory, platform, frame_id: str = "base") -> dict:
+    """The JointTrajectory message (a dict) for the right arm; LimitError beyond the limits."""
+    traj = arm_trajectory(trajectory, platform)
+    t = traj.t - traj.t[0]
+    stamps = [_duration(v) for v in t]
+    as_written = np.array([s["secs"] + s["nsecs"] / NANO for s in stamps])
+    if (np.diff(as_written) <= 0).any():
+        raise InputError("two samples are closer than a nanosecond")
+    check_writable(JointTrajectory(as_written, traj.positions, traj.joint_names,
+                                   traj.velocities), platform, "the trajectory JSON")
+    if traj.velocities is not None:
+        vel = traj.velocities
+    else:
+        vel = np.gradient(traj.positions, t, axis=0) if len(t) > 1 else np.zeros_like(traj.positions)
+    if traj.accelerations is not None:
+        acc = traj.accelerations
+    else:
+        acc = np.gradient(vel, t, axis=0) if len(t) > 1 else np.zeros_like(vel)
+    points = [{"positions": [float(v) for v in q], "velocities": [float(v) for v in qd],
+               "accelerations": [float(v) for v in qdd], "effort": [], "time_from_start": s}
+              for q, qd, qdd, s in zip(traj.positions, vel, acc, stamps)]
+    return {"header": {"seq": 0, "stamp": {"secs": 0, "nsecs": 0}, "frame_id": frame_id},
+            "joint_names": list(right_arm_names(platform)), "points": points}
+
+
+def write_ros_json(trajectory: JointTrajectory, destination, platform, indent=None) -> Path:
+    """Write the JSON file atomically; returns its path."""
+    text = json.dumps(to_message(trajectory, platform), indent=indent) + "\n"
+    return write_text_atomic(destination, text, newline="\n")
+
+
+def _numbers(values, what: str, count: int, source, frame: int) -> list:
+    if not isinstance(values, list) or len(values) != count:
+        raise InputError(f"{what} must be a list of {count} numbers", source=source, frame=frame)
+    out = []
+    for v in values:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise InputError(f"{what} has {v!r}, not a finite number", source=source, frame=frame)
+        out.append(float(v))
+    return out
+
+
+def _seconds(stamp, source, frame: int) -> float:
+    if not isinstance(stamp, dict) or not {"secs", "nsecs"} <= set(stamp):
+        raise InputError("time_from_start must be {secs, nsecs}", source=source, frame=frame)
+    secs, nsecs = stamp["secs"], stamp["nsecs"]
+    if not all(isinstance(v, int) and not isinstance(v, bool) for v in (secs, nsecs)) \
+            or secs < 0 or not 0 <= nsecs < NANO:
+        raise InputError(f"time_from_start {stamp!r} is not whole secs >= 0 and nsecs in "
+                         f"[0, 1e9)", source=source, frame=frame)
+    return secs + nsecs / NANO
+
+
+def looks_like_ros_json(head: bytes) -> bool:
+    text = head.decode("utf-8", "replace").lstrip()
+    return text.startswith("{") and '"joint_names"' in text and '"right_s0"' in text
+
+
+def read_ros_json(path, platform) -> JointTrajectory:
+    """The trajectory in a JSON file :func:`write_ros_json` writes (or ROS tools
+    dump in the same shape). Joints may come in any order; frames are points,
+    numbered from 0 in errors."""
+    path = Path(path)
+    try:
+        msg = json.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not a text file ({exc.reason})", source=path) from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"not JSON: {exc.msg}", source=path, line=exc.lineno) from None
+    if not isinstance(msg, dict) or "joint_names" not in msg or "points" not in msg:
+        raise InputError("not a JointTrajectory: needs joint_names and points", source=path)
+    names = msg["joint_names"]
+    want = right_arm_names(platform)
+    if not isinstance(names, list) or sorted(map(str, names)) != sorted(want):
+        raise InputError(f"joint_names {names!r} are not Baxter's right arm {list(want)}",
+                         source=path)
+    order = [names.index(n) for n in want]
+    points = msg["points"]
+    if not isinstance(points, list) or not points:
+        raise InputError("points is empty", source=path)
+    t, q, qd, qdd = [], [], [], []
+    dof = len(want)
+    for i, point in enumerate(points):
+        if not isinstance(point, dict) or "positions" not in point:
+            raise InputError("point has no positions", source=path, frame=i)
+        t.append(_seconds(point.get("time_from_start"), path, i))
+        if i and t[-1] <= t[-2]:
+            raise InputError(f"time_from_start {t[-1]:.9f} s does not increase "
+                             f"(previous {t[-2]:.9f} s)", source=path, frame=i)
+        q.append(_numbers(point["positions"], "positions", dof, path, i))
+        for key, store in (("velocities", qd), ("accelerations", qdd)):
+            values = point.get(key, [])
+            store.append(None if values == [] else _numbers(values, key, dof, path, i))
+
+    def arr(rows):
+        return None if any(r is None for r in rows) else np.array(rows)[:, order]
+
+    return JointTrajectory(np.array(t), np.array(q)[:, order], platform.joint_names,
+                           arr(qd), arr(qdd))
