@@ -117,7 +117,8 @@ class BaxterIK:
         if not isinstance(path, CartesianPath):
             raise InputError("IK needs a CartesianPath")
         if path.frame not in ("", self.platform.name):
-            raise InputError(f"the path is in {path.frame!r}'s frame, not {self.platform.name!r}'s")
+            raise InputError(f"the path is in {path.frame}'s frame, not {self.platform.name}'s "
+                             "(map it into the target's base frame first)")
         if orientation not in ORIENTATIONS:
             raise InputError(f"orientation must be one of {', '.join(ORIENTATIONS)}, "
                              f"got {orientation!r}")

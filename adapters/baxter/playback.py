@@ -63,13 +63,13 @@ def arm_trajectory(trajectory: JointTrajectory, platform) -> JointTrajectory:
 
 
 def check_writable(trajectory: JointTrajectory, platform, what: str) -> None:
-    """Raise LimitError when ``trajectory`` breaks the platform's position or
-    velocity limits (the check ``stx verify`` makes on the file)."""
+    """Raise LimitError ("refusing WHAT: ...") when ``trajectory`` breaks the
+    platform's position or velocity limits (the check ``stx verify`` makes)."""
     report = verify_trajectory(platform, trajectory)
     if not report.ok:
         v = report.violations[0]
         unit = "rad" if v["kind"] == "position" else "rad/s"
-        raise LimitError(f"refusing to write {what}: {len(report.violations)} limit violations, "
+        raise LimitError(f"refusing {what}: {len(report.violations)} limit violations, "
                          f"first at sample {v['sample']}: joint {v['joint']} {v['kind']} "
                          f"{v['value']:.6g} {unit} beyond {v['limit']:.6g} {unit}")
 
@@ -108,7 +108,7 @@ def format_playback(trajectory: JointTrajectory, platform, left=NEUTRAL,
         i = int(np.argmax(np.diff(t) <= 0)) + 1
         raise InputError(f"samples {i - 1} and {i} are closer than the CSV's 1 us time resolution")
     check_writable(JointTrajectory(t, traj.positions, traj.joint_names), platform,
-                   "the playback file")
+                   "to write the playback file")
     left_cells = ",".join(repr(float(v)) for v in left_q)
     out = io.StringIO()
     out.write(HEADER + "\n")

@@ -46,7 +46,7 @@ def to_message(trajectory: JointTrajectory, platform, frame_id: str = "base") ->
     if (np.diff(as_written) <= 0).any():
         raise InputError("two samples are closer than a nanosecond")
     check_writable(JointTrajectory(as_written, traj.positions, traj.joint_names,
-                                   traj.velocities), platform, "the trajectory JSON")
+                                   traj.velocities), platform, "to write the trajectory JSON")
     if traj.velocities is not None:
         vel = traj.velocities
     else:

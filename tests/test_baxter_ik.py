@@ -1,0 +1,218 @@
+"""Baxter IK (issue 7, requirement 1): accuracy, limits, continuity, swivel, reachability."""
+
+import numpy as np
+import pytest
+
+from baxter_paths import joint_motion, tool_path
+from stx.adapters.baxter import BaxterRightArm
+from stx.adapters.baxter.ik import BaxterIK
+from stx.adapters.baxter.ik_model import chain_frames, swivel_residual
+from stx.adapters.baxter.swivel import arm_points, robot_swivel, swivel_angle, wrap
+from stx.core import CartesianPath, InputError, UnreachableError
+from stx.core.kinematics import rot_z
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return BaxterRightArm()
+
+
+@pytest.fixture(scope="module")
+def ik(arm):
+    return BaxterIK(arm)
+
+
+@pytest.fixture(scope="module")
+def motion(arm):
+    return joint_motion(arm, n=1500, duration=15.0)
+
+
+def rotation_angle(a, b):
+    cos = (np.einsum("nij,nij->n", a, b) - 1) / 2
+    return np.arccos(np.clip(cos, -1, 1))
+
+
+def test_position_path_is_followed_within_limits_and_without_jumps(arm, ik, motion):
+    t, q_true = motion
+    path = tool_path(arm, t, q_true, orientations=False)
+    traj, report = ik.solve(path)
+    err = np.linalg.norm(arm.tool_positions(traj.positions) - path.positions, axis=1)
+    assert err.max() <= 1e-5                       # 0.01 mm
+    steps = np.abs(np.diff(traj.positions, axis=0)).max()
+    assert steps <= 0.05
+    assert (traj.positions >= arm.limits.lower).all() and (traj.positions <= arm.limits.upper).all()
+    assert report["max_position_error"] == pytest.approx(err.max(), abs=1e-12)
+    assert report["max_joint_step"] == pytest.approx(steps)
+    assert report["unreachable_count"] == 0 and report["reachable_fraction"] == 1.0
+    np.testing.assert_array_equal(traj.t, path.t)
+    assert traj.joint_names == arm.joint_names
+
+
+def test_source_orientation_is_followed(arm, ik, motion):
+    t, q_true = motion
+    path = tool_path(arm, t, q_true)
+    traj, report = ik.solve(path, orientation="source")
+    pose = arm.fk(traj.positions)
+    assert np.linalg.norm(pose[:, :3, 3] - path.positions, axis=1).max() <= 1e-5
+    assert rotation_angle(pose[:, :3, :3], path.orientations).max() <= 1e-5
+    assert np.abs(np.diff(traj.positions, axis=0)).max() <= 0.05
+    assert report["max_orientation_error"] <= 1e-5
+
+
+def test_fixed_orientation_is_held(arm, ik):
+    start = arm.fk(arm.home)
+    t = np.linspace(0, 4, 400)
+    line = start[:3, 3] + np.outer(np.sin(np.pi * t / 4), [0.08, 0.1, -0.06])
+    traj, report = ik.solve(CartesianPath(t, line, frame="baxter"), orientation="fixed")
+    pose = arm.fk(traj.positions)
+    assert np.linalg.norm(pose[:, :3, 3] - line, axis=1).max() <= 1e-5
+    held = np.broadcast_to(start[:3, :3], pose[:, :3, :3].shape)  # neutral pose's orientation
+    assert rotation_angle(pose[:, :3, :3], held).max() <= 1e-5
+    other = rot_z(0.3) @ start[:3, :3]
+    traj, _ = ik.solve(CartesianPath(t, line, frame="baxter"), orientation="fixed", rotation=other)
+    assert rotation_angle(arm.fk(traj.positions)[:, :3, :3],
+                          np.broadcast_to(other, (len(t), 3, 3))).max() <= 1e-5
+
+
+def test_swivel_angle_by_hand():
+    s, w = np.zeros(3), np.array([1.0, 0, 0])
+    assert swivel_angle(s, [0.5, 0, -0.3], w)[0] == pytest.approx(0.0)          # elbow hangs down
+    assert swivel_angle(s, [0.5, 0.3, 0], w)[0] == pytest.approx(np.pi / 2)     # +90 deg about +x
+    assert swivel_angle(s, [0.5, -0.3, 0], w)[0] == pytest.approx(-np.pi / 2)
+    assert abs(swivel_angle(s, [0.2, 0, 0.4], w)[0]) == pytest.approx(np.pi)    # elbow up
+    # invariant under a similarity that keeps the vertical (rotation about z, scale, shift)
+    rng = np.random.default_rng(1)
+    pts = rng.normal(size=(3, 50, 3))
+    r, scale, shift = rot_z(0.7), 1.7, np.array([0.3, -2.0, 0.5])
+    moved = [scale * p @ r.T + shift for p in pts]
+    np.testing.assert_allclose(swivel_angle(*moved), swivel_angle(*pts), atol=1e-12)
+
+
+def test_casadi_swivel_residual_matches_the_numpy_angle(arm):
+    import casadi as ca
+
+    q_sym = ca.SX.sym("q", 7)
+    par = ca.SX.sym("p", 3)
+    origins, _, _, _ = chain_frames(arm.chain, q_sym, ca)
+    f = ca.Function("r", [q_sym, par], [swivel_residual(origins, par, ca)])
+    q = np.array(arm.home) + [0.2, -0.1, 0.4, 0.3, 0.1, 0.2, 0.0]
+    psi = robot_swivel(arm, q)[0]
+    assert np.linalg.norm(np.asarray(f(q, [np.cos(psi), np.sin(psi), 1.0]))) < 1e-12
+    s, e, w = (p[0] for p in arm_points(arm, q))
+    u = (w - s) / np.linalg.norm(w - s)
+    n = np.linalg.norm((e - s) - np.dot(e - s, u) * u) / np.linalg.norm(e - s)
+    d = 0.3
+    expect = 2 * np.sin(d / 2) * n / np.sqrt(n ** 2 + 0.1 ** 2)
+    got = np.linalg.norm(np.asarray(f(q, [np.cos(psi + d), np.sin(psi + d), 1.0])))
+    assert got == pytest.approx(expect, rel=1e-9)
+
+
+def test_elbow_follows_the_human_swivel(arm, ik, motion):
+    """With orientation fixed by the source, one freedom is left: the swivel.
+    Following the true arm's swivel must give back the true joint path."""
+    t, q_true = motion
+    path = tool_path(arm, t, q_true, landmarks=True)
+    traj, report = ik.solve(path, orientation="source")
+    psi_err = np.abs(wrap(robot_swivel(arm, traj.positions) - robot_swivel(arm, q_true)))
+    assert report["elbow"] == "human"
+    assert np.sqrt(np.mean(psi_err ** 2)) < 0.01 and report["swivel_rms_error"] < 0.01
+    assert np.abs(traj.positions - q_true)[100:].max() < 0.05
+    free, report_none = ik.solve(path, orientation="source", elbow="none")
+    assert report_none["elbow"] == "none" and report_none["swivel_rms_error"] is None
+    none_err = np.abs(wrap(robot_swivel(arm, free.positions) - robot_swivel(arm, q_true)))
+    assert np.sqrt(np.mean(none_err ** 2)) > 5 * np.sqrt(np.mean(psi_err ** 2))
+
+
+def test_given_swivel_angles_are_followed_with_position_only(arm, ik):
+    t = np.linspace(0, 5, 500)
+    p0 = arm.tool_positions(arm.home)
+    path = CartesianPath(t, p0 + np.outer(np.sin(t), [0.05, 0.05, 0.05]), frame="baxter")
+    target = robot_swivel(arm, arm.home)[0] + 0.4 * np.sin(0.8 * t)
+    traj, report = ik.solve(path, elbow=target)
+    err = np.abs(wrap(robot_swivel(arm, traj.positions) - target))
+    assert report["elbow"] == "given" and err[50:].max() < 0.02
+    assert report["max_position_error"] <= 1e-5
+
+
+def test_fast_pass_solves_the_stated_optimization_problem(arm, ik, motion):
+    """IPOPT on the same frame problem (anchored at the previous frame) agrees."""
+    t, q_true = motion
+    path = tool_path(arm, t[:400], q_true[:400], landmarks=True)
+    traj, _ = ik.solve(path)
+    cols, oriented, _ = ik.targets(path)
+    nlp = ik.model.build_nlp(oriented, "secondary")
+    for i in (50, 200, 399):
+        sol = nlp(x0=traj.positions[i], p=np.concatenate([cols[:, i], traj.positions[i - 1]]),
+                  lbx=arm.limits.lower, ubx=arm.limits.upper, lbg=0, ubg=0)
+        np.testing.assert_allclose(np.asarray(sol["x"]).ravel(), traj.positions[i], atol=2e-4)
+
+
+def test_joint_limits_are_hard_constraints():
+    arm = BaxterRightArm()
+    arm.limits = arm.limits.with_overrides({"e0": {"lower": -0.05, "upper": 0.05},
+                                            "w0": {"lower": -0.05, "upper": 0.05}})
+    t, q = joint_motion(BaxterRightArm(), n=600, duration=6.0)
+    q[:, 2] = 0.0   # the path is reachable with e0 = w0 = 0 ...
+    q[:, 4] = 0.0
+    path = tool_path(arm, t, q, orientations=False)
+    traj, report = BaxterIK(arm).solve(path)  # ... and the free IK would use them
+    assert (traj.positions >= arm.limits.lower).all() and (traj.positions <= arm.limits.upper).all()
+    assert np.linalg.norm(arm.tool_positions(traj.positions) - path.positions, axis=1).max() <= 1e-5
+    assert report["limit_margin"]["min"] >= 0.0
+
+
+def test_a_jump_in_the_path_is_rescued(arm, ik, motion):
+    t, q_true = motion
+    q = q_true[:300].copy()
+    q[150:] += np.array([0.6, -0.3, 0.5, 0.4, 0.0, 0.3, 0.0])  # a 20 cm jump at frame 150
+    arm.limits.check_positions(q)
+    path = tool_path(arm, t[:300], q, orientations=False)
+    traj, report = ik.solve(path)
+    assert np.linalg.norm(arm.tool_positions(traj.positions) - path.positions, axis=1).max() <= 1e-5
+    assert report["refined_frames"] + report["ipopt_frames"] >= 1
+    assert report["max_joint_step_frame"] == 150
+
+
+def test_unreachable_points_are_counted_and_fail(arm, ik):
+    t = np.linspace(0, 3, 300)
+    p0 = arm.tool_positions(arm.home)
+    path = CartesianPath(t, p0 + np.outer(np.linspace(0, 1, 300), [0.6, -0.6, 0.0]), frame="baxter")
+    # no pose reaches farther from the s1 joint than the sum of its rigid link lengths
+    frames = arm.fk_all(arm.home)
+    pts = [frames[1, :3, 3], frames[3, :3, 3], frames[5, :3, 3], frames[7, :3, 3]]
+    reach = sum(np.linalg.norm(b - a) for a, b in zip(pts, pts[1:]))
+    beyond = np.linalg.norm(path.positions - pts[0], axis=1) - reach
+    with pytest.raises(UnreachableError, match=r"path points are out of baxter's reach: worst") as info:
+        ik.solve(path)
+    report = info.value.report
+    assert report["unreachable_count"] >= (beyond > 0).sum() > 0
+    assert report["worst_frame"] == 299
+    assert report["worst_distance"] >= beyond.max() - 1e-9
+    assert report["worst_distance"] < beyond.max() + 0.05
+    traj, report2 = ik.solve(path, on_unreachable="report")
+    got = np.linalg.norm(arm.tool_positions(traj.positions) - path.positions, axis=1)
+    assert report2["unreachable_count"] == report["unreachable_count"]
+    assert got.max() == pytest.approx(report["worst_distance"])
+    assert (got[beyond < -0.05] <= 1e-5).all()  # the near part is still followed
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"orientation": "source"}, "needs a path with orientations"),
+    ({"orientation": "sideways"}, "orientation must be one of"),
+    ({"elbow": [0.1, 0.2]}, "elbow swivel angles must be 10"),
+    ({"elbow": "wobbly"}, "elbow must be"),
+    ({"q0": [0.0, 0, 0, 3.0, 0, 0, 0]}, "outside the limits of joint 'e1'"),
+    ({"on_unreachable": "shrug"}, "on_unreachable must be"),
+])
+def test_bad_arguments_are_refused(arm, ik, kwargs, message):
+    path = CartesianPath(np.arange(10) * 0.1, np.tile(arm.tool_positions(arm.home), (10, 1)),
+                         frame="baxter")
+    with pytest.raises(Exception, match=message):
+        ik.solve(path, **kwargs)
+
+
+def test_a_path_in_another_frame_is_refused(arm, ik):
+    path = CartesianPath([0.0, 1.0], [[0.5, 0, 0.2], [0.5, 0, 0.3]], frame="motoman")
+    with pytest.raises(InputError, match="in motoman's frame, not baxter's"):
+        ik.solve(path)
+
