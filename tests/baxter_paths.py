@@ -8,7 +8,7 @@ known (the tests compare against it where the problem pins it down).
 import numpy as np
 
 from stx.adapters.baxter import BaxterRightArm
-from stx.adapters.baxter.swivel import arm_points
+from stx.adapters.baxter.swivel import arm_points, human_elbow, robot_swivel
 from stx.core import CartesianPath, JointTrajectory
 
 FREQUENCIES = np.array([0.31, 0.23, 0.19, 0.27, 0.41, 0.29, 0.37])  # Hz
@@ -25,12 +25,18 @@ def joint_motion(arm=None, n=1000, duration=10.0, scale=1.0):
 
 
 def tool_path(arm, t, q, orientations=True, landmarks=False) -> CartesianPath:
-    """The tool path of joint path q (n, 7), in Baxter's base frame."""
+    """The tool path of joint path q (n, 7), in Baxter's base frame.
+
+    With ``landmarks``, a human arm (0.4 m upper arm and forearm) shares
+    Baxter's shoulder and wrist points and holds its elbow at the swivel
+    angle Baxter's has along q, so following the human means recovering q.
+    """
     pose = arm.fk(q)
     marks = {}
     if landmarks:
-        s, e, w = arm_points(arm, q)
-        marks = {"shoulder": s, "elbow": e, "wrist": w}
+        s, _, w = arm_points(arm, q)
+        marks = {"shoulder": s, "elbow": human_elbow(s, w, robot_swivel(arm, q), 0.4, 0.4),
+                 "wrist": w}
     return CartesianPath(t, pose[:, :3, 3], pose[:, :3, :3] if orientations else None,
                          "baxter", marks)
 

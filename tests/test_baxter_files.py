@@ -186,7 +186,7 @@ def test_readers_make_baxter_files_a_source(tmp_path, controller, trajectory):
     pose = arm.fk(trajectory.positions)
     np.testing.assert_allclose(rec.path.positions, pose[:, :3, 3], atol=1e-12)
     np.testing.assert_allclose(rec.path.orientations, pose[:, :3, :3], atol=1e-12)
-    np.testing.assert_allclose(rec.path.landmarks["elbow"], arm.fk_all(trajectory.positions)[:, 3, :3, 3])
+    assert dict(rec.path.landmarks) == {}   # landmarks name a human arm, not Baxter's
     np.testing.assert_array_equal(rec.joints.positions, trajectory.positions)
     assert rec.notes["format"] == "baxter-csv" and rec.notes["left_moves"] is False
     assert rec.notes["rate"] == pytest.approx(1 / np.diff(trajectory.t)[0], rel=1e-3)

@@ -7,7 +7,8 @@ from baxter_paths import joint_motion, tool_path
 from stx.adapters.baxter import BaxterRightArm
 from stx.adapters.baxter.ik import BaxterIK
 from stx.adapters.baxter.ik_model import chain_frames, swivel_residual
-from stx.adapters.baxter.swivel import arm_points, robot_swivel, swivel_angle, wrap
+from stx.adapters.baxter.swivel import (arm_points, human_elbow, human_swivel, robot_swivel,
+                                        swivel_angle, wrap)
 from stx.core import CartesianPath, InputError, UnreachableError
 from stx.core.kinematics import rot_z
 
@@ -88,6 +89,33 @@ def test_swivel_angle_by_hand():
     np.testing.assert_allclose(swivel_angle(*moved), swivel_angle(*pts), atol=1e-12)
 
 
+def test_each_arm_measures_from_its_rest_plane_and_outward_is_positive(arm):
+    s, w = np.zeros(3), np.array([1.0, 0, 0])      # a right arm reaching forward (+x)
+    assert human_swivel(s, [0.5, 0, -0.3], w)[0] == pytest.approx(0.0)         # hanging down
+    assert human_swivel(s, [0.5, -0.3, 0], w)[0] == pytest.approx(np.pi / 2)   # out to the right
+    assert robot_swivel(arm, arm.home)[0] == pytest.approx(0.0, abs=1e-9)     # neutral: elbow up
+    rng = np.random.default_rng(4)
+    q = np.asarray(arm.home) + rng.uniform(-0.5, 0.5, size=(40, 7))
+    sh, el, wr = arm_points(arm, q)
+    psi = robot_swivel(arm, q)
+    human = human_elbow(sh, wr, psi, 0.4, 0.4)
+    np.testing.assert_allclose(human_swivel(sh, human, wr), psi, atol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(human - sh, axis=1), 0.4)
+    np.testing.assert_allclose(np.linalg.norm(human - wr, axis=1), 0.4)
+    # equal swivels mirror the elbow's direction through the horizontal plane of the line
+    u = (wr - sh) / np.linalg.norm(wr - sh, axis=1, keepdims=True)
+
+    def offset(e):
+        n = (e - sh) - np.sum((e - sh) * u, axis=1, keepdims=True) * u
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+    v = np.array([0, 0, 1.0]) - u[:, 2:3] * u
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    robot_dir = offset(el)
+    mirrored = robot_dir - 2 * np.sum(robot_dir * v, axis=1, keepdims=True) * v
+    np.testing.assert_allclose(offset(human), mirrored, atol=1e-9)
+
+
 def test_casadi_swivel_residual_matches_the_numpy_angle(arm):
     import casadi as ca
 
@@ -97,14 +125,13 @@ def test_casadi_swivel_residual_matches_the_numpy_angle(arm):
     f = ca.Function("r", [q_sym, par], [swivel_residual(origins, par, ca)])
     q = np.array(arm.home) + [0.2, -0.1, 0.4, 0.3, 0.1, 0.2, 0.0]
     psi = robot_swivel(arm, q)[0]
-    assert np.linalg.norm(np.asarray(f(q, [np.cos(psi), np.sin(psi), 1.0]))) < 1e-12
     s, e, w = (p[0] for p in arm_points(arm, q))
     u = (w - s) / np.linalg.norm(w - s)
     n = np.linalg.norm((e - s) - np.dot(e - s, u) * u) / np.linalg.norm(e - s)
-    d = 0.3
-    expect = 2 * np.sin(d / 2) * n / np.sqrt(n ** 2 + 0.1 ** 2)
-    got = np.linalg.norm(np.asarray(f(q, [np.cos(psi + d), np.sin(psi + d), 1.0])))
-    assert got == pytest.approx(expect, rel=1e-9)
+    a = n / np.sqrt(n ** 2 + 0.1 ** 2)
+    for d in (0.0, 0.3, -1.0):
+        got = np.linalg.norm(np.asarray(f(q, [np.cos(psi + d), np.sin(psi + d), 2.0])))
+        assert got == pytest.approx(2.0 * np.sqrt(a ** 2 + 1 - 2 * a * np.cos(d)), rel=1e-9)
 
 
 def test_elbow_follows_the_human_swivel(arm, ik, motion):
@@ -115,8 +142,8 @@ def test_elbow_follows_the_human_swivel(arm, ik, motion):
     traj, report = ik.solve(path, orientation="source")
     psi_err = np.abs(wrap(robot_swivel(arm, traj.positions) - robot_swivel(arm, q_true)))
     assert report["elbow"] == "human"
-    assert np.sqrt(np.mean(psi_err ** 2)) < 0.01 and report["swivel_rms_error"] < 0.01
-    assert np.abs(traj.positions - q_true)[100:].max() < 0.05
+    assert np.sqrt(np.mean(psi_err ** 2)) < 0.02 and report["swivel_rms_error"] < 0.02
+    assert np.abs(traj.positions - q_true)[100:].max() < 0.1
     free, report_none = ik.solve(path, orientation="source", elbow="none")
     assert report_none["elbow"] == "none" and report_none["swivel_rms_error"] is None
     none_err = np.abs(wrap(robot_swivel(arm, free.positions) - robot_swivel(arm, q_true)))

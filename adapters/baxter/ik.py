@@ -35,13 +35,33 @@ from stx.core.trajectory import JointTrajectory
 from stx.core.validation import check_rotations
 
 from .ik_model import ProblemModel, Weights
-from .swivel import robot_swivel, swivel_angle, swivel_confidence, wrap
+from .swivel import human_swivel, robot_swivel, swivel_confidence, wrap
 
 ORIENTATIONS = ("free", "source", "fixed")
 POSITION_TOL = 1e-6      # m; the requirement is 1e-5 (0.01 mm)
 ORIENTATION_TOL = 1e-6   # rad
 CHUNK = 512              # frames per mapaccum call
+ELBOW_RAMP = 0.5         # s over which the elbow objective's weight may rise or fall
 _MODELS: dict = {}
+
+
+def ramped(confidence, t) -> np.ndarray:
+    """Per-frame elbow weights (n,) that change over about ELBOW_RAMP seconds.
+
+    Where the human arm straightens its swivel angle is meaningless
+    (confidence 0); when it bends again the confidence jumps to 1 within a
+    few frames, and switching the elbow pull on that fast would make Baxter's
+    elbow jump. The confidence is eroded (a running minimum) and then
+    smoothed over ELBOW_RAMP, so the weight rises and falls gently and stays
+    where the confidence is low.
+    """
+    from scipy.ndimage import gaussian_filter1d, minimum_filter1d
+
+    if len(t) < 3:
+        return confidence
+    sigma = ELBOW_RAMP / 3 / float(np.median(np.diff(t)))
+    eroded = minimum_filter1d(confidence, size=2 * int(np.ceil(3 * sigma)) + 1, mode="nearest")
+    return np.clip(gaussian_filter1d(eroded, sigma, mode="nearest"), 0.0, 1.0)
 
 
 class IKResult(NamedTuple):
@@ -150,7 +170,7 @@ class BaxterIK:
             if not all(k in marks for k in ("shoulder", "elbow", "wrist")):
                 return np.zeros(n), np.zeros(n), "none"
             pts = (marks["shoulder"], marks["elbow"], marks["wrist"])
-            return swivel_angle(*pts), swivel_confidence(*pts), "human"
+            return human_swivel(*pts), ramped(swivel_confidence(*pts), path.t), "human"
         psi = np.asarray(elbow, dtype=float)
         if psi.shape != (n,) or not np.isfinite(psi).all():
             raise InputError(f"elbow swivel angles must be {n} finite values (rad), "
@@ -260,8 +280,9 @@ class BaxterIK:
             landmarks ``shoulder``/``elbow``/``wrist`` (n, 3) for the elbow objective.
         orientation : {"free", "source", "fixed"}
         elbow : "auto", "none" or array (n,)
-            ``"auto"`` follows the human's swivel angle when the path has the
-            landmarks; an array gives the swivel angles (rad) to follow.
+            ``"auto"`` follows the human's swivel angle (:func:`.swivel.human_swivel`)
+            when the path has the landmarks; an array gives Baxter's swivel
+            angles (rad, :func:`.swivel.robot_swivel`'s convention) to follow.
         q0 : array (7,), optional
             Starting configuration (rad); the first frame stays near it. By
             default the first frame starts from the neutral pose and settles

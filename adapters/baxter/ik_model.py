@@ -31,8 +31,9 @@ import numpy as np
 
 #: fk_all frame indices of the points that define Baxter's arm plane
 SHOULDER, ELBOW, WRIST = 1, 3, 5
-#: reference direction of the swivel angle: straight down in Baxter's base frame
-REFERENCE = (0.0, 0.0, -1.0)
+#: reference direction of Baxter's swivel angle: straight up, where its neutral
+#: pose holds the elbow (see :mod:`.swivel`)
+ROBOT_REFERENCE = (0.0, 0.0, 1.0)
 #: elbow offset (a fraction of the upper arm) below which the arm counts as straight
 STRAIGHT = 0.1
 
@@ -48,9 +49,9 @@ class Weights:
     damping : Tikhonov term on the step and Schur regularization
     """
 
-    prev: float = 0.1
+    prev: float = 1.0
     limit: float = 0.005
-    swivel: float = 1.0
+    swivel: float = 3.0
     damping: float = 1e-9
 
 
@@ -84,26 +85,27 @@ def chain_frames(chain, q, ca):
 
 
 def swivel_residual(origins, swivel_params, ca):
-    """Residual (3,1) whose squared norm is w |n|^2 / (|n|^2 + (c L)^2) * 4 sin^2(dpsi/2).
+    """Residual (3,1) pulling Baxter's elbow towards a target swivel angle.
 
     ``n`` is the elbow's offset from the shoulder-wrist line, ``L`` the
-    upper-arm length, ``dpsi`` the difference between the arm's swivel angle
-    and the target; ``swivel_params`` is (cos psi*, sin psi*, sqrt(w)). For a
-    bent arm (|n| >> c L, c = :data:`STRAIGHT`) the cost is w 4 sin^2(dpsi/2),
-    about w dpsi^2; it fades out as the arm straightens and the angle loses
-    its meaning.
+    upper-arm length, ``m`` the unit direction at the target angle psi*
+    (measured from the reference plane through the line and straight up);
+    ``swivel_params`` is (cos psi*, sin psi*, sqrt(w)). The residual is
+    ``sqrt(w) (n / sqrt(|n|^2 + (c L)^2) - m)``, c = :data:`STRAIGHT`: for a
+    bent arm its square is w 4 sin^2(dpsi/2), about w dpsi^2; as the arm
+    straightens and the angle loses its meaning it tends to sqrt(w) m, a cost
+    of w whatever the angle, so straightening the arm is no way out.
     """
     s, e, w = origins[SHOULDER], origins[ELBOW], origins[WRIST]
     u = (w - s) / ca.norm_2(w - s)
-    ref = ca.DM(REFERENCE)
+    ref = ca.DM(ROBOT_REFERENCE)
     r_perp = ref - ca.dot(ref, u) * u
     r_perp = r_perp / ca.sqrt(ca.dot(r_perp, r_perp) + 1e-12)
     n = (e - s) - ca.dot(e - s, u) * u
     length = ca.norm_2(e - s)
     target_dir = swivel_params[0] * r_perp + swivel_params[1] * ca.cross(u, r_perp)
-    n_norm = ca.sqrt(ca.dot(n, n) + 1e-16)
-    scale = ca.sqrt(ca.dot(n, n) + (STRAIGHT * length) ** 2)
-    return swivel_params[2] * (n - n_norm * target_dir) / scale
+    unit = n / ca.sqrt(ca.dot(n, n) + (STRAIGHT * length) ** 2)
+    return swivel_params[2] * (unit - target_dir)
 
 
 def _cholesky_solve(a, b, ca):
@@ -245,7 +247,7 @@ class ProblemModel:
         advance = ca.Function("advance", [x, target], [ca.vertcat(q_new, x[:n])])
         return refine, advance
 
-    def build_nlp(self, orientation: bool, objective: str = "secondary"):
+    def build_nlp(self, orientation: bool, objective: str = "secondary", options=None):
         """The same frame problem as an IPOPT ``nlpsol`` with parameters.
 
         ``objective="secondary"``: minimize H s.t. task(q) = target (the
@@ -253,6 +255,7 @@ class ProblemModel:
         task error squared (metres^2, plus rad^2 for orientation) with a tiny
         pull to the anchor, s.t. the limits only: the closest reachable pose,
         used to report unreachable frames. Parameters: [target (15); anchor (dof)].
+        ``options`` update the nlpsol/IPOPT options.
         """
         ca, n = self.ca, self.dof
         q = ca.SX.sym("q", n)
@@ -261,7 +264,7 @@ class ProblemModel:
         err, _, origins = self.task(q, target, orientation)
         _, _, value = self.objective_terms(q, anchor, origins, target[12:15])
         opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
-                "ipopt.tol": 1e-12, "ipopt.max_iter": 200}
+                "ipopt.tol": 1e-12, "ipopt.max_iter": 200, **(options or {})}
         if objective == "secondary":
             nlp = {"x": q, "p": par, "f": value, "g": err}
         else:

@@ -2,9 +2,9 @@
 
 A playback CSV (``joint_recorder.py``'s, or stx's) or a trajectory JSON
 becomes a :class:`~stx.core.Recording`: the right arm's joint trajectory,
-and its tool path by forward kinematics in Baxter's ``base`` frame (with the
-tool orientations, and the arm's ``shoulder``, ``elbow`` and ``wrist`` points
-as landmarks, so a target can follow its elbow too).
+and its tool path by forward kinematics in Baxter's ``base`` frame, with the
+tool orientations. It carries no ``shoulder``/``elbow``/``wrist`` landmarks:
+those name a human arm, whose elbow rests differently (see :mod:`.swivel`).
 """
 
 from __future__ import annotations
@@ -16,15 +16,12 @@ from stx.core.recording import Recording
 
 from .playback import looks_like_playback, parse_playback
 from .ros_json import looks_like_ros_json, read_ros_json
-from .swivel import arm_points
 
 
 def recording_from(trajectory, platform, source: str, notes: dict) -> Recording:
-    """A Recording of Baxter's own motion: joints, tool path, arm landmarks."""
+    """A Recording of Baxter's own motion: joints and tool path (with orientations)."""
     poses = platform.fk(trajectory.positions)
-    shoulder, elbow, wrist = arm_points(platform, trajectory.positions)
-    path = CartesianPath(trajectory.t, poses[:, :3, 3], poses[:, :3, :3], platform.name,
-                         {"shoulder": shoulder, "elbow": elbow, "wrist": wrist})
+    path = CartesianPath(trajectory.t, poses[:, :3, 3], poses[:, :3, :3], platform.name)
     return Recording(platform.name, path, trajectory, source, notes)
 
 
