@@ -216,3 +216,27 @@ def test_stx_verify_reads_baxter_files(tmp_path, controller, trajectory):
     (tmp_path / "broken.csv").write_text(RECORDER_HEADER + "\n1.0,2.0\n")
     assert_one_line_error(run("verify", tmp_path / "broken.csv", "--to", "baxter"), 2,
                           "broken.csv:2: 2 values, expected 17")
+
+
+def test_solve_retimes_the_ik_into_a_writable_trajectory(tmp_path, controller):
+    """IK, then the retimer, then the writer: what `stx transfer ... --to baxter` chains."""
+    pytest.importorskip("stx.core.retiming")
+    from baxter_paths import joint_motion, tool_path
+
+    arm = controller.platform
+    t, q = joint_motion(arm, n=400, duration=2.0)   # faster than Baxter may move
+    path = tool_path(arm, t, q, orientations=False)
+    traj = controller.solve(path)
+    assert np.allclose(np.diff(traj.t), 0.01)      # 100 Hz, the controller rate
+    assert traj.t[-1] > path.duration              # slowed down to respect the limits
+    speeds = np.abs(np.diff(traj.positions, axis=0)) / np.diff(traj.t)[:, None]
+    assert (speeds <= arm.limits.velocity * (1 + 1e-6)).all()
+    # on the path: every retimed tool point lies on the IK's tool path
+    ik_traj, _ = controller.ik(path)
+    dense = arm.tool_positions(ik_traj.positions)
+    tool = arm.tool_positions(traj.positions)
+    gap = np.min(np.linalg.norm(tool[:, None, :] - dense[None, :, :], axis=2), axis=1)
+    assert gap.max() < 5e-3
+    out = controller.write(traj, tmp_path / "out.csv")[0]
+    result = run("verify", out, "--to", "baxter", "--json")
+    assert result.exit_code == 0 and json.loads(result.stdout)["ok"]

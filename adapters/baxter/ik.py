@@ -264,7 +264,7 @@ class BaxterIK:
                 pos += 1
                 size = 1  # after a failure, grow the block again: 1, 2, 4, ...
             else:
-                size = min(CHUNK, 2 * size) if size < CHUNK else CHUNK
+                size = min(CHUNK, 2 * size)
             previous = q_all[pos - 2] if pos >= 2 else q_all[pos - 1]
             state = np.concatenate([q_all[pos - 1], previous])
         return q_all, status
