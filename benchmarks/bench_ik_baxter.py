@@ -69,7 +69,7 @@ def reaching_path(arm, reaches=24, seed=7) -> CartesianPath:
         goal = arm.tool_positions(np.clip(q, arm.limits.lower + 0.1, arm.limits.upper - 0.1))
         segment, s = reach(current, goal, rng.uniform(1.2, 2.2))
         probe = CartesianPath(np.arange(len(segment)) / RATE, segment, frame="baxter")
-        if ik.solve(probe, on_unreachable="report")[1]["unreachable_count"]:
+        if ik.solve(probe, allow_unreachable=True)[1]["unreachable_count"]:
             continue  # the straight-ish line leaves the workspace: pick another goal
         psi_goal = rng.uniform(-0.2, 0.8)  # how far out the human's elbow swings on this reach
         pos.append(segment)

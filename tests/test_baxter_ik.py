@@ -70,7 +70,7 @@ def test_fixed_orientation_is_held(arm, ik):
     held = np.broadcast_to(start[:3, :3], pose[:, :3, :3].shape)  # neutral pose's orientation
     assert rotation_angle(pose[:, :3, :3], held).max() <= 1e-5
     other = rot_z(0.3) @ start[:3, :3]
-    traj, _ = ik.solve(CartesianPath(t, line, frame="baxter"), orientation="fixed", rotation=other)
+    traj, _ = ik.solve(CartesianPath(t, line, frame="baxter"), orientation="fixed", fixed_rotation=other)
     assert rotation_angle(arm.fk(traj.positions)[:, :3, :3],
                           np.broadcast_to(other, (len(t), 3, 3))).max() <= 1e-5
 
@@ -216,7 +216,7 @@ def test_unreachable_points_are_counted_and_fail(arm, ik):
     assert report["worst_frame"] == 299
     assert report["worst_distance"] >= beyond.max() - 1e-9
     assert report["worst_distance"] < beyond.max() + 0.05
-    traj, report2 = ik.solve(path, on_unreachable="report")
+    traj, report2 = ik.solve(path, allow_unreachable=True)
     got = np.linalg.norm(arm.tool_positions(traj.positions) - path.positions, axis=1)
     assert report2["unreachable_count"] == report["unreachable_count"]
     assert got.max() == pytest.approx(report["worst_distance"])
@@ -228,8 +228,8 @@ def test_unreachable_points_are_counted_and_fail(arm, ik):
     ({"orientation": "sideways"}, "orientation must be one of"),
     ({"elbow": [0.1, 0.2]}, "elbow swivel angles must be 10"),
     ({"elbow": "wobbly"}, "elbow must be"),
-    ({"q0": [0.0, 0, 0, 3.0, 0, 0, 0]}, "outside the limits of joint 'e1'"),
-    ({"on_unreachable": "shrug"}, "on_unreachable must be"),
+    ({"start": [0.0, 0, 0, 3.0, 0, 0, 0]}, "outside the limits of joint 'e1'"),
+    ({"start": [0.0] * 6}, "start must be 7 finite joint angles"),
 ])
 def test_bad_arguments_are_refused(arm, ik, kwargs, message):
     path = CartesianPath(np.arange(10) * 0.1, np.tile(arm.tool_positions(arm.home), (10, 1)),

@@ -43,12 +43,17 @@ class BaxterController:
             self._ik = BaxterIK(self.platform)
         return self._ik
 
-    def ik(self, path: CartesianPath, orientation: str = "free", elbow="auto", **options) -> IKResult:
-        """Joint waypoints for ``path``; see :meth:`BaxterIK.solve` for the
-        options (``q0``, ``rotation``, ``on_unreachable``) and the report.
-        Returns ``IKResult(trajectory, report)``; the trajectory keeps the
-        path's time stamps and has no velocities (retime it)."""
-        return self.ik_solver.solve(path, orientation=orientation, elbow=elbow, **options)
+    def ik(self, path: CartesianPath, orientation: str = "free", elbow="auto",
+           fixed_rotation=None, start=None, allow_unreachable: bool = False) -> IKResult:
+        """Joint waypoints for ``path`` (metres, Baxter's base frame).
+
+        Returns ``IKResult(trajectory, report)`` (it unpacks as a pair); the
+        trajectory keeps the path's time stamps and has no velocities (retime
+        it). See :meth:`BaxterIK.solve` for the arguments and the report.
+        """
+        return self.ik_solver.solve(path, orientation=orientation, elbow=elbow,
+                                    fixed_rotation=fixed_rotation, start=start,
+                                    allow_unreachable=allow_unreachable)
 
     def retime(self, waypoints: JointTrajectory, limits=None, rate_hz: float | None = None):
         """The waypoints retimed within ``limits`` (the platform's by default),

@@ -131,7 +131,7 @@ class BaxterIK:
 
     # -- targets -------------------------------------------------------------
     def targets(self, path: CartesianPath, orientation: str = "free", elbow="auto",
-                rotation=None) -> tuple[np.ndarray, bool, str]:
+                fixed_rotation=None) -> tuple[np.ndarray, bool, str]:
         """Parameter columns (15, n) for the solver, whether orientation is a task,
         and what the elbow objective follows (``"human"``, ``"given"``, ``"none"``)."""
         if not isinstance(path, CartesianPath):
@@ -152,8 +152,8 @@ class BaxterIK:
                                  "this one has none (use 'fixed' or 'free')")
             cols[3:12] = path.orientations.transpose(0, 2, 1).reshape(n, 9).T  # column-major
         elif orientation == "fixed":
-            rot = self.platform.fk(self.platform.home)[:3, :3] if rotation is None else \
-                check_rotations(np.asarray(rotation, dtype=float).reshape(3, 3), "rotation")
+            rot = self.platform.fk(self.platform.home)[:3, :3] if fixed_rotation is None else \
+                check_rotations(np.asarray(fixed_rotation, dtype=float).reshape(3, 3), "fixed_rotation")
             cols[3:12] = np.asarray(rot).T.reshape(9, 1)
         psi, weight, source = self._elbow_targets(path, elbow)
         cols[12], cols[13], cols[14] = np.cos(psi), np.sin(psi), np.sqrt(weight * self.weights.swivel)
@@ -270,7 +270,7 @@ class BaxterIK:
         return q_all, status
 
     def solve(self, path: CartesianPath, orientation: str = "free", elbow="auto",
-              q0=None, rotation=None, on_unreachable: str = "raise") -> IKResult:
+              start=None, fixed_rotation=None, allow_unreachable: bool = False) -> IKResult:
         """Joint trajectory that follows ``path`` (metres, Baxter's base frame).
 
         Parameters
@@ -283,35 +283,35 @@ class BaxterIK:
             ``"auto"`` follows the human's swivel angle (:func:`.swivel.human_swivel`)
             when the path has the landmarks; an array gives Baxter's swivel
             angles (rad, :func:`.swivel.robot_swivel`'s convention) to follow.
-        q0 : array (7,), optional
+        start : array (7,), optional
             Starting configuration (rad); the first frame stays near it. By
             default the first frame starts from the neutral pose and settles
             where the limit and elbow terms prefer.
-        rotation : array (3, 3), optional
-            Tool orientation for ``"fixed"``.
-        on_unreachable : {"raise", "report"}
-            Raise UnreachableError (with the count and worst distance) when
-            frames cannot be reached, or return the closest poses and report them.
+        fixed_rotation : array (3, 3), optional
+            Tool orientation for ``"fixed"`` (columns: tool axes in the base frame).
+        allow_unreachable : bool
+            False: raise UnreachableError (its message gives the count and the
+            worst distance, its ``report`` attribute the report) when frames
+            cannot be reached. True: return the closest poses within the
+            limits for them, counted in the report.
         """
-        if on_unreachable not in ("raise", "report"):
-            raise InputError(f"on_unreachable must be 'raise' or 'report', got {on_unreachable!r}")
         started = time.perf_counter()
-        cols, oriented, source = self.targets(path, orientation, elbow, rotation)
+        cols, oriented, source = self.targets(path, orientation, elbow, fixed_rotation)
         limits = self.platform.limits
-        if q0 is not None:
-            q0 = np.asarray(q0, dtype=float)
-            if q0.shape != (self.model.dof,) or not np.isfinite(q0).all():
-                raise InputError(f"q0 must be {self.model.dof} finite joint angles (rad)")
-            limits.check_positions(q0, what="starting configuration")
-        seed = self.platform.home if q0 is None else q0
+        if start is not None:
+            start = np.asarray(start, dtype=float)
+            if start.shape != (self.model.dof,) or not np.isfinite(start).all():
+                raise InputError(f"start must be {self.model.dof} finite joint angles (rad)")
+            limits.check_positions(start, what="starting configuration")
+        seed = self.platform.home if start is None else start
         q_first, status0 = self._start(cols[:, 0], np.asarray(seed, dtype=float), oriented,
-                                       moving_anchor=q0 is None)
+                                       moving_anchor=start is None)
         q_all, status = self._run(cols, q_first, oriented)
         status[0] = status0
         limits.check_positions(q_all, tol=1e-12, what="IK frame")  # clipping guarantees it
         report = self._report(path, q_all, cols, oriented, status, source, orientation)
         report["seconds"] = time.perf_counter() - started
-        if report["unreachable_count"] and on_unreachable == "raise":
+        if report["unreachable_count"] and not allow_unreachable:
             raise self._unreachable(report, path)
         trajectory = JointTrajectory(path.t, q_all, self.platform.joint_names)
         return IKResult(trajectory, report)
