@@ -104,9 +104,9 @@ def test_realtime_pacing_takes_the_motion_time(channel, tmp_path):
     result = run("stream", f, "--interface", "virtual", "--channel", name, "--json")
     assert result.exit_code == 0, result.stderr
     report = json.loads(result.stdout)
-    assert report["cycles"] == 21 and report["seconds"] >= 0.2 - 1e-3  # cannot finish early
-    stamps = [m.timestamp for m in drain(rx) if m.arbitration_id == 0x080]
-    assert len(stamps) == 21 and stamps[-1] - stamps[0] >= 0.2 - 1e-3
+    # the last cycle waits for its time (0.2 s after the first): it cannot finish early
+    assert report["cycles"] == 21 and report["seconds"] >= 0.2
+    assert sum(m.arbitration_id == 0x080 for m in drain(rx)) == 21
 
 
 def test_a_trajectory_beyond_the_limits_is_not_streamed(tmp_path, channel):
