@@ -20,6 +20,16 @@ Swivel errors are in the convention of stx.adapters.baxter.swivel (each arm
 from its rest plane, outward positive), over the frames where the human
 swivel is defined (elbow weight >= 0.5).
 
+Then real motion capture: the CMU clips in ../shared/data/cmu (read by
+stx's AMC reader, the right arm's hand path with shoulder/elbow/wrist
+landmarks, 120 Hz), mapped into Baxter's frame by a hand-chosen similarity
+(the human frame's y-up turned to Baxter's z-up, the shoulder onto Baxter's
+s1 joint, scaled to 95 % of Baxter's reach) standing in for the
+registration. Real hands move fast (boxing 13_17 reaches 8 m/s after
+scaling, 70 mm per frame), so the joint step there is reported with the
+target's own largest step per frame; the 0.05 rad target is for the smooth
+path above.
+
 Run: python benchmarks/bench_ik_baxter.py [--quick]
 """
 
@@ -41,6 +51,9 @@ from stx.adapters.baxter.swivel import (arm_points, human_elbow, human_swivel, r
 from stx.core import CartesianPath  # noqa: E402
 
 RATE = 120.0
+SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "cmu"
+CLIPS = ("14_10", "13_17", "07_05", "13_29")
+HUMAN2BAXTER = np.array([[0, 0, 1.0], [1, 0, 0], [0, 1, 0]])  # human x left, y up, z forward
 UPPER_ARM, FOREARM = 0.46, 0.50
 
 
@@ -105,8 +118,46 @@ def figures(arm, path, q):
     sw = np.abs(wrap(robot_swivel(arm, q) - human_swivel(*pts)))[defined]
     margin = np.minimum(q - arm.limits.lower, arm.limits.upper - q).min()
     return {"pos_mm": 1000 * err.max(), "step": np.abs(np.diff(q, axis=0)).max(),
-            "margin": margin, "sw_rms": np.degrees(np.sqrt(np.mean(sw ** 2))),
-            "sw_max": np.degrees(sw.max())}
+            "margin": margin, "defined": defined.mean(),
+            "sw_rms": np.degrees(np.sqrt(np.mean(sw ** 2))) if sw.size else np.nan,
+            "sw_max": np.degrees(sw.max()) if sw.size else np.nan}
+
+
+def cmu_paths(arm, clips):
+    """(name, path in Baxter's frame) of each CMU clip found in ../shared/data/cmu."""
+    from stx.core import Sim3
+    from stx.plugins.registry import load_registry
+
+    reg = load_registry(autoload=False)
+    shoulder = arm_points(arm, arm.home)[0][0]
+    for clip in clips:
+        f = SHARED / f"{clip}.amc"
+        if not f.is_file():
+            continue
+        path = reg.reader_for(f).read(f).path
+        marks = path.landmarks
+        reach = np.linalg.norm(path.positions - marks["shoulder"], axis=1).max()
+        scale = 0.95 * 0.97 / reach  # Baxter reaches about 0.97 m from s1 to the hand frame
+        shift = shoulder - scale * HUMAN2BAXTER @ marks["shoulder"][0]
+        yield clip, path.transformed(Sim3(scale, HUMAN2BAXTER, shift), "baxter")
+
+
+def real_motion(arm, ik, quick):
+    print("Real motion capture (CMU, right hand, elbow follows the human; stx only; err over "
+          "reachable frames):")
+    print(f"  {'clip':6}{'frames':>8}{'frames/s':>10}{'err (mm)':>10}{'step (rad)':>11}"
+          f"{'target step (mm)':>18}{'margin':>8}{'swivel RMS/max (deg)':>22}{'(defined)':>10}"
+          f"{'unreachable':>13}")
+    for clip, path in cmu_paths(arm, CLIPS[:1] if quick else CLIPS):
+        seconds = median_seconds(lambda: ik.solve(path, allow_unreachable=True), repeats=3)
+        traj, report = ik.solve(path, allow_unreachable=True)
+        f = figures(arm, path, traj.positions)
+        target_step = 1000 * np.linalg.norm(np.diff(path.positions, axis=0), axis=1).max()
+        print(f"  {clip:6}{len(path):>8}{len(path) / seconds:>10,.0f}"
+              f"{1000 * report['max_position_error']:>10.1e}"
+              f"{f['step']:>11.3f}{target_step:>18.1f}{f['margin']:>8.2f}"
+              f"{f['sw_rms']:>12.1f} / {f['sw_max']:<7.1f}{100 * f['defined']:>8.0f} %"
+              f"{report['unreachable_count']:>11}{1000 * report['worst_distance']:>12.1f}")
 
 
 def main(quick=False):
@@ -142,6 +193,7 @@ def main(quick=False):
           f"{cold:.2f} s; frames refined {report['refined_frames']}, sent to IPOPT {report['ipopt_frames']}")
     print(f"  max |q_stx - q_ipopt| = {np.abs(q_stx - q_ipopt).max():.2e} rad over the path (same frame problem)")
     print("Targets: >= 5,000 frames/s, position error <= 0.01 mm, joint step <= 0.05 rad")
+    real_motion(arm, ik, quick)
 
 
 if __name__ == "__main__":

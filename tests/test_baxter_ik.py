@@ -129,9 +129,11 @@ def test_casadi_swivel_residual_matches_the_numpy_angle(arm):
     u = (w - s) / np.linalg.norm(w - s)
     n = np.linalg.norm((e - s) - np.dot(e - s, u) * u) / np.linalg.norm(e - s)
     a = n / np.sqrt(n ** 2 + 0.1 ** 2)
+    tilt = np.sqrt(1 - u[2] ** 2)
+    fade = tilt / np.sqrt(tilt ** 2 + 0.25 ** 2)
     for d in (0.0, 0.3, -1.0):
         got = np.linalg.norm(np.asarray(f(q, [np.cos(psi + d), np.sin(psi + d), 2.0])))
-        assert got == pytest.approx(2.0 * np.sqrt(a ** 2 + 1 - 2 * a * np.cos(d)), rel=1e-9)
+        assert got == pytest.approx(2.0 * fade * np.sqrt(a ** 2 + 1 - 2 * a * np.cos(d)), rel=1e-9)
 
 
 def test_elbow_follows_the_human_swivel(arm, ik, motion):
@@ -243,3 +245,30 @@ def test_a_path_in_another_frame_is_refused(arm, ik):
     with pytest.raises(InputError, match="in motoman's frame, not baxter's"):
         ik.solve(path)
 
+
+
+def test_elbow_follows_a_real_demonstration(arm, ik, shared_data):
+    """CMU 14_10 (window washing), mapped into Baxter's frame by a fixed
+    similarity (the human's y-up to Baxter's z-up, shoulder on s1, scaled to
+    Baxter's reach). Its arm works overhead with the wrist straight, where the
+    swivel barely responds: without the wrist term (Weights.wrist = 0) the
+    elbow lags, 11 degrees RMS over these frames."""
+    from stx.core import Sim3
+    from stx.plugins.registry import load_registry
+
+    f = shared_data / "cmu" / "14_10.amc"
+    human = load_registry(autoload=False).reader_for(f).read(f).path
+    marks = human.landmarks
+    scale = 0.95 * 0.97 / np.linalg.norm(human.positions - marks["shoulder"], axis=1).max()
+    turn = np.array([[0, 0, 1.0], [1, 0, 0], [0, 1, 0]])
+    shift = arm_points(arm, arm.home)[0][0] - scale * turn @ marks["shoulder"][0]
+    path = human.transformed(Sim3(scale, turn, shift), "baxter")
+    path = path.replace(t=path.t[:1200], positions=path.positions[:1200],
+                        orientations=path.orientations[:1200],
+                        landmarks={k: v[:1200] for k, v in path.landmarks.items()})
+    traj, report = ik.solve(path)
+    m = path.landmarks
+    err = np.abs(wrap(robot_swivel(arm, traj.positions) - human_swivel(m["shoulder"], m["elbow"], m["wrist"])))
+    assert report["unreachable_count"] == 0 and report["max_position_error"] <= 1e-5
+    assert np.degrees(np.sqrt(np.mean(err ** 2))) < 3.0
+    assert np.degrees(np.percentile(err, 99)) < 10.0

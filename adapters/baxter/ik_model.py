@@ -3,14 +3,21 @@
 One frame of the path is the nonlinear program
 
     minimize    H(q) = w_prev/2 |q - q_anchor|^2
-                     + w_limit/2 sum_j ((q_j - mid_j) / half_j)^2
+                     + w_limit/2 sum_j ((q_j - c_j) / half_j)^2
+                     + w_wrist exp(-(q_w1 / 0.3)^2)
                      + 1/2 |r_swivel(q)|^2
     subject to  task(q) = target          (position; orientation too when asked)
                 lower <= q <= upper
 
-where ``q_anchor`` is the previous frame's solution (continuity), the second
-term keeps the joints away from their limits, and ``r_swivel`` (3,) pulls the
-elbow towards a target swivel angle (see :mod:`.swivel`), weighted per frame.
+where ``q_anchor`` is the previous frame's solution (continuity); the second
+term keeps the joints away from their limits, each scaled by its half range
+``half_j``, around Baxter's neutral pose ``c`` (``move_to_neutral``: the
+exact middle of the s0, s1, e0, w0 and w2 ranges, and the elbow and wrist
+bent, away from the straight-arm and straight-wrist singularities); the
+third keeps w1 off zero, where w0 and w2 align and the elbow's swivel barely
+responds to the arm's spare freedom (a trap on real motion capture); and
+``r_swivel`` (3,) pulls the elbow towards a target swivel angle (see
+:mod:`.swivel`), weighted per frame.
 
 :func:`build_step` turns a fixed number of equality-constrained Gauss-Newton
 (SQP) iterations on that program into one CasADi function: each iteration
@@ -31,11 +38,17 @@ import numpy as np
 
 #: fk_all frame indices of the points that define Baxter's arm plane
 SHOULDER, ELBOW, WRIST = 1, 3, 5
+#: index of w1, whose zero is the wrist singularity (w0 and w2 aligned), and the
+#: width (rad) of the bump that keeps the wrist from resting straight
+WRIST_PITCH, WRIST_STRAIGHT = 5, 0.3
 #: reference direction of Baxter's swivel angle: straight up, where its neutral
 #: pose holds the elbow (see :mod:`.swivel`)
 ROBOT_REFERENCE = (0.0, 0.0, 1.0)
 #: elbow offset (a fraction of the upper arm) below which the arm counts as straight
 STRAIGHT = 0.1
+#: sine of the shoulder-wrist line's angle to the vertical below which the
+#: swivel angle (measured from a vertical plane) fades out
+VERTICAL = 0.25
 
 
 @dataclass(frozen=True)
@@ -43,7 +56,8 @@ class Weights:
     """Weights of the secondary objective (all dimensionless per rad^2).
 
     prev : pull towards the previous frame's configuration
-    limit : pull towards the middle of each joint's range
+    limit : pull towards the neutral pose, well inside every joint's range
+    wrist : height of the bump that keeps w1 away from the straight wrist
     swivel : pull of the elbow's swivel angle towards its target (per frame
         it is multiplied by the target's confidence in [0, 1])
     damping : Tikhonov term on the step and Schur regularization
@@ -52,6 +66,7 @@ class Weights:
     prev: float = 1.0
     limit: float = 0.005
     swivel: float = 3.0
+    wrist: float = 0.05
     damping: float = 1e-9
 
 
@@ -94,18 +109,23 @@ def swivel_residual(origins, swivel_params, ca):
     ``sqrt(w) (n / sqrt(|n|^2 + (c L)^2) - m)``, c = :data:`STRAIGHT`: for a
     bent arm its square is w 4 sin^2(dpsi/2), about w dpsi^2; as the arm
     straightens and the angle loses its meaning it tends to sqrt(w) m, a cost
-    of w whatever the angle, so straightening the arm is no way out.
+    of w whatever the angle, so straightening the arm is no way out. The
+    whole residual fades (factor sin / sqrt(sin^2 + VERTICAL^2) of the line's
+    angle to the vertical) as the shoulder-wrist line turns vertical, where
+    the reference plane, and with it the angle, is undefined.
     """
     s, e, w = origins[SHOULDER], origins[ELBOW], origins[WRIST]
     u = (w - s) / ca.norm_2(w - s)
     ref = ca.DM(ROBOT_REFERENCE)
     r_perp = ref - ca.dot(ref, u) * u
-    r_perp = r_perp / ca.sqrt(ca.dot(r_perp, r_perp) + 1e-12)
+    tilt2 = ca.dot(r_perp, r_perp)  # sin^2 of the line's angle to the vertical
+    r_perp = r_perp / ca.sqrt(tilt2 + 1e-12)
     n = (e - s) - ca.dot(e - s, u) * u
     length = ca.norm_2(e - s)
     target_dir = swivel_params[0] * r_perp + swivel_params[1] * ca.cross(u, r_perp)
     unit = n / ca.sqrt(ca.dot(n, n) + (STRAIGHT * length) ** 2)
-    return swivel_params[2] * (unit - target_dir)
+    fade = ca.sqrt(tilt2 / (tilt2 + VERTICAL ** 2))
+    return swivel_params[2] * fade * (unit - target_dir)
 
 
 def _cholesky_solve(a, b, ca):
@@ -167,7 +187,7 @@ class ProblemModel:
         self.dof = platform.dof
         lim = platform.limits
         self.lower, self.upper = np.asarray(lim.lower), np.asarray(lim.upper)
-        self.mid = (self.lower + self.upper) / 2
+        self.mid = np.asarray(platform.home, dtype=float)  # the neutral pose (see above)
         self.half = (self.upper - self.lower) / 2
 
     def task(self, q, target, orientation: bool):
@@ -190,13 +210,17 @@ class ProblemModel:
         r_sw = swivel_residual(origins, swivel_params, ca)
         j_sw = ca.jacobian(r_sw, q)
         inv_half2 = ca.DM(1.0 / self.half ** 2)
+        bend = q[WRIST_PITCH] / WRIST_STRAIGHT
+        bump = w.wrist * ca.exp(-bend ** 2)        # highest with the wrist straight
         grad = w.prev * (q - anchor) + w.limit * inv_half2 * (q - ca.DM(self.mid)) \
             + ca.mtimes(j_sw.T, r_sw)
+        grad[WRIST_PITCH] = grad[WRIST_PITCH] - 2 * bend / WRIST_STRAIGHT * bump
+        # the bump's curvature is negative near 0: left out so the Hessian stays positive
         diag = w.prev + w.limit * inv_half2 + w.damping
         hess = ca.diag(diag) + ca.mtimes(j_sw.T, j_sw)
         value = 0.5 * w.prev * ca.sumsqr(q - anchor) \
             + 0.5 * w.limit * ca.sumsqr((q - ca.DM(self.mid)) / ca.DM(self.half)) \
-            + 0.5 * ca.sumsqr(r_sw)
+            + 0.5 * ca.sumsqr(r_sw) + bump
         return grad, hess, value
 
     def iteration(self, q, anchor, target, orientation: bool, max_step: float):
