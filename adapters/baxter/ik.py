@@ -5,7 +5,8 @@ sample of a :class:`~stx.core.path.CartesianPath`: the task (the tool point,
 plus the tool orientation when the policy asks) is an exact constraint, the
 joint limits are hard, and the arm's spare freedom goes to a secondary
 objective: stay near the previous frame's configuration, away from the
-joint limits, and, when the path carries the human arm's ``shoulder``,
+joint limits (near the neutral pose) and from the straight wrist, and, when
+the path carries the human arm's ``shoulder``,
 ``elbow`` and ``wrist`` landmarks, keep Baxter's swivel angle near the
 human's (:mod:`.swivel`).
 
@@ -18,8 +19,8 @@ and its distance is the closest pose IPOPT finds within the limits.
 
 Orientation policies: ``"free"`` (position only, 4 spare degrees of
 freedom), ``"source"`` (the path's per-frame orientations), ``"fixed"`` (one
-tool orientation held throughout: ``rotation`` or the tool's orientation in
-the neutral pose).
+tool orientation held throughout: ``fixed_rotation`` or the tool's
+orientation in the neutral pose).
 """
 
 from __future__ import annotations
