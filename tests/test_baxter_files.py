@@ -189,6 +189,7 @@ def test_readers_make_baxter_files_a_source(tmp_path, controller, trajectory):
     assert dict(rec.path.landmarks) == {}   # landmarks name a human arm, not Baxter's
     np.testing.assert_array_equal(rec.joints.positions, trajectory.positions)
     assert rec.notes["format"] == "baxter-csv" and rec.notes["left_moves"] is False
+    assert rec.notes["platform_parameters"] == {"tool_length": 0.229525, "frame": "base"}
     assert rec.notes["rate"] == pytest.approx(1 / np.diff(trajectory.t)[0], rel=1e-3)
     js = controller.write(trajectory, tmp_path / "take.json")[0]
     assert reg.reader_for(js).name == "baxter-json"

@@ -22,6 +22,7 @@ def recording_from(trajectory, platform, source: str, notes: dict) -> Recording:
     """A Recording of Baxter's own motion: joints and tool path (with orientations)."""
     poses = platform.fk(trajectory.positions)
     path = CartesianPath(trajectory.t, poses[:, :3, 3], poses[:, :3, :3], platform.name)
+    notes = {**notes, "platform_parameters": dict(platform.parameters)}
     return Recording(platform.name, path, trajectory, source, notes)
 
 
