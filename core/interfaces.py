@@ -161,6 +161,21 @@ class Controller(Protocol):
     formats: tuple
     platform: Skeleton
 
+    def ik(self, path: CartesianPath, orientation: str = "fixed",
+           allow_unreachable: bool = False) -> tuple:
+        """Joint waypoints for ``path`` at its time stamps: ``(JointTrajectory, report)``.
+
+        ``orientation``: ``source`` (the path's orientations), ``fixed`` (one
+        tool orientation) or ``free`` (the platform's choice, away from joint
+        limits). The report (JSON-ready dict) has at least
+        ``reachable_fraction``, ``unreachable_count``, ``worst_distance``
+        (metres outside the workspace) and ``max_joint_step`` (rad). Raises
+        UnreachableError naming the count and worst distance unless
+        ``allow_unreachable``. Optionally a controller also offers
+        ``fit_workspace(source_path, source2target, orientation)`` returning an
+        adjusted Sim3 and a report, for ``--fit-workspace``.
+        """
+
     def solve(self, path: CartesianPath, **options) -> JointTrajectory:
         """Inverse kinematics and retiming of ``path`` (metres, base frame).
 

@@ -20,10 +20,10 @@ from stx.core.errors import UnreachableError
 from stx.core.path import CartesianPath
 from stx.core.recording import Recording
 
-from .ik import IKResult, solve_path
+from .ik import solve_path
 from .inform import write_jobs
 from .inform_reader import InformProgram, read_program
-from .reach import ReachReport, fit_workspace, reach_report
+from .reach import fit_workspace, reach_report
 
 
 class MotomanController:
@@ -39,19 +39,22 @@ class MotomanController:
            start=None, allow_unreachable: bool = False):
         """Joint motion for ``path`` (metres, HP3JC base frame) at its time stamps.
 
-        Returns ``(JointTrajectory, IKResult)``. ``orientation`` is
-        ``source``, ``fixed`` or ``free`` (:mod:`.orientation`). Raises
-        UnreachableError with the reach report's message when a frame cannot
-        be reached within the joint limits, unless ``allow_unreachable``.
+        Returns ``(JointTrajectory, report)``; the report (JSON-ready) has
+        ``reachable_fraction``, ``unreachable_count``, ``worst_distance`` (m),
+        ``worst_frame``, ``max_joint_step`` (rad) and ``largest_step``, plus the
+        IK's own summary. ``orientation`` is ``source``, ``fixed`` or ``free``
+        (:mod:`.orientation`). Raises UnreachableError with the reach report's
+        message when a frame cannot be reached within the joint limits, unless
+        ``allow_unreachable``. :func:`.ik.solve_path` gives the full IKResult.
         """
         result = solve_path(self.platform, path, orientation, fixed_rotation, start)
+        reach = reach_report(self.platform, result)
         if not result.ok and not allow_unreachable:
-            raise UnreachableError(reach_report(self.platform, result).message())
-        return result.to_trajectory(), result
-
-    def reachability(self, result: IKResult) -> ReachReport:
-        """Unreachable count and worst distance outside the workspace of a solved path."""
-        return reach_report(self.platform, result)
+            raise UnreachableError(reach.message())
+        step = result.largest_step()
+        report = {**result.to_dict(), **reach.to_dict(), "unreachable_count": reach.unreachable,
+                  "max_joint_step": step["value"], "largest_step": step}
+        return result.to_trajectory(), report
 
     def fit_workspace(self, path, transform, orientation: str = "fixed", **options):
         """``(adjusted Sim3, FitReport)``: see :func:`.reach.fit_workspace`."""
