@@ -143,7 +143,8 @@ def transform_between(registry, source, target, store=None, via: Sequence[str] |
         (report.computed if origin == "computed" else report.cached).append(f"{a}->{b}")
         edges.append(Edge(a, b, registration.transform, registration.rms,
                           registration.relative_rms, registration.inlier_fraction,
-                          registration.iterations, origin, registration.target_inlier_fraction))
+                          registration.iterations, origin, registration.target_inlier_fraction,
+                          registration.tool_offset))
     graph = RegistrationGraph(edges)
     if average:
         graph, report.loops = graph.averaged()

@@ -36,3 +36,29 @@ def test_noisy_samples_give_the_least_squares_offset_and_their_residuals():
 def test_shapes_are_checked():
     with pytest.raises(ValidationError, match="matched orientations"):
         tool_offset(np.zeros((3, 3, 3)), np.zeros((2, 3, 3)), np.eye(3))
+
+
+def test_pairs_store_their_offset_and_chains_compose_it(tmp_path):
+    """A registered pair carries the offset fitted on its motions; the reversed
+    edge carries its transpose and a chain multiplies them in order."""
+    from stx.core.registration.graph import Edge, RegistrationGraph
+    from stx.core.sim3 import Sim3
+    from stx.plugins.chains import register_pair
+    from stx.plugins.registry import load_registry
+
+    reg = load_registry(autoload=False)
+    pair, _ = register_pair(reg, "motoman", "baxter", store=tmp_path,
+                            settings={"trajectories": 200, "samples": 10})
+    # the HP3JC's tool z points back into the flange, Baxter's out of it: close to a half turn
+    angle = np.degrees(np.arccos((np.trace(pair.tool_offset) - 1) / 2))
+    assert 170 < angle <= 180 and pair.tool_offset_residual < np.radians(10)
+    again, origin = register_pair(reg, "motoman", "baxter", store=tmp_path,
+                                  settings={"trajectories": 200, "samples": 10})
+    assert origin == "cached"
+    np.testing.assert_allclose(again.tool_offset, pair.tool_offset)
+    np.testing.assert_allclose(pair.inverse().tool_offset, pair.tool_offset.T)
+
+    xa, xb = rotation_about((0, 0, 1), 0.3), rotation_about((1, 0, 0), 0.2)
+    graph = RegistrationGraph([Edge("a", "b", Sim3.identity(), 0.0, 0.0, tool_offset=xa),
+                               Edge("c", "b", Sim3.identity(), 0.0, 0.0, tool_offset=xb)])
+    np.testing.assert_allclose(graph.compose(["a", "b", "c"]).tool_offset, xa @ xb.T, atol=1e-12)

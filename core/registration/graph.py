@@ -12,7 +12,7 @@ makes the edges consistent by Sim(3) motion averaging.
 from __future__ import annotations
 
 import heapq
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Sequence
 
 import numpy as np
@@ -32,6 +32,7 @@ class Edge:
     inlier_fraction, target_inlier_fraction : float, shares of the source
         and target points kept; iterations : int.
     origin : "computed", "cached", "averaged" or "" (who made it).
+    tool_offset : ndarray (3, 3), the tool-frame offset (identity when unknown).
     """
 
     source: str
@@ -43,10 +44,12 @@ class Edge:
     iterations: int = 0
     origin: str = ""
     target_inlier_fraction: float = 1.0
+    tool_offset: np.ndarray = field(default_factory=lambda: np.eye(3), compare=False)
 
     def reversed(self) -> "Edge":
         return replace(self, source=self.target, target=self.source,
                        transform=self.transform.inverse(), rms=self.rms / self.transform.scale,
+                       tool_offset=np.asarray(self.tool_offset).T,
                        inlier_fraction=self.target_inlier_fraction,
                        target_inlier_fraction=self.inlier_fraction)
 
@@ -56,7 +59,8 @@ class Edge:
         out.update({"rms": self.rms, "relative_rms": self.relative_rms,
                     "inlier_fraction": self.inlier_fraction,
                     "target_inlier_fraction": self.target_inlier_fraction,
-                    "iterations": self.iterations, "origin": self.origin})
+                    "iterations": self.iterations, "origin": self.origin,
+                    "tool_offset": np.asarray(self.tool_offset).tolist()})
         return out
 
 
@@ -86,6 +90,14 @@ class Chain:
     @property
     def iterations(self) -> int:
         return sum(e.iterations for e in self.edges)
+
+    @property
+    def tool_offset(self) -> np.ndarray:
+        """Tool-frame offset (3, 3) of the whole chain: the edges' offsets in order."""
+        out = np.eye(3)
+        for e in self.edges:
+            out = out @ e.tool_offset
+        return out
 
     def to_dict(self) -> dict:
         out = {"path": list(self.path)}

@@ -16,6 +16,7 @@ from ..hashing import content_hash
 from ..sim3 import Sim3
 from .icp import ScaleICP
 from .motions import matched_paths
+from .tool_offset import tool_offset
 from .umeyama import guess_from_correspondences
 
 #: Defaults of a platform registration: 1,000 potential trajectories of 20
@@ -23,6 +24,8 @@ from .umeyama import guess_from_correspondences
 TRAJECTORIES = 1000
 SAMPLES = 20
 SEED = 0
+#: Part of every cache key: stored registrations of another format are recomputed.
+FORMAT_VERSION = 2  # 2: with the tool-frame offset
 
 
 @dataclass(frozen=True)
@@ -41,6 +44,11 @@ class PairRegistration:
         motions mapped by ``transform`` and the target's.
     motions : tuple of str, the standard motions matched.
     source, target : str, platform names; ``key`` the cache key.
+    tool_offset : ndarray (3, 3), the tool-frame offset X on the matched
+        motions (:mod:`.tool_offset`): a source tool orientation R_a maps to
+        ``transform.rotation @ R_a @ tool_offset``.
+    tool_offset_residual : float, median angle (rad) by which the matched
+        motions' orientations miss that constant offset.
     """
 
     source: str
@@ -56,6 +64,8 @@ class PairRegistration:
     motions: tuple
     key: str = ""
     settings: dict = field(default_factory=dict)
+    tool_offset: np.ndarray = field(default_factory=lambda: np.eye(3))
+    tool_offset_residual: float = 0.0
 
     def inverse(self) -> "PairRegistration":
         """The same registration read from target to source (residuals in the source frame)."""
@@ -63,7 +73,8 @@ class PairRegistration:
         return PairRegistration(self.target, self.source, self.transform.inverse(), self.rms / s,
                                 self.target_inlier_fraction, self.inlier_fraction, self.iterations,
                                 self.relative_rms, self.init.inverse(), self.motion_rms / s,
-                                self.motions, self.key, dict(self.settings))
+                                self.motions, self.key, dict(self.settings),
+                                np.asarray(self.tool_offset).T, self.tool_offset_residual)
 
     def to_dict(self) -> dict:
         """JSON-ready; the transform's keys (scale, rotation, translation) at top level."""
@@ -74,7 +85,9 @@ class PairRegistration:
                     "iterations": self.iterations, "relative_rms": self.relative_rms,
                     "init": self.init.to_dict(), "motion_rms": self.motion_rms,
                     "motions": list(self.motions), "key": self.key,
-                    "settings": dict(self.settings)})
+                    "settings": dict(self.settings),
+                    "tool_offset": np.asarray(self.tool_offset).tolist(),
+                    "tool_offset_residual": self.tool_offset_residual})
         return out
 
     @classmethod
@@ -83,7 +96,8 @@ class PairRegistration:
                    float(data["inlier_fraction"]), float(data["target_inlier_fraction"]),
                    int(data["iterations"]), float(data["relative_rms"]),
                    Sim3.from_dict(data["init"]), float(data["motion_rms"]),
-                   tuple(data["motions"]), data.get("key", ""), dict(data.get("settings", {})))
+                   tuple(data["motions"]), data.get("key", ""), dict(data.get("settings", {})),
+                   np.array(data["tool_offset"], dtype=float), float(data["tool_offset_residual"]))
 
 
 def registration_settings(trajectories: int = TRAJECTORIES, samples: int = SAMPLES,
@@ -97,7 +111,8 @@ def registration_settings(trajectories: int = TRAJECTORIES, samples: int = SAMPL
 
 def pair_key(source, target, motions=None, settings: dict | None = None) -> str:
     """Content hash of both platforms' definitions, the motions and the settings."""
-    return content_hash({"source": source.definition(), "target": target.definition(),
+    return content_hash({"format": FORMAT_VERSION,
+                         "source": source.definition(), "target": target.definition(),
                          "motions": None if motions is None else list(motions),
                          "settings": dict(settings or {})})
 
@@ -145,7 +160,18 @@ def register_platforms(source, target, motions=None, trajectories: int = TRAJECT
     report(4, "done")
     size = float(np.sqrt(((q - q.mean(axis=0)) ** 2).sum(axis=1).mean()))
     motion_rms = float(np.sqrt(((icp.transform_.apply(p_std) - q_std) ** 2).sum(axis=1).mean()))
+    offset, residual = matched_tool_offset(source, target, names, icp.transform_.rotation)
     return PairRegistration(source.name, target.name, icp.transform_, icp.rms_,
                             icp.inlier_fraction_, icp.target_inlier_fraction_, icp.n_iter_,
                             icp.rms_ / size, init, motion_rms, tuple(names),
-                            pair_key(source, target, motions, settings), settings)
+                            pair_key(source, target, motions, settings), settings,
+                            offset, float(np.median(residual)))
+
+
+def matched_tool_offset(source, target, names, rotation):
+    """Tool-frame offset (3, 3) and per-sample residuals (rad) over the named
+    standard motions of both platforms (:func:`.tool_offset.tool_offset`)."""
+    ms, mt = source.standard_motions(), target.standard_motions()
+    ra = np.concatenate([source.fk(ms[n].positions)[:, :3, :3] for n in names])
+    rb = np.concatenate([target.fk(mt[n].positions)[:, :3, :3] for n in names])
+    return tool_offset(ra, rb, rotation)
