@@ -21,7 +21,8 @@ from ..hashing import content_hash
 from .platforms import PairRegistration
 
 HOME_ENV = "STX_HOME"
-FORMAT = "stx-registration/1"
+FORMAT = "stx-registration/2"  # 2: with the tool-frame offset
+FORMAT_PREFIX = "stx-registration/"
 
 
 def default_home() -> Path:
@@ -96,6 +97,9 @@ class RegistrationStore:
 
     def _read(self, file: Path, data=None):
         data = self._load(file) if data is None else data
+        if isinstance(data, dict) and str(data.get("format", "")).startswith(FORMAT_PREFIX) \
+                and data["format"] != FORMAT:
+            return None  # an older stx's entry: its key differs, it is recomputed, not an error
         try:
             if not isinstance(data, dict) or data.get("format") != FORMAT:
                 raise ValueError("not an stx registration file")
