@@ -1,0 +1,113 @@
+"""The check every retimed motion passes before it is returned.
+
+The motion is sampled at 1 kHz (and at its end). At every sample the joint
+positions must lie within the position limits, velocity and acceleration
+within their limits up to a relative 1e-6, jerk within its limit up to a
+relative 1e-3, and the joint positions within 1e-3 rad (Euclidean, joint
+space) of the geometric path through the waypoints (the C2 spline of
+:mod:`.path`). The distance to the path is measured by projecting each
+sample onto the spline (Newton steps on the spline parameter), not by
+trusting the path parameter the motion was built from.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+CHECK_RATE = 1000.0
+VELOCITY_TOL = 1e-6
+ACCELERATION_TOL = 1e-6
+JERK_TOL = 1e-3
+POSITION_TOL = 1e-9
+DEVIATION_LIMIT = 1e-3
+
+
+@dataclass(frozen=True)
+class CheckReport:
+    """What the 1 kHz check found.
+
+    Attributes
+    ----------
+    fractions : ndarray, shape (3, dof)
+        Largest |velocity|, |acceleration|, |jerk| over the limit, per joint.
+    max_deviation : float
+        Largest distance of a sample from the path, rad.
+    violations : list of str
+        One line per kind of violation (first sample, joint and value); empty when it passes.
+    first_violation_s : float or None
+        Path parameter (rad) of the earliest violating sample.
+    """
+
+    fractions: np.ndarray
+    max_deviation: float
+    violations: list
+    first_violation_s: float | None
+
+    @property
+    def ok(self) -> bool:
+        return not self.violations
+
+
+def sample_times(duration: float, rate: float = CHECK_RATE) -> np.ndarray:
+    """0, 1/rate, ... up to ``duration`` and ``duration`` itself, seconds."""
+    n = int(np.floor(duration * rate + 1e-9))
+    t = np.arange(n + 1) / rate
+    return t if t[-1] >= duration - 1e-12 else np.append(t, duration)
+
+
+def joint_motion(path, timing, t):
+    """Joint positions, velocities, accelerations and jerks at times ``t`` (n,), each (n, dof)."""
+    s, v, a, u = timing.state(t)
+    d1, d2, d3 = path(s, 1), path(s, 2), path(s, 3)
+    v, a, u = v[:, None], a[:, None], u[:, None]
+    q = path(s)
+    return q, d1 * v, d1 * a + d2 * v * v, d1 * u + 3 * d2 * v * a + d3 * v ** 3, s
+
+
+def distance_to_path(path, q, s_guess, iterations: int = 3) -> np.ndarray:
+    """Distance (rad) of each row of ``q`` (n, dof) from the path near parameter ``s_guess`` (n,)."""
+    sigma = np.clip(np.asarray(s_guess, float), 0.0, path.length)
+    for _ in range(iterations):
+        r = path(sigma) - q
+        d1, d2 = path(sigma, 1), path(sigma, 2)
+        g = np.sum(r * d1, axis=1)
+        h = np.sum(r * d2, axis=1) + np.sum(d1 * d1, axis=1)
+        sigma = np.clip(sigma - g / np.where(h > 1e-12, h, 1.0), 0.0, path.length)
+    return np.linalg.norm(path(sigma) - q, axis=1)
+
+
+def check_motion(path, timing, limits) -> CheckReport:
+    """Sample ``timing`` along ``path`` at 1 kHz and compare with ``limits`` (JointLimits)."""
+    t = sample_times(timing.duration)
+    q, qd, qdd, qddd, s = joint_motion(path, timing, t)
+    deviation = distance_to_path(path, q, s)
+    names = limits.joint_names
+    violations = []
+    first = []
+    for kind, values, limit, tol in (("velocity", qd, limits.velocity, VELOCITY_TOL),
+                                     ("acceleration", qdd, limits.acceleration, ACCELERATION_TOL),
+                                     ("jerk", qddd, limits.jerk, JERK_TOL)):
+        bad = np.abs(values) > limit * (1 + tol)
+        if bad.any():
+            i, j = np.argwhere(bad)[0]
+            violations.append(f"{kind} of joint {names[j]!r} is {abs(values[i, j]):.6g} at "
+                              f"t = {t[i]:.3f} s, limit {limit[j]:.6g}")
+            first.append(int(np.flatnonzero(bad.any(axis=1))[0]))
+    outside = (q < limits.lower - POSITION_TOL) | (q > limits.upper + POSITION_TOL)
+    if outside.any():
+        i, j = np.argwhere(outside)[0]
+        violations.append(f"joint {names[j]!r} is at {q[i, j]:.6g} rad at t = {t[i]:.3f} s, "
+                          f"outside [{limits.lower[j]:.6g}, {limits.upper[j]:.6g}]")
+        first.append(int(i))
+    far = deviation > DEVIATION_LIMIT
+    if far.any():
+        i = int(np.argmax(far))
+        violations.append(f"the motion is {deviation[i]:.3g} rad from the path at t = {t[i]:.3f} s")
+        first.append(i)
+    fractions = np.stack([np.abs(x).max(axis=0) / lim for x, lim in
+                          ((qd, limits.velocity), (qdd, limits.acceleration),
+                           (qddd, limits.jerk))])
+    return CheckReport(fractions, float(deviation.max()), violations,
+                       float(s[min(first)]) if first else None)

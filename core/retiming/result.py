@@ -1,0 +1,96 @@
+"""What :func:`stx.core.retiming.retime` returns: a checked, sampleable joint motion."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..trajectory import JointTrajectory
+from ..errors import ValidationError
+from .check import CheckReport, check_motion, joint_motion
+
+
+class Retimed:
+    """A jerk-limited joint motion along the path through the waypoints, from rest to rest.
+
+    Attributes
+    ----------
+    duration : float
+        Seconds from start to rest at the last waypoint.
+    max_deviation : float
+        Largest distance (rad, joint space) of the motion from the path, at 1 kHz.
+    limit_fractions : dict
+        ``{joint: {"velocity": f, "acceleration": f, "jerk": f}}``: the largest
+        fraction of each limit the motion uses (1.0 = at the limit), at 1 kHz.
+    limits : JointLimits
+        The limits the motion was retimed and checked against.
+    path : WaypointPath
+        The geometric path (C2 spline through the waypoints).
+    timing : PathTiming
+        The path parameter over time.
+    """
+
+    def __init__(self, path, timing, limits, report: CheckReport | None = None):
+        self.path = path
+        self.timing = timing
+        self.limits = limits
+        self._report = report
+        self.duration = float(timing.duration)
+
+    @property
+    def report(self) -> CheckReport:
+        """The 1 kHz check (run now if ``retime`` was called with ``check=False``)."""
+        if self._report is None:
+            self._report = check_motion(self.path, self.timing, self.limits)
+        return self._report
+
+    @property
+    def max_deviation(self) -> float:
+        return float(self.report.max_deviation)
+
+    @property
+    def limit_fractions(self) -> dict:
+        f = self.report.fractions
+        return {name: {"velocity": float(f[0, j]), "acceleration": float(f[1, j]),
+                       "jerk": float(f[2, j])} for j, name in enumerate(self.joint_names)}
+
+    @property
+    def joint_names(self) -> tuple:
+        return self.limits.joint_names
+
+    def sample(self, t):
+        """Positions (rad), velocities (rad/s) and accelerations (rad/s^2) at times ``t`` (s).
+
+        ``t`` is a scalar or shape (n,); returns three arrays of shape (dof,)
+        or (n, dof). Before 0 the motion is at its start, after ``duration``
+        at rest at its end.
+        """
+        t = np.asarray(t, dtype=float)
+        q, qd, qdd, _, _ = joint_motion(self.path, self.timing, np.atleast_1d(t))
+        if t.ndim == 0:
+            return q[0], qd[0], qdd[0]
+        return q, qd, qdd
+
+    def jerks(self, t) -> np.ndarray:
+        """Joint jerks (rad/s^3) at times ``t`` (n,), shape (n, dof)."""
+        return joint_motion(self.path, self.timing, np.atleast_1d(np.asarray(t, float)))[3]
+
+    def to_trajectory(self, rate_hz: float) -> JointTrajectory:
+        """Samples every 1/rate_hz seconds from 0 until at rest at the end, with derivatives.
+
+        The last sample is the first multiple of the period at or after
+        ``duration``, so a controller taking setpoints at ``rate_hz`` gets
+        uniform steps that start and end at rest.
+        """
+        rate = float(rate_hz)
+        if not math.isfinite(rate) or rate <= 0:
+            raise ValidationError(f"sample rate must be a positive number of Hz, got {rate_hz!r}")
+        n = max(int(math.ceil(self.duration * rate - 1e-9)), 1)
+        t = np.arange(n + 1) / rate
+        q, qd, qdd = self.sample(t)
+        return JointTrajectory(t, q, self.joint_names, velocities=qd, accelerations=qdd)
+
+    def __repr__(self) -> str:
+        return (f"Retimed(duration={self.duration:.4f} s, waypoints={len(self.path.points)}, "
+                f"max_deviation={self.max_deviation:.2e} rad)")

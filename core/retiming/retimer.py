@@ -1,0 +1,154 @@
+"""``retime``: joint waypoints to a checked, jerk-limited, nearly time-optimal motion.
+
+Stages: the C2 spline through the waypoints (:mod:`.path`); the time-optimal
+speed profile under velocity and acceleration limits (:mod:`.topp`, with the
+constraints of :mod:`.constraints`); Ruckig driving the path parameter along
+that profile with jerk limits (:mod:`.tracker`); the 1 kHz check
+(:mod:`.check`). If the check fails, the stages run again with tighter
+margins; a motion that still fails raises :class:`LimitError`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError, LimitError
+from ..limits import JointLimits
+from .check import check_motion
+from .constraints import (Margins, ScaledLimits, acceleration_bounds, authority_ceiling,
+                          reserve_bounds, stage_capability, still_ceiling, velocity_ceiling)
+from .path import WaypointPath
+from .result import Retimed
+from .timing import PathTiming
+from .topp import time_optimal_profile
+from .tracker import track
+
+#: Grid points of the speed profile per piece of path (at least MIN_PER_SEGMENT per segment).
+GRID_POINTS = 1500
+MIN_PER_SEGMENT = 4
+#: Control cycle of the Ruckig stage, seconds.
+CYCLE = 1e-3
+#: Margin factors tried in turn when the check fails.
+TIGHTENING = (1.0, 0.9, 0.75, 0.5)
+
+
+def validate(waypoints, limits) -> np.ndarray:
+    """The waypoints as a float array (n, dof), or InputError saying what is wrong."""
+    if not isinstance(limits, JointLimits):
+        raise InputError(f"limits must be a JointLimits, got {type(limits).__name__}")
+    try:
+        q = np.array(waypoints, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"waypoints are not numeric: {exc}") from None
+    if q.ndim != 2 or q.shape[1] != limits.dof:
+        raise InputError(f"waypoints have shape {q.shape}, expected (n, {limits.dof}) "
+                         f"for joints {list(limits.joint_names)}")
+    if len(q) < 2:
+        raise InputError(f"retiming needs at least two waypoints, got {len(q)}")
+    bad = ~np.isfinite(q)
+    if bad.any():
+        i, j = (int(v) for v in np.argwhere(bad)[0])
+        raise InputError(f"waypoint {i}, joint {limits.joint_names[j]!r} is {q[i, j]} "
+                         f"(not a finite number)")
+    for attr in ("velocity", "acceleration", "jerk"):
+        values = getattr(limits, attr)
+        if not (np.all(np.isfinite(values)) and np.all(values > 0)):
+            j = int(np.argmax(~(values > 0) | ~np.isfinite(values)))
+            raise InputError(f"joint {limits.joint_names[j]!r}: {attr} limit must be positive, "
+                             f"got {values[j]!r}")
+    outside = (q < limits.lower) | (q > limits.upper)
+    if outside.any():
+        i, j = (int(v) for v in np.argwhere(outside)[0])
+        raise InputError(f"waypoint {i} is outside the limits of joint "
+                         f"{limits.joint_names[j]!r}: {q[i, j]:.6g} rad not in "
+                         f"[{limits.lower[j]:.6g}, {limits.upper[j]:.6g}]")
+    return q
+
+
+def piece_grid(path: WaypointPath, first: int, last: int) -> np.ndarray:
+    """Grid of the path parameter over points first..last: every knot, subdivided."""
+    knots = path.knots[first:last + 1]
+    lengths = np.diff(knots)
+    step = (knots[-1] - knots[0]) / GRID_POINTS
+    counts = np.maximum(MIN_PER_SEGMENT, np.ceil(lengths / step)).astype(int)
+    parts = [np.linspace(a, b, c, endpoint=False) for a, b, c in zip(knots[:-1], knots[1:], counts)]
+    return np.append(np.concatenate(parts), knots[-1])
+
+
+def path_derivatives(path: WaypointPath, s):
+    """d1, d2 and |d3| (the larger of both sides at knots) at ``s``, each (N, dof)."""
+    d3 = np.abs(path(s, 3))
+    left = np.abs(path(np.maximum(s - 1e-9 * max(path.length, 1.0), 0.0), 3))
+    return path(s, 1), path(s, 2), np.maximum(d3, left)
+
+
+def speed_profile(path, s, limits: ScaledLimits):
+    """Time-optimal sdot^2 over grid ``s`` under ``limits`` with the profile margin.
+
+    Returns the profile and what the jerk-limited stage can rely on under it
+    (:func:`stage_capability`: deceleration, acceleration, jerk; each (N,)).
+    """
+    d1, d2, d3 = path_derivatives(path, s)
+    share = limits.margins.profile
+    joint = acceleration_bounds(d1, d2, limits.acceleration * share)
+    ceiling = np.minimum.reduce([velocity_ceiling(d1, d3, limits),
+                                 still_ceiling(d1, d2, limits.acceleration * share),
+                                 authority_ceiling(joint, d1, d2, limits, share)])
+    first = time_optimal_profile(s, joint, ceiling)
+    # the jerk reserve bounds sddot less the slower the motion: evaluate it at
+    # the first pass's ceiling speed, an upper bound of the final profile's
+    reserve = reserve_bounds(d1, d2, d3, np.sqrt(first.ceiling), limits)
+    reserve = type(reserve)(reserve.l0 * share, reserve.l1, reserve.h0 * share, reserve.h1)
+    profile = time_optimal_profile(s, joint.combined(reserve), ceiling)
+    return profile, stage_capability(d1, d2, d3, np.sqrt(profile.x), limits)
+
+
+def retime(waypoints, limits: JointLimits, *, check: bool = True) -> Retimed:
+    """A jerk-limited motion through ``waypoints`` within ``limits``, close to time-optimal.
+
+    Parameters
+    ----------
+    waypoints : array-like, shape (n, dof)
+        Joint positions, radians, n >= 2, inside the position limits.
+        Repeated consecutive waypoints are allowed (they are one point).
+    limits : JointLimits
+        Position, velocity, acceleration and jerk limits (rad, rad/s, rad/s^2, rad/s^3).
+    check : bool
+        Check the result at 1 kHz (see :mod:`.check`) and raise LimitError if
+        it fails. Without the check the result is returned unverified.
+
+    Returns
+    -------
+    Retimed
+        Starts and ends at rest; moves along the C2 spline through the
+        waypoints (stopping where the spline would leave the position limits).
+
+    Raises
+    ------
+    InputError
+        NaN or infinite values, fewer than two waypoints, a waypoint outside
+        the position limits (naming the first one and the joint), non-positive limits.
+    LimitError
+        The motion failed the check even with the tightest margins.
+    """
+    q = validate(waypoints, limits)
+    path = WaypointPath(q, limits.lower, limits.upper)
+    if path.length == 0.0:
+        timing = PathTiming([0.0], [0.0], [0.0], [0.0], [0.0], 0.0)
+        return Retimed(path, timing, limits)
+    report = None
+    for factor in TIGHTENING:
+        margins = Margins().tightened(factor) if factor < 1 else Margins()
+        scaled = ScaledLimits.of(limits.velocity, limits.acceleration, limits.jerk, margins)
+        parts = []
+        for first, last in zip(path.stops[:-1], path.stops[1:]):
+            s = piece_grid(path, first, last)
+            profile, capability = speed_profile(path, s, scaled)
+            parts.append(track(path, s, profile.x, capability, scaled, CYCLE))
+        timing = PathTiming.concatenate(parts)
+        if not check:
+            return Retimed(path, timing, limits)
+        report = check_motion(path, timing, limits)
+        if report.ok:
+            return Retimed(path, timing, limits, report)
+    raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
