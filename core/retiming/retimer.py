@@ -27,7 +27,7 @@ from .tracker import track
 GRID_POINTS = 1500
 MIN_PER_SEGMENT = 4
 #: Control cycle of the Ruckig stage, seconds.
-CYCLE = 1e-3
+CYCLE = 2e-3
 #: Margin factors tried in turn when the check fails.
 TIGHTENING = (1.0, 0.9, 0.75, 0.5)
 

@@ -1,0 +1,144 @@
+"""The end of a piece: one Ruckig position-control trajectory to the end at rest.
+
+The control loop follows the profile towards the end; to land exactly at
+rest on the last point, it hands over to a single offline Ruckig trajectory
+(position control, target: end position, zero velocity and acceleration)
+once one fits: it never runs past the end or back, stays under the profile
+and within the stage's bounds at its own states, and takes little longer
+than the profile would (or the motion has stopped short of the end).
+"""
+
+from __future__ import annotations
+
+import bisect
+
+from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory
+
+from .lookahead import RangeMin, stop_distance
+
+#: Samples of a final trajectory compared with the profile and the bounds.
+SAMPLES = 48
+#: A final trajectory may take this much longer than the profile (plus one braking ramp).
+SLACK = 1.02
+
+
+def pieces_of(trajectory: Trajectory, t_start: float):
+    """Constant-jerk pieces ``(t0, s0, v0, a0, u)`` of a 1-DOF Ruckig trajectory, and its end time."""
+    profile = trajectory.profiles[0][0]
+    out = []
+    t = t_start
+    for part in (profile.brake, profile):
+        for dt, j, p, v, a in zip(part.t, part.j, part.p, part.v, part.a):
+            if dt > 0:
+                out.append((t, p, v, a, j))
+                t += dt
+    return out, t
+
+
+class Finisher:
+    """Plans the final trajectory of a piece.
+
+    Parameters
+    ----------
+    profile : SpeedLookup
+    bounds : StageBounds
+        A bounds evaluator of its own (it keeps a cursor).
+    end : float
+        Path parameter of the end of the piece, rad.
+    decel, accel, jerk : ndarray, shape (N,)
+        What the stage can rely on per grid point, margins applied.
+    margin : float
+        ``Margins.brake``, applied to the bounds of the current state.
+    """
+
+    def __init__(self, profile, bounds, end, decel, accel, jerk, margin):
+        self.profile = profile
+        self.bounds = bounds
+        self.end = end
+        self.margin = margin
+        self.last = len(profile.s) - 1
+        self.decel, self.jerk = decel.tolist(), jerk.tolist()
+        self.min_decel, self.min_accel, self.min_jerk = RangeMin(decel), RangeMin(accel), RangeMin(jerk)
+        self.otg = Ruckig(1)
+        self.inp = InputParameter(1)
+        self.inp.target_position = [end]
+        self.inp.target_velocity = [0.0]
+        self.inp.target_acceleration = [0.0]
+        self.trajectory = Trajectory(1)
+
+    def attempt(self, cursor, s, v, a, hi, lo, brake_jerk, spacing, t_start):
+        """``(pieces, end_time)`` of a fitting final trajectory from (s, v, a), or None.
+
+        ``hi``, ``lo``, ``brake_jerk``: the stage's bounds at this state.
+        """
+        last, end = self.last, self.end
+        d_end, j_end = self.decel[last], self.jerk[last]
+        for _ in range(2):  # the stretch that braking from here to the end covers
+            stretch = 1.5 * stop_distance(v, a, d_end, j_end) + 2 * spacing
+            first = min(max(bisect.bisect_left(self.profile.s, end - stretch, cursor), cursor), last)
+            d_end, j_end = self.min_decel(first, last), self.min_jerk(first, last)
+        if end - s > stretch:
+            return None
+        stopped = v < 1e-6
+        m = self.margin
+        options = [(hi * m, -lo * m, brake_jerk * m), (self.min_accel(first, last), d_end, j_end)]
+        if stopped:
+            options.append((hi, -lo, brake_jerk))
+        if self._fitting_plan(cursor, s, v, a, options, stopped):
+            return pieces_of(self.trajectory, t_start)
+        if stopped:
+            # nothing fits: take the plan with this state's bounds and leave
+            # the verdict to the 1 kHz check
+            self._set_state(s, v, a, hi, -lo, brake_jerk)
+            self.inp.max_velocity = [max(v, self.profile.speed(s, cursor), 1e-6)]
+            if self._plan(s):
+                return pieces_of(self.trajectory, t_start)
+        return None
+
+    def _set_state(self, s, v, a, accel, decel, jerk):
+        inp = self.inp
+        inp.current_position = [s]
+        inp.current_velocity = [v]
+        inp.current_acceleration = [a]
+        inp.max_acceleration = [max(accel, 1e-9)]
+        inp.min_acceleration = [-max(decel, 1e-9)]
+        inp.max_jerk = [max(jerk, 1e-9)]
+
+    def _fitting_plan(self, cursor, s, v, a, options, stopped) -> bool:
+        allowed = SLACK * self.profile.time_left(s, cursor)
+        for accel, decel, jerk in options:
+            self._set_state(s, v, a, accel, decel, jerk)
+            for cap in (max(v, self.profile.speed(s, cursor)), v):
+                if cap <= 1e-9 and self.end - s > 1e-9:
+                    continue
+                self.inp.max_velocity = [max(cap, 1e-9)]
+                if not self._plan(s):
+                    continue
+                if (stopped or self.trajectory.duration <= allowed + decel / jerk) and \
+                        self._fits(cursor, jerk):
+                    return True
+        return False
+
+    def _plan(self, s) -> bool:
+        """Ruckig's plan for the current input; True if it exists and stays within [s, end]."""
+        try:
+            result = self.otg.calculate(self.inp, self.trajectory)
+        except RuckigError:
+            return False
+        if result not in (Result.Working, Result.Finished):
+            return False
+        extrema = self.trajectory.position_extrema[0]
+        return extrema.min >= s - 1e-12 and extrema.max <= self.end + 1e-12
+
+    def _fits(self, cursor, jerk) -> bool:
+        trajectory, profile, bounds = self.trajectory, self.profile, self.bounds
+        duration = trajectory.duration
+        for k in range(1, SAMPLES):
+            pos, vel, acc = trajectory.at_time(duration * k / SAMPLES)
+            p, w, c = pos[0], vel[0], acc[0]
+            if w < -1e-9 or w > profile.speed(p, cursor) + 1e-12:
+                return False
+            hi, lo, j_now, vmax = bounds.at(p, max(w, 0.0), c)
+            if c > hi + 1e-9 or c < lo - 1e-9 or jerk > j_now * (1 + 1e-9) or w > vmax:
+                return False
+        return True

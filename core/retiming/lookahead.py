@@ -1,0 +1,124 @@
+"""Look-ahead helpers of the control loop: the profile as a function, range minima, braking.
+
+All in plain Python floats for the per-cycle hot path.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+
+import numpy as np
+
+
+class RangeMin:
+    """Minimum of ``values[lo..hi]`` (inclusive) in constant time: a sparse table."""
+
+    def __init__(self, values):
+        level = np.asarray(values, dtype=float)
+        self.table = [level.tolist()]
+        width = 1
+        while 2 * width <= len(level):
+            level = np.minimum(level[:-width], level[width:])
+            self.table.append(level.tolist())
+            width *= 2
+
+    def __call__(self, lo: int, hi: int) -> float:
+        k = (hi - lo + 1).bit_length() - 1
+        row = self.table[k]
+        a, b = row[lo], row[hi - (1 << k) + 1]
+        return a if a < b else b
+
+
+class SpeedLookup:
+    """The speed profile as a function of s: sdot^2 piecewise linear between grid points.
+
+    Parameters
+    ----------
+    s, x : ndarray, shape (N,)
+        Grid (rad) and sdot^2 ((rad/s)^2) of the profile.
+    """
+
+    def __init__(self, s, x):
+        x = np.maximum(np.asarray(x, dtype=float), 0.0)
+        self.s = np.asarray(s, dtype=float).tolist()
+        self.x = x.tolist()
+        self.last = len(self.s) - 1
+        v = np.sqrt(x)
+        steps = 2 * np.diff(s) / np.maximum(v[1:] + v[:-1], 1e-300)
+        self.t = np.concatenate([[0.0], np.cumsum(steps)]).tolist()
+        self.lowest = RangeMin(v)
+
+    def index(self, s: float, lo: int = 0) -> int:
+        """Grid interval containing ``s``, searching from ``lo``; in [0, N - 2]."""
+        i = bisect.bisect_right(self.s, s, lo) - 1
+        return 0 if i < 0 else (i if i < self.last else self.last - 1)
+
+    def speed(self, s: float, lo: int = 0) -> float:
+        """sdot of the profile at ``s`` (0 past the end), rad/s."""
+        gs = self.s
+        i = bisect.bisect_right(gs, s, lo) - 1
+        if i >= self.last:
+            return 0.0
+        if i < 0:
+            i = 0
+        x0 = self.x[i]
+        x = x0 + (s - gs[i]) * (self.x[i + 1] - x0) / (gs[i + 1] - gs[i])
+        return math.sqrt(x) if x > 0.0 else 0.0
+
+    def lowest_speed(self, s_from: float, s_to: float, lo: int = 0) -> float:
+        """Smallest grid-point speed from the interval of ``s_from`` to that of ``s_to``."""
+        return self.lowest(self.index(s_from, lo), min(self.index(s_to, lo) + 1, self.last))
+
+    def time_left(self, s: float, lo: int = 0) -> float:
+        """Seconds the profile takes from ``s`` to its end."""
+        i = self.index(s, lo)
+        w = (s - self.s[i]) / (self.s[i + 1] - self.s[i])
+        return self.t[-1] - (self.t[i] + w * (self.t[i + 1] - self.t[i]))
+
+
+def braking_stays_under(profile: SpeedLookup, cursor: int, s, v, a, decel, jerk,
+                        samples: int) -> bool:
+    """Whether braking from (s, v, a) keeps under the profile.
+
+    The braking ramps the acceleration down at ``jerk`` to ``-decel`` and
+    holds it; the ramp and as long again are checked, at ``samples`` times
+    per ramp (denser near the start, where a profile that falls faster than
+    the acceleration can follow is crossed first).
+    """
+    if v > profile.speed(s, cursor):
+        return False
+    ramp = (a + decel) / jerk
+    if ramp <= 0.0:
+        ramp = samples * 1e-3
+    v_r = v + a * ramp - jerk * ramp * ramp / 2
+    s_r = s + v * ramp + a * ramp * ramp / 2 - jerk * ramp ** 3 / 6
+    peak = v + a * a / (2 * jerk) if a > 0 else v
+    if peak <= profile.lowest_speed(s, s_r + max(v_r, 0.0) * ramp, cursor):
+        return True
+    for k in range(1, 2 * samples + 1):
+        if k <= samples:
+            t = ramp * (k / samples) ** 2
+            vt = v + a * t - jerk * t * t / 2
+            st = s + v * t + a * t * t / 2 - jerk * t ** 3 / 6
+        else:
+            r = ramp * (k - samples) / samples
+            vt = v_r - decel * r
+            st = s_r + v_r * r - decel * r * r / 2
+        if vt <= 0.0:
+            return True
+        if vt > profile.speed(st, cursor):
+            return False
+    return True
+
+
+def stop_distance(v, a, decel, jerk) -> float:
+    """Path distance (rad) to rest when braking with ``jerk`` down to ``-decel`` (an upper bound)."""
+    ramp = (a + decel) / jerk
+    if ramp < 0.0:
+        ramp = 0.0
+    v_ramp = v + a * ramp - jerk * ramp * ramp / 2
+    d = v * ramp + a * ramp * ramp / 2 - jerk * ramp ** 3 / 6
+    if v_ramp > 0:
+        d += v_ramp * v_ramp / (2 * decel) + v_ramp * decel / jerk
+    return d if d > 0.0 else 0.0
