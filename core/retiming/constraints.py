@@ -163,7 +163,10 @@ def authority_ceiling(bounds: AffineBounds, d1, d2, limits: ScaledLimits, share:
         low = np.where(bounds.l1 > 0, (-delta - bounds.l0) / bounds.l1, np.inf)
         high = np.where(bounds.h1 < 0, (bounds.h0 - delta) / -bounds.h1, np.inf)
         budget = reserve(d1, limits.jerk, jerk_floor(d1, limits.jerk, limits.margins.jerk_floor))
-        v = share * (1 - limits.margins.cruise) * budget / (3 * np.abs(d2) * delta)
+        # near a cusp of the path (all |d1| small) delta grows without bound; the
+        # jerk reserve need not grant more than a unit-speed path would
+        box_delta = np.minimum(delta, limits.margins.authority * share * limits.acceleration.min())
+        v = share * (1 - limits.margins.cruise) * budget / (3 * np.abs(d2) * box_delta)
         box = np.where(np.abs(d2) > 0, np.maximum(v, 0.0) ** 2, np.inf)
     cap = np.minimum(np.nan_to_num(low, nan=np.inf), np.nan_to_num(high, nan=np.inf))
     return np.maximum(np.minimum(cap.min(axis=1), box.min(axis=1)), 0.0)

@@ -65,11 +65,16 @@ class Finisher:
         self.inp.target_velocity = [0.0]
         self.inp.target_acceleration = [0.0]
         self.trajectory = Trajectory(1)
+        #: no final trajectory may take longer than this, seconds (a creeping
+        #: plan is a bug, not a result)
+        self.longest = 10 * profile.t[-1] + 10.0
 
-    def attempt(self, cursor, s, v, a, hi, lo, brake_jerk, spacing, t_start):
+    def attempt(self, cursor, s, v, a, hi, lo, brake_jerk, spacing, t_start, short=False):
         """``(pieces, end_time)`` of a fitting final trajectory from (s, v, a), or None.
 
         ``hi``, ``lo``, ``brake_jerk``: the stage's bounds at this state.
+        ``short``: the piece is too short to reach cruising speed, so one
+        trajectory from rest to rest is as good as any (no time comparison).
         """
         last, end = self.last, self.end
         d_end, j_end = self.decel[last], self.jerk[last]
@@ -77,9 +82,9 @@ class Finisher:
             stretch = 1.5 * stop_distance(v, a, d_end, j_end) + 2 * spacing
             first = min(max(bisect.bisect_left(self.profile.s, end - stretch, cursor), cursor), last)
             d_end, j_end = self.min_decel(first, last), self.min_jerk(first, last)
-        if end - s > stretch:
+        if end - s > stretch and not short:
             return None
-        stopped = v < 1e-6
+        stopped = v < 1e-6 or short
         m = self.margin
         options = [(hi * m, -lo * m, brake_jerk * m), (self.min_accel(first, last), d_end, j_end)]
         if stopped:
@@ -90,7 +95,7 @@ class Finisher:
             # nothing fits: take the plan with this state's bounds and leave
             # the verdict to the 1 kHz check
             self._set_state(s, v, a, hi, -lo, brake_jerk)
-            self.inp.max_velocity = [max(v, self.profile.speed(s, cursor), 1e-6)]
+            self.inp.max_velocity = [max(v, self.profile.highest_speed(s, self.end, cursor), 1e-9)]
             if self._plan(s):
                 return pieces_of(self.trajectory, t_start)
         return None
@@ -108,10 +113,11 @@ class Finisher:
         allowed = SLACK * self.profile.time_left(s, cursor)
         for accel, decel, jerk in options:
             self._set_state(s, v, a, accel, decel, jerk)
-            for cap in (max(v, self.profile.speed(s, cursor)), v):
+            top = self.profile.highest_speed(s, self.end, cursor)
+            for cap in sorted({max(v, top), max(v, self.profile.speed(s, cursor))}, reverse=True):
                 if cap <= 1e-9 and self.end - s > 1e-9:
                     continue
-                self.inp.max_velocity = [max(cap, 1e-9)]
+                self.inp.max_velocity = [cap]
                 if not self._plan(s):
                     continue
                 if (stopped or self.trajectory.duration <= allowed + decel / jerk) and \
@@ -125,7 +131,8 @@ class Finisher:
             result = self.otg.calculate(self.inp, self.trajectory)
         except RuckigError:
             return False
-        if result not in (Result.Working, Result.Finished):
+        if result not in (Result.Working, Result.Finished) or \
+                self.trajectory.duration > self.longest:
             return False
         extrema = self.trajectory.position_extrema[0]
         return extrema.min >= s - 1e-12 and extrema.max <= self.end + 1e-12

@@ -18,16 +18,49 @@ class RangeMin:
         level = np.asarray(values, dtype=float)
         self.table = [level.tolist()]
         width = 1
-        while 2 * width <= len(level):
+        while 2 * width <= len(self.table[0]):
             level = np.minimum(level[:-width], level[width:])
             self.table.append(level.tolist())
             width *= 2
 
     def __call__(self, lo: int, hi: int) -> float:
+        if hi < lo:
+            hi = lo
         k = (hi - lo + 1).bit_length() - 1
         row = self.table[k]
         a, b = row[lo], row[hi - (1 << k) + 1]
         return a if a < b else b
+
+
+def eroded(s, x, halfwidth) -> np.ndarray:
+    """``x`` (N,) widened at narrow dips: the minimum over ``s +- halfwidth`` (N,).
+
+    A dip of the profile narrower than the path covered in one control cycle
+    could fall between two cycles' checks; widened, it is at least that wide.
+    Only points whose window holds less than half their own sdot^2 change
+    (an ordinary braking curve does not fall that fast), nor do the ends.
+    """
+    s = np.asarray(s, dtype=float)
+    x = np.array(x, dtype=float)
+    ends = x[[0, -1]].copy()
+    x[[0, -1]] = np.inf  # the rest at both ends is no dip
+    lo = np.searchsorted(s, s - halfwidth, side="left")
+    hi = np.searchsorted(s, s + halfwidth, side="right") - 1
+    out = x.copy()
+    levels = [x]
+    width = 1
+    while 2 * width <= len(x):
+        levels.append(np.minimum(levels[-1][:-width], levels[-1][width:]))
+        width *= 2
+    k = np.floor(np.log2(np.maximum(hi - lo + 1, 1))).astype(int)
+    for level in np.unique(k):
+        pick = k == level
+        row = levels[level]
+        out[pick] = np.minimum(row[lo[pick]], row[hi[pick] - (1 << level) + 1])
+    # a braking curve does not halve sdot^2 within a few cycles: only dips do
+    out = np.where(out < 0.5 * x, out, x)
+    out[[0, -1]] = ends
+    return out
 
 
 class SpeedLookup:
@@ -48,6 +81,7 @@ class SpeedLookup:
         steps = 2 * np.diff(s) / np.maximum(v[1:] + v[:-1], 1e-300)
         self.t = np.concatenate([[0.0], np.cumsum(steps)]).tolist()
         self.lowest = RangeMin(v)
+        self._highest = RangeMin(-v)
 
     def index(self, s: float, lo: int = 0) -> int:
         """Grid interval containing ``s``, searching from ``lo``; in [0, N - 2]."""
@@ -69,6 +103,10 @@ class SpeedLookup:
     def lowest_speed(self, s_from: float, s_to: float, lo: int = 0) -> float:
         """Smallest grid-point speed from the interval of ``s_from`` to that of ``s_to``."""
         return self.lowest(self.index(s_from, lo), min(self.index(s_to, lo) + 1, self.last))
+
+    def highest_speed(self, s_from: float, s_to: float, lo: int = 0) -> float:
+        """Largest grid-point speed from the interval of ``s_from`` to that of ``s_to``."""
+        return -self._highest(self.index(s_from, lo), min(self.index(s_to, lo) + 1, self.last))
 
     def time_left(self, s: float, lo: int = 0) -> float:
         """Seconds the profile takes from ``s`` to its end."""

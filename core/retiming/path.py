@@ -6,10 +6,11 @@ consecutive waypoints, radians) with natural end conditions (zero second
 derivative). Consecutive repeated waypoints are one point of the path.
 
 A spline can swing outside the range of its waypoints. Where it would leave
-the position limits, the path is split at a waypoint next to the offending
-stretch: each piece is its own spline and the motion comes to rest at the
-split waypoint (at rest, a corner costs no jerk). A piece of two waypoints is
-a straight line and always stays inside the limits, so splitting ends.
+the position limits, or bend tighter than CURVATURE_SPLIT, the path is split
+at a waypoint next to the offending stretch: each piece is its own spline and
+the motion comes to rest at the split waypoint (at rest, a corner costs no
+jerk). A piece of two waypoints is a straight line, inside the limits and
+without bend, so splitting ends.
 The deviation check of the retimer measures against exactly this path.
 """
 
@@ -19,7 +20,11 @@ import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
 #: Consecutive waypoints closer than this (rad, Euclidean) are one point.
-DUPLICATE_TOL = 1e-9
+DUPLICATE_TOL = 1e-6
+#: Where the spline would bend tighter than this (|q''(s)|, 1/rad), the motion
+#: stops at a waypoint instead: such a bend comes from waypoints bunched far
+#: closer than the path turns, and passing it at speed is impossible anyway.
+CURVATURE_SPLIT = 1e4
 #: The spline may touch a position limit but not pass it by more than this (rad).
 LIMIT_TOL = 1e-9
 
@@ -49,18 +54,16 @@ class WaypointPath:
 
     def __init__(self, waypoints, lower=None, upper=None):
         q = np.asarray(waypoints, dtype=float)
-        step = np.linalg.norm(np.diff(q, axis=0), axis=1)
-        keep = np.concatenate([[True], step > DUPLICATE_TOL])
+        keep = _distinct(q)
         self.points = q[keep]
-        self.source_index = np.flatnonzero(keep)
+        self.source_index = keep
         self.knots = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(self.points, axis=0),
                                                                     axis=1))])
         self.length = float(self.knots[-1])
         self.dof = q.shape[1]
         stops = [0, len(self.points) - 1] if len(self.points) > 1 else [0]
-        if lower is not None and len(self.points) > 2:
-            stops = _split_inside_limits(self.points, self.knots, np.asarray(lower, float),
-                                         np.asarray(upper, float), stops)
+        if len(self.points) > 2:
+            stops = _split(self.points, self.knots, lower, upper, stops)
         self.stops = np.array(sorted(set(stops)), dtype=int)
         self._build()
 
@@ -141,8 +144,24 @@ def _segment_extremes(pp: PPoly):
     return lo, hi
 
 
-def _split_inside_limits(points, knots, lower, upper, stops):
-    """Stop indices such that every piece's spline stays inside [lower, upper]."""
+def _distinct(q) -> np.ndarray:
+    """Indices of the waypoints kept: each more than DUPLICATE_TOL from the last kept one.
+
+    The first waypoint is always kept, and the last unless all are one point
+    (it replaces the last kept point, which is within DUPLICATE_TOL of it).
+    """
+    keep = [0]
+    for i in range(1, len(q)):
+        if np.linalg.norm(q[i] - q[keep[-1]]) > DUPLICATE_TOL:
+            keep.append(i)
+    if len(keep) > 1:
+        keep[-1] = len(q) - 1
+    return np.array(keep, dtype=int)
+
+
+def _split(points, knots, lower, upper, stops):
+    """Stop indices such that every piece's spline stays inside [lower, upper]
+    (when given) and bends no tighter than CURVATURE_SPLIT."""
     stops = sorted(stops)
     changed = True
     while changed:
@@ -150,17 +169,31 @@ def _split_inside_limits(points, knots, lower, upper, stops):
         for a, b in zip(stops[:-1], stops[1:]):
             if b - a < 2:
                 continue
-            lo, hi = _segment_extremes(_piece(knots[a:b + 1], points[a:b + 1]))
-            below = lo < lower - LIMIT_TOL
-            above = hi > upper + LIMIT_TOL
-            bad = below | above
-            if not bad.any():
-                continue
+            split = _split_point(points, knots, lower, upper, a, b)
+            if split is not None:
+                stops = sorted(stops + [split])
+                changed = True
+                break
+    return stops
+
+
+def _split_point(points, knots, lower, upper, a, b):
+    """The waypoint to stop at within piece a..b, or None if its spline is fine."""
+    pp = _piece(knots[a:b + 1], points[a:b + 1])
+    interior = lambda *ends: [i for i in ends if a < i < b]  # noqa: E731
+    if lower is not None:
+        lo, hi = _segment_extremes(pp)
+        below = lo < np.asarray(lower) - LIMIT_TOL
+        above = hi > np.asarray(upper) + LIMIT_TOL
+        bad = below | above
+        if bad.any():
             seg, joint = (int(v) for v in np.argwhere(bad)[0])
             limit = lower[joint] if below[seg, joint] else upper[joint]
-            ends = [i for i in (a + seg, a + seg + 1) if i not in (a, b)]
-            split = min(ends, key=lambda i: abs(points[i, joint] - limit))
-            stops = sorted(stops + [split])
-            changed = True
-            break
-    return stops
+            return min(interior(a + seg, a + seg + 1), key=lambda i: abs(points[i, joint] - limit))
+    # the second derivative is linear on each segment: its ends bound it
+    bend = np.linalg.norm(pp(knots[a:b + 1], 2), axis=1)
+    segment = np.maximum(bend[:-1], bend[1:])
+    if segment.max() > CURVATURE_SPLIT:
+        seg = int(np.argmax(segment))
+        return max(interior(a + seg, a + seg + 1), key=lambda i: bend[i - a])
+    return None

@@ -41,7 +41,7 @@ class StageBounds:
         self.jerk = limits.jerk.tolist()
         self.segment = 0
         self._rows = []
-        self._v = 0.0
+        self._floor = 0.0
 
     def _locate(self, s: float) -> int:
         knots = self.knots
@@ -60,42 +60,47 @@ class StageBounds:
         and within the jerk reserve ``|3 d2 v a + d3 v^3| <= J - |d1| floor``;
         ``jerk`` is the largest |sdddot| that keeps every joint's jerk within
         its limit at this acceleration (at least the floor); ``vmax`` is the
-        sdot allowed by the joint velocity limits. If the next ``reach``
-        radians of path pass a knot, where the path's third derivative jumps,
-        the third derivatives on both sides count.
+        sdot allowed by the joint velocity limits. The bounds hold at ``s``
+        and at every knot within the next ``reach`` radians of path (where
+        the path's third derivative jumps), at this speed and acceleration.
         """
         k = self._locate(s)
         knots = self.knots
-        tau = s - knots[k]
-        floor = self.floor[k]
-        segment = self.segments[k]
-        cross = k + 2 < len(knots) and s + reach >= knots[k + 1]
-        following = self.segments[k + 1] if cross else segment
+        points = [(k, s - knots[k])]
+        j = k + 1
+        while j < len(knots) - 1 and knots[j] <= s + reach:
+            points.append((j, 0.0))
+            j += 1
+        floor = min(self.floor[i] for i, _ in points)
         vv = v * v
         v3 = vv * v
         hi, lo, vmax, jerk = math.inf, -math.inf, math.inf, math.inf
         rows = []
-        for (c0, c1, c2), (n0, _, _), aa, jj, vl in zip(segment, following, self.acc,
-                                                        self.jerk, self.vel):
-            d1 = (3.0 * c0 * tau + 2.0 * c1) * tau + c2
-            d2 = 6.0 * c0 * tau + 2.0 * c1
-            ad = abs(d1)
-            g = 3.0 * d2 * v
-            if ad > TANGENT_EPS:
-                cen = d2 * vv
-                if d1 > 0:
-                    h, l = (aa - cen) / d1, (-aa - cen) / d1
-                else:
-                    h, l = (-aa - cen) / d1, (aa - cen) / d1
-                if h < hi:
-                    hi = h
-                if l > lo:
-                    lo = l
-                if vl < vmax * ad:
-                    vmax = vl / ad
-            budget = jj - ad * floor
-            for c in ((6.0 * c0 * v3, 6.0 * n0 * v3) if cross else (6.0 * c0 * v3,)):
+        for i, tau in points:
+            for (c0, c1, c2), aa, jj, vl in zip(self.segments[i], self.acc, self.jerk, self.vel):
+                d1 = (3.0 * c0 * tau + 2.0 * c1) * tau + c2
+                d2 = 6.0 * c0 * tau + 2.0 * c1
+                ad = abs(d1)
+                g = 3.0 * d2 * v
+                c = 6.0 * c0 * v3
+                if ad > TANGENT_EPS:
+                    cen = d2 * vv
+                    if d1 > 0:
+                        h, l = (aa - cen) / d1, (-aa - cen) / d1
+                    else:
+                        h, l = (-aa - cen) / d1, (aa - cen) / d1
+                    if h < hi:
+                        hi = h
+                    if l > lo:
+                        lo = l
+                    if vl < vmax * ad:
+                        vmax = vl / ad
+                    room = (jj - abs(g * a + c)) / ad
+                    if room < jerk:
+                        jerk = room
+                    rows.append((ad, g, c, jj))
                 if abs(g) > 1e-12:
+                    budget = jj - ad * floor
                     h, l = (budget - c) / g, (-budget - c) / g
                     if g < 0:
                         h, l = l, h
@@ -103,12 +108,8 @@ class StageBounds:
                         hi = h
                     if l > lo:
                         lo = l
-                if ad > TANGENT_EPS:
-                    room = (jj - abs(g * a + c)) / ad
-                    if room < jerk:
-                        jerk = room
-                    rows.append((ad, g, c, jj))
         self._rows = rows
+        self._floor = floor
         return hi, lo, (jerk if jerk > floor else floor), vmax
 
     def brake_jerk(self, lo: float, a: float) -> float:
@@ -122,5 +123,4 @@ class StageBounds:
             room = (jj - max(abs(g * a + c), abs(g * lo + c))) / ad
             if room < jerk:
                 jerk = room
-        floor = self.floor[self.segment]
-        return jerk if jerk > floor else floor
+        return jerk if jerk > self._floor else self._floor

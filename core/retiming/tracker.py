@@ -27,14 +27,19 @@ from ruckig import ControlInterface, InputParameter, OutputParameter, Ruckig, Ru
 from ..errors import LimitError
 from .constraints import ScaledLimits
 from .finish import Finisher
-from .lookahead import RangeMin, SpeedLookup, braking_stays_under, stop_distance
+from .lookahead import RangeMin, SpeedLookup, braking_stays_under, eroded, stop_distance
 from .stage_bounds import StageBounds
 from .timing import PathTiming
 
 #: The velocity target is the profile this many grid spacings ahead.
 LEAD_SPACINGS = 1.0
+#: Dips of the profile are widened to the path this many control cycles cover.
+ERODE_CYCLES = 3.0
 #: Cycles between attempts to finish with one trajectory.
 FINISH_EVERY = 4
+#: A piece whose time-optimal profile takes fewer control cycles than this is
+#: one Ruckig trajectory from rest to rest.
+SHORT_CYCLES = 25
 
 
 def _step(otg, inp, out, a, lo, jerk, dt) -> float:
@@ -69,6 +74,7 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
         If the loop fails to reach the end (it never should).
     """
     start, end = float(grid_s[0]), float(grid_s[-1])
+    grid_x = eroded(grid_s, grid_x, ERODE_CYCLES * cycle * np.sqrt(np.maximum(grid_x, 0.0)))
     profile = SpeedLookup(grid_s, grid_x)
     bounds = StageBounds(path, limits)
     margin = limits.margins.brake
@@ -81,6 +87,7 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
     spacing = float(np.median(np.diff(grid_s)))
     decel_l, jerk_l = decel_c.tolist(), jerk_c.tolist()
 
+    dt = cycle
     otg = Ruckig(1, cycle)
     inp = InputParameter(1)
     out = OutputParameter(1)
@@ -88,10 +95,17 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
     inp.target_acceleration = [0.0]
     inp.max_velocity = [1e9]
 
+    if profile.t[-1] < SHORT_CYCLES * dt:
+        # too short for the control loop to steer: one trajectory from rest to rest
+        hi, lo, _, _ = bounds.at(start, 0.0, 0.0)
+        pieces = finisher.attempt(0, start, 0.0, 0.0, hi, lo, bounds.brake_jerk(lo, 0.0),
+                                  spacing, 0.0, short=True)
+        if pieces is not None:
+            return PathTiming(*zip(*pieces[0]), pieces[1])
+
     t0, s0, v0, a0, uu = [], [], [], [], []
     s, v, a = start, 0.0, 0.0
     cursor = 0
-    dt = cycle
     for n in range(int(20 * profile.t[-1] / dt) + 100_000):
         cursor = max(bisect.bisect_right(grid, s, cursor) - 1, 0)
         hi, lo, jerk_now, _ = bounds.at(s, v, a, (v + abs(a) * dt) * dt * 1.5)
