@@ -147,8 +147,8 @@ def _segment_extremes(pp: PPoly):
 def _distinct(q) -> np.ndarray:
     """Indices of the waypoints kept: each more than DUPLICATE_TOL from the last kept one.
 
-    The first waypoint is always kept, and the last unless all are one point
-    (it replaces the last kept point, which is within DUPLICATE_TOL of it).
+    The first and the last waypoint are always kept (the last replaces the
+    last kept point if it is within DUPLICATE_TOL of it), unless all are equal.
     """
     keep = [0]
     for i in range(1, len(q)):
@@ -156,6 +156,8 @@ def _distinct(q) -> np.ndarray:
             keep.append(i)
     if len(keep) > 1:
         keep[-1] = len(q) - 1
+    elif np.any(q[-1] != q[0]):
+        keep.append(len(q) - 1)  # a move shorter than the tolerance still ends there
     return np.array(keep, dtype=int)
 
 
