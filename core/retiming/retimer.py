@@ -32,36 +32,45 @@ CYCLE = 2e-3
 TIGHTENING = (1.0, 0.9, 0.75, 0.5)
 
 
-def validate(waypoints, limits) -> np.ndarray:
-    """The waypoints as a float array (n, dof), or InputError saying what is wrong."""
+def validate(waypoints, limits, source=None, lines=None) -> np.ndarray:
+    """The waypoints as a float array (n, dof), or InputError saying what is wrong.
+
+    ``source`` and ``lines`` (the 1-based line of each waypoint in that
+    file), when given, make the errors name the file and line.
+    """
+    def error(reason, i=None):
+        line = lines[i] if lines is not None and i is not None and i < len(lines) else None
+        return InputError(reason, source=source, line=line)
+
     if not isinstance(limits, JointLimits):
         raise InputError(f"limits must be a JointLimits, got {type(limits).__name__}")
+    for attr in ("velocity", "acceleration", "jerk"):
+        values = np.asarray(getattr(limits, attr), dtype=float)
+        bad = ~(np.isfinite(values) & (values > 0))
+        if bad.any():
+            j = int(np.argmax(bad))
+            raise InputError(f"joint {limits.joint_names[j]!r}: {attr} limit must be positive, "
+                             f"got {values[j]!r}")
     try:
         q = np.array(waypoints, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise InputError(f"waypoints are not numeric: {exc}") from None
+        raise error(f"waypoints are not numeric: {exc}") from None
     if q.ndim != 2 or q.shape[1] != limits.dof:
-        raise InputError(f"waypoints have shape {q.shape}, expected (n, {limits.dof}) "
-                         f"for joints {list(limits.joint_names)}")
+        raise error(f"waypoints have shape {q.shape}, expected (n, {limits.dof}) "
+                    f"for joints {list(limits.joint_names)}")
     if len(q) < 2:
-        raise InputError(f"retiming needs at least two waypoints, got {len(q)}")
+        raise error(f"retiming needs at least two waypoints, got {len(q)}")
     bad = ~np.isfinite(q)
     if bad.any():
         i, j = (int(v) for v in np.argwhere(bad)[0])
-        raise InputError(f"waypoint {i}, joint {limits.joint_names[j]!r} is {q[i, j]} "
-                         f"(not a finite number)")
-    for attr in ("velocity", "acceleration", "jerk"):
-        values = getattr(limits, attr)
-        if not (np.all(np.isfinite(values)) and np.all(values > 0)):
-            j = int(np.argmax(~(values > 0) | ~np.isfinite(values)))
-            raise InputError(f"joint {limits.joint_names[j]!r}: {attr} limit must be positive, "
-                             f"got {values[j]!r}")
+        raise error(f"waypoint {i}, joint {limits.joint_names[j]!r} is {q[i, j]} "
+                    f"(not a finite number)", i)
     outside = (q < limits.lower) | (q > limits.upper)
     if outside.any():
         i, j = (int(v) for v in np.argwhere(outside)[0])
-        raise InputError(f"waypoint {i} is outside the limits of joint "
-                         f"{limits.joint_names[j]!r}: {q[i, j]:.6g} rad not in "
-                         f"[{limits.lower[j]:.6g}, {limits.upper[j]:.6g}]")
+        raise error(f"waypoint {i} is outside the limits of joint "
+                    f"{limits.joint_names[j]!r}: {q[i, j]:.6g} rad not in "
+                    f"[{limits.lower[j]:.6g}, {limits.upper[j]:.6g}]", i)
     return q
 
 
@@ -103,7 +112,7 @@ def speed_profile(path, s, limits: ScaledLimits):
     return profile, stage_capability(d1, d2, d3, np.sqrt(profile.x), limits)
 
 
-def retime(waypoints, limits: JointLimits, *, check: bool = True) -> Retimed:
+def retime(waypoints, limits: JointLimits, *, check: bool = True, progress=None) -> Retimed:
     """A jerk-limited motion through ``waypoints`` within ``limits``, close to time-optimal.
 
     Parameters
@@ -116,6 +125,8 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True) -> Retimed:
     check : bool
         Check the result at 1 kHz (see :mod:`.check`) and raise LimitError if
         it fails. Without the check the result is returned unverified.
+    progress : callable, optional
+        Called now and then with the fraction of the path done, in [0, 1].
 
     Returns
     -------
@@ -137,6 +148,13 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True) -> Retimed:
         timing = PathTiming([0.0], [0.0], [0.0], [0.0], [0.0], 0.0)
         return Retimed(path, timing, limits)
     report = None
+    done = [0.0]
+
+    def report_to(s):
+        if progress is not None and s / path.length > done[0]:
+            done[0] = s / path.length
+            progress(done[0])
+
     for factor in TIGHTENING:
         margins = Margins().tightened(factor) if factor < 1 else Margins()
         scaled = ScaledLimits.of(limits.velocity, limits.acceleration, limits.jerk, margins)
@@ -144,7 +162,7 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True) -> Retimed:
         for first, last in zip(path.stops[:-1], path.stops[1:]):
             s = piece_grid(path, first, last)
             profile, capability = speed_profile(path, s, scaled)
-            parts.append(track(path, s, profile.x, capability, scaled, CYCLE))
+            parts.append(track(path, s, profile.x, capability, scaled, CYCLE, report_to))
         timing = PathTiming.concatenate(parts)
         if not check:
             return Retimed(path, timing, limits)

@@ -16,6 +16,11 @@ from .constraints import TANGENT_EPS, ScaledLimits, jerk_floor
 
 #: Points per spline segment at which the jerk floor is evaluated (its minimum is used).
 FLOOR_SAMPLES = 9
+#: A joint whose |q'| is below TURNING * |q''| * reach turns noticeably within the reach.
+TURNING = 20.0
+#: Over a reach ds = 1.5 v dt, the jerk's factor on sdddot grows by up to
+#: |q''| (v + 3 v) dt = SWEEP |q''| ds.
+SWEEP = 2.7
 
 
 class StageBounds:
@@ -62,15 +67,27 @@ class StageBounds:
         its limit at this acceleration (at least the floor); ``vmax`` is the
         sdot allowed by the joint velocity limits. The bounds hold at ``s``
         and at every knot within the next ``reach`` radians of path (where
-        the path's third derivative jumps), at this speed and acceleration.
+        the path's third derivative jumps), and at ``s + reach`` where a
+        joint turns (its tangent changes a lot within the reach), at this
+        speed and acceleration.
         """
         k = self._locate(s)
         knots = self.knots
-        points = [(k, s - knots[k])]
+        tau = s - knots[k]
+        points = [(k, tau)]
         j = k + 1
         while j < len(knots) - 1 and knots[j] <= s + reach:
             points.append((j, 0.0))
             j += 1
+        if reach > 0.0:
+            # where a joint's tangent is small against how fast it turns, the
+            # bounds change within the reach: hold them at its end as well
+            for c0, c1, c2 in self.segments[k]:
+                d1 = (3.0 * c0 * tau + 2.0 * c1) * tau + c2
+                if abs(d1) < TURNING * abs(6.0 * c0 * tau + 2.0 * c1) * reach:
+                    i = j - 1
+                    points.append((i, min(s + reach, knots[i + 1]) - knots[i]))
+                    break
         floor = min(self.floor[i] for i, _ in points)
         vv = v * v
         v3 = vv * v
@@ -95,10 +112,13 @@ class StageBounds:
                         lo = l
                     if vl < vmax * ad:
                         vmax = vl / ad
-                    room = (jj - abs(g * a + c)) / ad
+                    # within the reach the tangent grows by d2 * ds and the
+                    # term 3 d2 v a by 3 d2 v u dt: both act like a larger tangent
+                    eff = ad + SWEEP * abs(d2) * reach
+                    room = (jj - abs(g * a + c)) / eff
                     if room < jerk:
                         jerk = room
-                    rows.append((ad, g, c, jj))
+                    rows.append((eff, g, c, jj))
                 if abs(g) > 1e-12:
                     budget = jj - ad * floor
                     h, l = (budget - c) / g, (-budget - c) / g

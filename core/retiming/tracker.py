@@ -52,7 +52,7 @@ def _step(otg, inp, out, a, lo, jerk, dt) -> float:
 
 
 def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
-          cycle: float = 2e-3) -> PathTiming:
+          cycle: float = 2e-3, progress=None) -> PathTiming:
     """Jerk-limited s(t) from rest at ``grid_s[0]`` to rest at ``grid_s[-1]`` under the profile.
 
     Parameters
@@ -67,6 +67,8 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
         Joint limits with the margins applied (the stage's hard bounds).
     cycle : float
         Control cycle of the Ruckig online loop, seconds.
+    progress : callable, optional
+        Called now and then with the path parameter reached (rad).
 
     Raises
     ------
@@ -108,6 +110,8 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
     cursor = 0
     for n in range(int(20 * profile.t[-1] / dt) + 100_000):
         cursor = max(bisect.bisect_right(grid, s, cursor) - 1, 0)
+        if progress is not None and n % 2000 == 0:
+            progress(s)
         hi, lo, jerk_now, _ = bounds.at(s, v, a, (v + abs(a) * dt) * dt * 1.5)
         hi = max(hi, 1e-9)
         lo = min(lo, -1e-9)

@@ -1,0 +1,74 @@
+"""``stx retime``: joint waypoints to a jerk-limited trajectory within the robot's limits."""
+
+import click
+
+from ..common import echo_json, make_platform, param_option
+
+
+@click.command(name="retime")
+@click.argument("path", type=click.Path(exists=True, dir_okay=False))
+@click.option("--robot", "robot", required=True, help="Platform whose joints and limits apply.")
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+              help="Trajectory CSV to write: t (s), then the joint angles (rad).")
+@click.option("--rate", type=float, default=None, metavar="HZ",
+              help="Samples per second [default: the robot's controller rate].")
+@click.option("--limits", "limits_file", type=click.Path(exists=True, dir_okay=False),
+              help='JSON overriding limits per joint: {"joint": {"velocity": .., '
+                   '"acceleration": .., "jerk": ..}}, any subset, SI units.')
+@click.option("--speed-scale", type=float, default=1.0, show_default=True, metavar="F",
+              help="Scale velocity by F, acceleration by F^2 and jerk by F^3 (0 < F <= 1).")
+@click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
+@param_option
+def command(path, robot, output, rate, limits_file, speed_scale, as_json, params):
+    """Retime the joint waypoints in PATH (CSV: a header of the robot's joint
+    names, one row per waypoint, radians) into a trajectory that starts and
+    ends at rest, follows the spline through the waypoints and never exceeds a
+    joint's position, velocity, acceleration or jerk limit (checked at 1 kHz
+    before anything is written).
+    """
+    import math
+
+    from stx.core.retiming import retime
+    from stx.core.retiming.files import (read_limit_overrides, read_waypoints_csv,
+                                         waypoint_lines, write_trajectory_csv)
+    from stx.core.retiming.retimer import validate
+
+    plat = make_platform(robot, params)
+    if rate is None:
+        rate = float(type(plat).controller_rate)
+    if not (math.isfinite(rate) and rate > 0):
+        raise click.BadParameter(f"{rate!r} is not a positive number of Hz", param_hint="--rate")
+    if not (math.isfinite(speed_scale) and 0 < speed_scale <= 1):
+        raise click.BadParameter(f"{speed_scale!r} is not in (0, 1]", param_hint="--speed-scale")
+    limits = plat.limits
+    if limits_file:
+        limits = limits.with_overrides(read_limit_overrides(limits_file, limits.joint_names))
+    limits = limits.scaled(speed_scale)
+    waypoints = read_waypoints_csv(path, limits.joint_names)
+    validate(waypoints, limits, source=path, lines=waypoint_lines(path))
+
+    with click.progressbar(length=1000, label="retiming", file=click.get_text_stream("stderr"),
+                           show_eta=False) as bar:
+        def progress(fraction):
+            bar.update(int(1000 * fraction) - bar.pos)
+
+        result = retime(waypoints, limits, progress=progress)
+        bar.update(1000 - bar.pos)
+    trajectory = result.to_trajectory(rate)
+    write_trajectory_csv(output, trajectory)
+
+    largest = {kind: max(f[kind] for f in result.limit_fractions.values())
+               for kind in ("velocity", "acceleration", "jerk")}
+    if as_json:
+        echo_json({"path": path, "output": output, "robot": plat.name,
+                   "waypoints": len(waypoints), "samples": len(trajectory), "rate": rate,
+                   "duration": result.duration, "max_deviation": result.max_deviation,
+                   "limits": {name: {k: v[k] for k in ("lower", "upper", "velocity",
+                                                       "acceleration", "jerk")}
+                              for name, v in limits.to_dict().items()},
+                   "largest_fraction": largest, "limit_fractions": result.limit_fractions})
+        return
+    click.echo(f"{output}: {len(trajectory)} samples at {rate:g} Hz, {result.duration:.3f} s "
+               f"from {len(waypoints)} waypoints; largest use of the limits: "
+               + ", ".join(f"{k} {100 * v:.1f} %" for k, v in largest.items())
+               + f"; {result.max_deviation:.1e} rad from the path")
