@@ -3,9 +3,11 @@
 The control loop follows the profile towards the end; to land exactly at
 rest on the last point, it hands over to a single offline Ruckig trajectory
 (position control, target: end position, zero velocity and acceleration)
-once one fits: it never runs past the end or back, stays under the profile
-and within the stage's bounds at its own states, and takes little longer
-than the profile would (or the motion has stopped short of the end).
+once one fits: it never runs past the end or back, stays within the stage's
+bounds (joint velocity, acceleration, jerk) at its own states, and takes
+little longer than the profile would (or the motion has stopped short of
+the end). Ending at rest, it needs no braking reserve, so the profile itself
+is no bound here.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory
 from .lookahead import RangeMin, stop_distance
 
 #: Samples of a final trajectory compared with the profile and the bounds.
-SAMPLES = 48
+SAMPLES = 64
 #: A final trajectory may take this much longer than the profile (plus one braking ramp).
 SLACK = 1.02
 
@@ -69,12 +71,13 @@ class Finisher:
         #: plan is a bug, not a result)
         self.longest = 10 * profile.t[-1] + 10.0
 
-    def attempt(self, cursor, s, v, a, hi, lo, brake_jerk, spacing, t_start, short=False):
+    def attempt(self, cursor, s, v, a, hi, lo, brake_jerk, spacing, t_start):
         """``(pieces, end_time)`` of a fitting final trajectory from (s, v, a), or None.
 
-        ``hi``, ``lo``, ``brake_jerk``: the stage's bounds at this state.
-        ``short``: the piece is too short to reach cruising speed, so one
-        trajectory from rest to rest is as good as any (no time comparison).
+        ``hi``, ``lo``, ``brake_jerk``: the stage's bounds at this state. Tried
+        once braking to the end is near; taken if it takes at most SLACK times
+        the profile's time plus one braking ramp, or whatever fits once the
+        motion has stopped short of the end.
         """
         last, end = self.last, self.end
         d_end, j_end = self.decel[last], self.jerk[last]
@@ -82,14 +85,15 @@ class Finisher:
             stretch = 1.5 * stop_distance(v, a, d_end, j_end) + 2 * spacing
             first = min(max(bisect.bisect_left(self.profile.s, end - stretch, cursor), cursor), last)
             d_end, j_end = self.min_decel(first, last), self.min_jerk(first, last)
-        if end - s > stretch and not short:
+        if end - s > stretch:
             return None
-        stopped = v < 1e-6 or short
+        stopped = v < 1e-6
         m = self.margin
         options = [(hi * m, -lo * m, brake_jerk * m), (self.min_accel(first, last), d_end, j_end)]
         if stopped:
             options.append((hi, -lo, brake_jerk))
-        if self._fitting_plan(cursor, s, v, a, options, stopped):
+        allowed = None if stopped else SLACK * self.profile.time_left(s, cursor)
+        if self._fitting_plan(cursor, s, v, a, options, allowed, ramps=1):
             return pieces_of(self.trajectory, t_start)
         if stopped:
             # nothing fits: take the plan with this state's bounds and leave
@@ -98,6 +102,21 @@ class Finisher:
             self.inp.max_velocity = [max(v, self.profile.highest_speed(s, self.end, cursor), 1e-9)]
             if self._plan(s):
                 return pieces_of(self.trajectory, t_start)
+        return None
+
+    def whole(self, hi, lo, brake_jerk):
+        """``(pieces, end_time)`` of one trajectory from rest to rest over the whole piece, or None.
+
+        Taken when it fits and is about as fast as the profile allows: at most
+        SLACK times the profile's time plus a braking ramp at each end (a
+        straight or short piece, where constant limits lose nothing).
+        """
+        start = self.profile.s[0]
+        last = self.last
+        options = [(hi * self.margin, -lo * self.margin, brake_jerk * self.margin),
+                   (self.min_accel(0, last), self.min_decel(0, last), self.min_jerk(0, last))]
+        if self._fitting_plan(0, start, 0.0, 0.0, options, SLACK * self.profile.t[-1], ramps=2):
+            return pieces_of(self.trajectory, 0.0)
         return None
 
     def _set_state(self, s, v, a, accel, decel, jerk):
@@ -109,8 +128,9 @@ class Finisher:
         inp.min_acceleration = [-max(decel, 1e-9)]
         inp.max_jerk = [max(jerk, 1e-9)]
 
-    def _fitting_plan(self, cursor, s, v, a, options, stopped) -> bool:
-        allowed = SLACK * self.profile.time_left(s, cursor)
+    def _fitting_plan(self, cursor, s, v, a, options, allowed, ramps) -> bool:
+        """Plan with the first of ``options`` (accel, decel, jerk) that fits and, unless
+        ``allowed`` is None, takes at most ``allowed`` seconds plus ``ramps`` braking ramps."""
         for accel, decel, jerk in options:
             self._set_state(s, v, a, accel, decel, jerk)
             top = self.profile.highest_speed(s, self.end, cursor)
@@ -120,8 +140,8 @@ class Finisher:
                 self.inp.max_velocity = [cap]
                 if not self._plan(s):
                     continue
-                if (stopped or self.trajectory.duration <= allowed + decel / jerk) and \
-                        self._fits(cursor, jerk):
+                if (allowed is None or self.trajectory.duration <= allowed + ramps * decel / jerk) \
+                        and self._fits(cursor, jerk):
                     return True
         return False
 
@@ -143,7 +163,7 @@ class Finisher:
         for k in range(1, SAMPLES):
             pos, vel, acc = trajectory.at_time(duration * k / SAMPLES)
             p, w, c = pos[0], vel[0], acc[0]
-            if w < -1e-9 or w > profile.speed(p, cursor) + 1e-12:
+            if w < -1e-9:
                 return False
             hi, lo, j_now, vmax = bounds.at(p, max(w, 0.0), c)
             if c > hi + 1e-9 or c < lo - 1e-9 or jerk > j_now * (1 + 1e-9) or w > vmax:

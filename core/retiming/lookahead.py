@@ -9,6 +9,7 @@ import bisect
 import math
 
 import numpy as np
+from ruckig import ControlInterface, InputParameter, Ruckig, RuckigError, Trajectory
 
 
 class RangeMin:
@@ -151,12 +152,46 @@ def braking_stays_under(profile: SpeedLookup, cursor: int, s, v, a, decel, jerk,
 
 
 def stop_distance(v, a, decel, jerk) -> float:
-    """Path distance (rad) to rest when braking with ``jerk`` down to ``-decel`` (an upper bound)."""
+    """Path distance (rad) to rest when braking with ``jerk`` down to ``-decel`` (an estimate).
+
+    Used to decide when to look at the end; :class:`BrakeReach` is exact.
+    """
     ramp = (a + decel) / jerk
     if ramp < 0.0:
         ramp = 0.0
     v_ramp = v + a * ramp - jerk * ramp * ramp / 2
+    if v_ramp < 0.0:  # at rest before the ramp ends
+        ramp = (a + math.sqrt(max(a * a + 2 * jerk * v, 0.0))) / jerk
+        v_ramp = 0.0
     d = v * ramp + a * ramp * ramp / 2 - jerk * ramp ** 3 / 6
     if v_ramp > 0:
         d += v_ramp * v_ramp / (2 * decel) + v_ramp * decel / jerk
     return d if d > 0.0 else 0.0
+
+
+class BrakeReach:
+    """How far the path parameter gets when braking to rest: Ruckig's exact answer."""
+
+    def __init__(self):
+        self.otg = Ruckig(1)
+        self.inp = InputParameter(1)
+        self.inp.control_interface = ControlInterface.Velocity
+        self.inp.target_velocity = [0.0]
+        self.inp.target_acceleration = [0.0]
+        self.inp.max_velocity = [1e9]
+        self.trajectory = Trajectory(1)
+
+    def __call__(self, s, v, a, decel, jerk) -> float:
+        """Largest path parameter (rad) reached braking from (s, v, a) with ``decel``, ``jerk``."""
+        inp = self.inp
+        inp.current_position = [s]
+        inp.current_velocity = [v]
+        inp.current_acceleration = [a]
+        inp.max_acceleration = [decel]
+        inp.min_acceleration = [-decel]
+        inp.max_jerk = [jerk]
+        try:
+            self.otg.calculate(inp, self.trajectory)
+        except RuckigError:
+            return math.inf
+        return self.trajectory.position_extrema[0].max

@@ -4,8 +4,9 @@ Stages: the C2 spline through the waypoints (:mod:`.path`); the time-optimal
 speed profile under velocity and acceleration limits (:mod:`.topp`, with the
 constraints of :mod:`.constraints`); Ruckig driving the path parameter along
 that profile with jerk limits (:mod:`.tracker`); the 1 kHz check
-(:mod:`.check`). If the check fails, the stages run again with tighter
-margins; a motion that still fails raises :class:`LimitError`.
+(:mod:`.check`). If the check fails, the profile is slowed down where it
+failed and that piece runs again; then all margins are tightened in turn.
+A motion that still fails raises :class:`LimitError`.
 """
 
 from __future__ import annotations
@@ -28,7 +29,12 @@ GRID_POINTS = 1500
 MIN_PER_SEGMENT = 4
 #: Control cycle of the Ruckig stage, seconds.
 CYCLE = 2e-3
-#: Margin factors tried in turn when the check fails.
+#: When the check fails, the profile is first slowed down around the first
+#: violation (REPAIRS times, to REPAIR_FACTOR of its sdot^2 within
+#: REPAIR_TIME seconds of travel), then all margins are tightened in turn.
+REPAIRS = 3
+REPAIR_FACTOR = 0.8
+REPAIR_TIME = 0.3
 TIGHTENING = (1.0, 0.9, 0.75, 0.5)
 
 
@@ -91,9 +97,10 @@ def path_derivatives(path: WaypointPath, s):
     return path(s, 1), path(s, 2), np.maximum(d3, left)
 
 
-def speed_profile(path, s, limits: ScaledLimits):
+def speed_profile(path, s, limits: ScaledLimits, cap=None):
     """Time-optimal sdot^2 over grid ``s`` under ``limits`` with the profile margin.
 
+    ``cap`` (N,), optional, is a further bound on sdot^2 (local repairs).
     Returns the profile and what the jerk-limited stage can rely on under it
     (:func:`stage_capability`: deceleration, acceleration, jerk; each (N,)).
     """
@@ -102,7 +109,8 @@ def speed_profile(path, s, limits: ScaledLimits):
     joint = acceleration_bounds(d1, d2, limits.acceleration * share)
     ceiling = np.minimum.reduce([velocity_ceiling(d1, d3, limits),
                                  still_ceiling(d1, d2, limits.acceleration * share),
-                                 authority_ceiling(joint, d1, d2, limits, share)])
+                                 authority_ceiling(joint, d1, d2, limits, share),
+                                 np.full(len(s), np.inf) if cap is None else cap])
     first = time_optimal_profile(s, joint, ceiling)
     # the jerk reserve bounds sddot less the slower the motion: evaluate it at
     # the first pass's ceiling speed, an upper bound of the final profile's
@@ -147,7 +155,6 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True, progress=None)
     if path.length == 0.0:
         timing = PathTiming([0.0], [0.0], [0.0], [0.0], [0.0], 0.0)
         return Retimed(path, timing, limits)
-    report = None
     done = [0.0]
 
     def report_to(s):
@@ -155,18 +162,46 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True, progress=None)
             done[0] = s / path.length
             progress(done[0])
 
+    pieces = list(zip(path.stops[:-1], path.stops[1:]))
+    grids = [piece_grid(path, first, last) for first, last in pieces]
+    report = None
     for factor in TIGHTENING:
         margins = Margins().tightened(factor) if factor < 1 else Margins()
         scaled = ScaledLimits.of(limits.velocity, limits.acceleration, limits.jerk, margins)
-        parts = []
-        for first, last in zip(path.stops[:-1], path.stops[1:]):
-            s = piece_grid(path, first, last)
-            profile, capability = speed_profile(path, s, scaled)
-            parts.append(track(path, s, profile.x, capability, scaled, CYCLE, report_to))
-        timing = PathTiming.concatenate(parts)
-        if not check:
-            return Retimed(path, timing, limits)
-        report = check_motion(path, timing, limits)
-        if report.ok:
-            return Retimed(path, timing, limits, report)
+        caps = [None] * len(pieces)
+        parts = [None] * len(pieces)
+        profiles = [None] * len(pieces)
+        for _ in range(REPAIRS + 1):
+            for k, s in enumerate(grids):
+                if parts[k] is None:
+                    profile, capability = speed_profile(path, s, scaled, caps[k])
+                    profiles[k] = profile.x
+                    parts[k] = track(path, s, profile.x, capability, scaled, CYCLE, report_to)
+            timing = PathTiming.concatenate(parts)
+            if not check:
+                return Retimed(path, timing, limits)
+            report = check_motion(path, timing, limits)
+            if report.ok:
+                return Retimed(path, timing, limits, report)
+            # slow the profile down around the first violation, in its piece only
+            k = _piece_at(grids, report.first_violation_s)
+            caps[k] = _repair_cap(grids[k], profiles[k], caps[k], report.first_violation_s)
+            parts[k] = None
     raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
+
+
+def _piece_at(grids, s) -> int:
+    for k, g in enumerate(grids):
+        if s <= g[-1]:
+            return k
+    return len(grids) - 1
+
+
+def _repair_cap(s, x, cap, where):
+    """``cap`` lowered to REPAIR_FACTOR times the profile ``x`` near path parameter ``where``."""
+    cap = np.full(len(s), np.inf) if cap is None else cap.copy()
+    speed = np.sqrt(max(np.interp(where, s, x), 0.0))
+    width = REPAIR_TIME * speed + 4 * float(np.median(np.diff(s)))
+    near = np.abs(s - where) <= width
+    cap[near] = np.minimum(cap[near], REPAIR_FACTOR * x[near])
+    return cap

@@ -27,19 +27,18 @@ from ruckig import ControlInterface, InputParameter, OutputParameter, Ruckig, Ru
 from ..errors import LimitError
 from .constraints import ScaledLimits
 from .finish import Finisher
-from .lookahead import RangeMin, SpeedLookup, braking_stays_under, eroded, stop_distance
+from .lookahead import BrakeReach, RangeMin, SpeedLookup, braking_stays_under, eroded, stop_distance
 from .stage_bounds import StageBounds
 from .timing import PathTiming
 
-#: The velocity target is the profile this many grid spacings ahead.
+#: The velocity target is the profile this many grid spacings ahead, or the
+#: highest speed of the profile over the next TARGET_TIME seconds of travel.
 LEAD_SPACINGS = 1.0
+TARGET_TIME = 0.03
 #: Dips of the profile are widened to the path this many control cycles cover.
 ERODE_CYCLES = 3.0
 #: Cycles between attempts to finish with one trajectory.
 FINISH_EVERY = 4
-#: A piece whose time-optimal profile takes fewer control cycles than this is
-#: one Ruckig trajectory from rest to rest.
-SHORT_CYCLES = 25
 
 
 def _step(otg, inp, out, a, lo, jerk, dt) -> float:
@@ -89,6 +88,7 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
     spacing = float(np.median(np.diff(grid_s)))
     decel_l, jerk_l = decel_c.tolist(), jerk_c.tolist()
 
+    brake_reach = BrakeReach()
     dt = cycle
     otg = Ruckig(1, cycle)
     inp = InputParameter(1)
@@ -97,13 +97,11 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
     inp.target_acceleration = [0.0]
     inp.max_velocity = [1e9]
 
-    if profile.t[-1] < SHORT_CYCLES * dt:
-        # too short for the control loop to steer: one trajectory from rest to rest
-        hi, lo, _, _ = bounds.at(start, 0.0, 0.0)
-        pieces = finisher.attempt(0, start, 0.0, 0.0, hi, lo, bounds.brake_jerk(lo, 0.0),
-                                  spacing, 0.0, short=True)
-        if pieces is not None:
-            return PathTiming(*zip(*pieces[0]), pieces[1])
+    # a straight or short piece: one trajectory from rest to rest may be as good
+    hi, lo, _, _ = bounds.at(start, 0.0, 0.0)
+    pieces = finisher.whole(hi, lo, bounds.brake_jerk(lo, 0.0))
+    if pieces is not None:
+        return PathTiming(*zip(*pieces[0]), pieces[1])
 
     t0, s0, v0, a0, uu = [], [], [], [], []
     s, v, a = start, 0.0, 0.0
@@ -136,13 +134,17 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
         inp.max_acceleration = [hi]
         inp.min_acceleration = [lo]
         inp.max_jerk = [jerk_now]
-        inp.target_velocity = [profile.speed(s + LEAD_SPACINGS * spacing, cursor)]
+        here = profile.speed(s + LEAD_SPACINGS * spacing, cursor)
+        ahead = s + max(v, here) * TARGET_TIME + spacing
+        inp.target_velocity = [max(here, profile.highest_speed(s, ahead, cursor))
+                               if TARGET_TIME > 0 else here]
         a1 = _step(otg, inp, out, a, lo, jerk_now, dt)
         u = (a1 - a) / dt
         s1 = s + (v + (a / 2 + u * dt / 6) * dt) * dt
         v1 = v + (a + u * dt / 2) * dt
         samples = min(max(int(v1 * (a1 + decel) / jerk / spacing) + 1, 4), 12)
-        if s1 >= end or s1 + stop_distance(v1, a1, decel, jerk) > end or \
+        if s1 >= end or (s1 + stop_distance(v1, a1, decel, jerk) > end - 4 * spacing
+                         and brake_reach(s1, v1, a1, decel, jerk) > end) or \
                 not braking_stays_under(profile, cursor, s1, v1, a1, decel, jerk, samples):
             inp.target_velocity = [0.0]
             a1 = _step(otg, inp, out, a, lo, jerk_now, dt)

@@ -1,0 +1,260 @@
+"""Retiming (issue 8): limits, path, speed, bad input; checked independently of the retimer."""
+
+import numpy as np
+import pytest
+
+import stx.core.retiming.retimer as retimer_module
+from retimecheck import H, assert_within_limits, sample
+from stx.core import InputError, JointLimits, JointTrajectory, LimitError, StxError
+from stx.core.retiming import Retimed, retime
+from stx.core.retiming.check import check_motion, distance_to_path
+from stx.core.retiming.path import WaypointPath
+from stx.core.retiming.timing import PathTiming
+
+
+def limits3(**change):
+    values = dict(lower=[-2, -2, -2], upper=[2, 2, 2], velocity=[1.0, 1.5, 2.0],
+                  acceleration=[3.0, 4.0, 5.0], jerk=[30.0, 40.0, 50.0])
+    values.update(change)
+    return JointLimits(["a", "b", "c"], **values)
+
+
+def smooth_path(seed, n=40, dof=3, amplitude=1.2):
+    rng = np.random.default_rng(seed)
+    u = np.linspace(0, 1, n)
+    q = np.stack([sum(rng.normal() / k * np.sin(2 * np.pi * k * u * rng.uniform(0.5, 1.5)
+                                                 + rng.uniform(0, 6)) for k in range(1, 4))
+                  for _ in range(dof)], axis=1)
+    return q / np.abs(q).max(axis=0) * amplitude
+
+
+def jerk_limited_rest_to_rest(distance, v, a, j):
+    """Minimum time of a 1-D rest-to-rest move (the classic seven-phase S-curve)."""
+    if v * j >= a * a:  # acceleration limit reached on the way to full speed
+        d_full = v * (v / a + a / j)
+    else:
+        d_full = 2 * v * np.sqrt(v / j)
+    if distance >= d_full:
+        t_acc = v / a + a / j if v * j >= a * a else 2 * np.sqrt(v / j)
+        return 2 * t_acc + (distance - d_full) / v
+    # no cruise: find the peak speed by bisection on the accelerate-decelerate distance
+    lo, hi = 0.0, v
+    for _ in range(200):
+        w = (lo + hi) / 2
+        d = w * (w / a + a / j) if w * j >= a * a else 2 * w * np.sqrt(w / j)
+        lo, hi = (w, hi) if d < distance else (lo, w)
+    return 2 * (w / a + a / j if w * j >= a * a else 2 * np.sqrt(w / j))
+
+
+def test_smooth_paths_stay_within_every_limit_and_on_the_spline():
+    limits = limits3()
+    for seed in range(3):
+        q = smooth_path(seed)
+        result = retime(q, limits)
+        assert_within_limits(result, limits, q)
+        assert result.max_deviation <= 1e-3
+        fractions = result.limit_fractions
+        assert set(fractions) == {"a", "b", "c"}
+        # a nearly time-optimal motion cruises at some joint's velocity limit
+        # and ramps with some joint at its jerk limit
+        for kind, least in (("velocity", 0.99), ("acceleration", 0.5), ("jerk", 0.9)):
+            assert least <= max(f[kind] for f in fractions.values()) <= 1 + 1e-3
+
+
+def test_straight_line_is_as_fast_as_the_one_dimensional_optimum():
+    # a straight line: every joint is a multiple of one path parameter, so the
+    # best jerk-limited motion is the 1-D S-curve with the tightest limits
+    limits = limits3()
+    start, end = np.array([-1.0, 0.5, 0.0]), np.array([0.5, -1.0, 0.75])
+    result = retime(np.stack([start, end]), limits)
+    assert_within_limits(result, limits, [start, end])
+    d = end - start
+    length = np.linalg.norm(d)
+    u = np.abs(d) / length
+    v, a, j = (np.min(getattr(limits, k) / u) for k in ("velocity", "acceleration", "jerk"))
+    best = jerk_limited_rest_to_rest(length, v, a, j)
+    assert best * (1 - 1e-6) <= result.duration <= best * 1.06
+    # and the motion is along the line, joint by joint in proportion
+    _, q, _, _ = sample(result)
+    w = (q - start) @ d / (d @ d)
+    np.testing.assert_allclose(q, start + w[:, None] * d, atol=1e-9)
+
+
+def test_short_move_below_cruise_speed():
+    limits = limits3()
+    q = np.array([[0.0, 0.0, 0.0], [0.02, 0.0, 0.0]])
+    result = retime(q, limits)
+    assert_within_limits(result, limits, q)
+    best = jerk_limited_rest_to_rest(0.02, 1.0, 3.0, 30.0)
+    assert best * (1 - 1e-6) <= result.duration <= best * 1.1
+
+
+def test_speed_scale_slows_the_same_motion_down():
+    limits = limits3()
+    q = smooth_path(4)
+    fast = retime(q, limits)
+    slow = retime(q, limits.scaled(0.5))
+    assert slow.duration == pytest.approx(2 * fast.duration, rel=0.02)
+    assert_within_limits(slow, limits.scaled(0.5), q)
+
+
+def test_one_joint_limit_override_binds_that_joint():
+    q = smooth_path(5)
+    base = retime(q, limits3())
+    tight = limits3(velocity=[1.0, 0.3, 2.0])
+    slow = retime(q, tight)
+    assert slow.duration > base.duration * 1.2
+    assert_within_limits(slow, tight, q)
+    assert slow.limit_fractions["b"]["velocity"] > 0.95
+
+
+def test_sample_shapes_and_rest_outside_the_motion():
+    q = smooth_path(6)
+    result = retime(q, limits3())
+    pos, vel, acc = result.sample(0.5)
+    assert pos.shape == vel.shape == acc.shape == (3,)
+    many = result.sample(np.array([-1.0, 0.0, result.duration, result.duration + 5]))
+    np.testing.assert_allclose(many[0][0], q[0], atol=1e-12)
+    np.testing.assert_allclose(many[0][-1], q[-1], atol=1e-9)
+    np.testing.assert_allclose(many[1][[0, 3]], 0, atol=1e-12)
+    np.testing.assert_allclose(many[2][[0, 3]], 0, atol=1e-12)
+
+
+@pytest.mark.parametrize("rate", [100.0, 250.0, 1000.0 / 3])
+def test_to_trajectory_samples_uniformly_from_rest_to_rest(rate):
+    q = smooth_path(7)
+    result = retime(q, limits3())
+    traj = result.to_trajectory(rate)
+    assert isinstance(traj, JointTrajectory) and traj.joint_names == ("a", "b", "c")
+    np.testing.assert_allclose(np.diff(traj.t), 1 / rate, rtol=1e-9)
+    assert traj.t[0] == 0 and result.duration <= traj.t[-1] < result.duration + 1 / rate
+    np.testing.assert_allclose(traj.positions[[0, -1]], q[[0, -1]], atol=1e-9)
+    np.testing.assert_allclose(traj.velocities[[0, -1]], 0, atol=1e-9)
+    np.testing.assert_allclose(traj.accelerations[[0, -1]], 0, atol=1e-9)
+    pos, vel, acc = result.sample(traj.t[10])
+    np.testing.assert_allclose(traj.positions[10], pos)
+    np.testing.assert_allclose(traj.velocities[10], vel)
+    with pytest.raises(InputError):
+        result.to_trajectory(0)
+
+
+def test_repeated_waypoints_are_a_pause_not_an_error():
+    q = np.array([[0, 0, 0], [0.4, 0.1, -0.1], [0.4, 0.1, -0.1], [0.4, 0.1, -0.1], [1, 0.5, 0.2]])
+    result = retime(q, limits3())
+    assert len(result.path.points) == 3
+    assert_within_limits(result, limits3(), q)
+    same = retime(np.repeat(q[:1], 4, axis=0), limits3())
+    assert same.duration == 0 and same.to_trajectory(100).positions.shape == (2, 3)
+
+
+def test_nan_names_the_waypoint_and_joint():
+    q = smooth_path(8)
+    q[5, 1] = np.nan
+    with pytest.raises(InputError, match=r"waypoint 5, joint 'b' is nan"):
+        retime(q, limits3())
+
+
+def test_waypoint_outside_the_limits_names_the_first_one_and_the_joint():
+    q = smooth_path(9)
+    q[7, 2] = 2.5
+    q[9, 0] = -3.0
+    with pytest.raises(InputError, match=r"waypoint 7 is outside the limits of joint 'c': 2.5 rad"):
+        retime(q, limits3())
+
+
+@pytest.mark.parametrize("bad", [[[0, 0, 0]], np.zeros((0, 3))])
+def test_fewer_than_two_waypoints(bad):
+    with pytest.raises(InputError, match="at least two waypoints"):
+        retime(bad, limits3())
+
+
+def test_wrong_shape_and_non_positive_limits():
+    with pytest.raises(InputError, match=r"expected \(n, 3\)"):
+        retime(np.zeros((4, 2)), limits3())
+    with pytest.raises(InputError, match="jerk limit must be positive"):
+        limits3(jerk=[30.0, 0.0, 50.0])
+    limits = limits3()
+    object.__setattr__(limits, "acceleration", np.array([3.0, -1.0, 5.0]))  # bypass validation
+    with pytest.raises(InputError, match="joint 'b': acceleration limit must be positive"):
+        retime(smooth_path(1), limits)
+
+
+def test_path_spline_interpolates_is_c2_and_has_natural_ends():
+    q = smooth_path(10, n=12)
+    path = WaypointPath(q)
+    np.testing.assert_allclose(path(path.knots), q, atol=1e-12)
+    np.testing.assert_allclose(np.diff(path.knots), np.linalg.norm(np.diff(q, axis=0), axis=1))
+    inner = path.knots[1:-1]
+    for order in (1, 2):
+        np.testing.assert_allclose(path(inner - 1e-9, order), path(inner + 1e-9, order), atol=1e-6)
+    np.testing.assert_allclose(path(path.knots[[0, -1]], 2), 0, atol=1e-9)
+
+
+def test_path_stops_where_the_spline_would_leave_the_limits():
+    # joint 0 touches its upper limit at a waypoint and turns back: the spline
+    # through it overshoots unless the motion stops there
+    u = np.linspace(0, 1, 9)
+    # a lopsided tent with its apex on the limit
+    q = np.stack([1 - np.where(u < 0.5, 1.5, 0.4) * np.abs(u - 0.5), u], axis=1)
+    lower, upper = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
+    free = WaypointPath(q)
+    assert free(np.linspace(0, free.length, 5000))[:, 0].max() > 1 + 1e-4
+    path = WaypointPath(q, lower, upper)
+    assert 4 in path.stops
+    dense = path(np.linspace(0, path.length, 20000))
+    assert dense.max() <= 1 + 1e-9 and dense.min() >= -1 - 1e-9
+
+
+def test_distance_to_path_is_the_perpendicular_distance():
+    path = WaypointPath(np.array([[0.0, 0.0], [2.0, 0.0]]))
+    q = np.array([[0.5, 0.3], [1.5, -0.2]])
+    np.testing.assert_allclose(distance_to_path(path, q, np.array([0.2, 1.9])), [0.3, 0.2])
+
+
+def test_check_reports_each_kind_of_violation():
+    limits = JointLimits(["x"], [-1.0], [1.0], [1.0], [2.0], [10.0])
+    path = WaypointPath(np.array([[0.0], [0.9]]))
+    # a jerk of 20 for 0.2 s: a = 4, v = 0.4 after it, then coast into the wall
+    timing = PathTiming([0.0, 0.2], [0.0, 20 * 0.2 ** 3 / 6], [0.0, 0.4], [0.0, 4.0],
+                        [20.0, -20.0], 0.4)
+    report = check_motion(path, timing, limits)
+    assert not report.ok
+    kinds = " ".join(report.violations)
+    assert "acceleration of joint 'x'" in kinds and "jerk of joint 'x'" in kinds
+    assert report.fractions[2, 0] == pytest.approx(2.0)
+    assert report.first_violation_s is not None
+
+
+def test_a_result_that_fails_its_check_is_an_error(monkeypatch):
+    real = retimer_module.track
+
+    def twice_as_fast(*args, **kwargs):
+        t = real(*args, **kwargs)
+        return PathTiming(t.t0 / 2, t.s0, 2 * t.v0, 4 * t.a0, 8 * t.u, t.duration / 2)
+
+    monkeypatch.setattr(retimer_module, "track", twice_as_fast)
+    with pytest.raises(LimitError, match="failed its check") as info:
+        retime(smooth_path(11), limits3())
+    assert isinstance(info.value, StxError)
+    # without the check the (wrong) motion comes back, and says what it uses
+    result = retime(smooth_path(11), limits3(), check=False)
+    assert isinstance(result, Retimed)
+    assert max(f["acceleration"] for f in result.limit_fractions.values()) > 3
+
+
+def test_progress_is_reported_up_to_the_end():
+    seen = []
+    retime(smooth_path(12), limits3(), progress=seen.append)
+    assert seen and seen == sorted(seen) and seen[-1] <= 1.0
+
+
+def test_timing_pieces_join_continuously():
+    q = smooth_path(13)
+    result = retime(q, limits3())
+    timing = result.timing
+    t = timing.t0[1:]
+    s_left = timing.state(t - 1e-9)
+    s_right = timing.state(t)
+    for left, right in zip(s_left[:3], s_right[:3]):
+        np.testing.assert_allclose(left, right, atol=1e-6)
+    assert H == 1e-3
