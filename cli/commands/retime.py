@@ -27,6 +27,7 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, params
     before anything is written).
     """
     import math
+    import sys
 
     from stx.core.retiming import retime
     from stx.core.retiming.files import (read_limit_overrides, read_waypoints_csv,
@@ -47,7 +48,7 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, params
     waypoints = read_waypoints_csv(path, limits.joint_names)
     validate(waypoints, limits, source=path, lines=waypoint_lines(path))
 
-    with click.progressbar(length=1000, label="retiming", file=click.get_text_stream("stderr"),
+    with click.progressbar(length=1000, label="retiming", file=sys.stderr,
                            show_eta=False) as bar:
         def progress(fraction):
             bar.update(int(1000 * fraction) - bar.pos)
