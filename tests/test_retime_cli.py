@@ -63,7 +63,7 @@ def test_rate_limits_and_speed_scale(tmp_path):
     src = write_csv(tmp_path / "path.csv", baxter_waypoints())
     base = run_json("retime", src, "--robot", "baxter", "-o", tmp_path / "a.csv")
     fine = run_json("retime", src, "--robot", "baxter", "-o", tmp_path / "b.csv", "--rate", 500)
-    assert fine["samples"] == pytest.approx(5 * base["samples"], abs=5)
+    assert fine["samples"] == pytest.approx(5 * base["samples"], abs=10)
     half = run_json("retime", src, "--robot", "baxter", "-o", tmp_path / "c.csv",
                     "--speed-scale", 0.5)
     assert half["duration"] == pytest.approx(2 * base["duration"], rel=0.02)

@@ -28,7 +28,7 @@ from .tracker import track
 GRID_POINTS = 1500
 MIN_PER_SEGMENT = 4
 #: Control cycle of the Ruckig stage, seconds.
-CYCLE = 2e-3
+CYCLE = 3e-3
 #: When the check fails, the profile is first slowed down around the first
 #: violation (REPAIRS times, to REPAIR_FACTOR of its sdot^2 within
 #: REPAIR_TIME seconds of travel), then all margins are tightened in turn.

@@ -36,7 +36,8 @@ class StageBounds:
     def __init__(self, path, limits: ScaledLimits):
         c = path.coefficients  # (4, m - 1, dof), highest power first
         self.knots = path.knots.tolist()
-        self.segments = [list(zip(*(c[p, k].tolist() for p in range(3)))) for k in range(c.shape[1])]
+        self.segments = [list(zip(*(c[p, k].tolist() for p in range(3)), (6.0 * c[0, k]).tolist()))
+                         for k in range(c.shape[1])]
         u = np.linspace(0.0, 1.0, FLOOR_SAMPLES)
         s = (path.knots[:-1, None] + np.diff(path.knots)[:, None] * u).ravel()
         floors = jerk_floor(path(s, 1), limits.jerk, limits.margins.jerk_floor)
@@ -74,63 +75,73 @@ class StageBounds:
         k = self._locate(s)
         knots = self.knots
         tau = s - knots[k]
-        points = [(k, tau)]
+        end = s + reach
+        floor = self.floor[k]
+        more = []
         j = k + 1
-        while j < len(knots) - 1 and knots[j] <= s + reach:
-            points.append((j, 0.0))
+        while j < len(knots) - 1 and knots[j] <= end:
+            more.append((j, 0.0))
+            floor = min(floor, self.floor[j])
             j += 1
-        if reach > 0.0:
-            # where a joint's tangent is small against how fast it turns, the
-            # bounds change within the reach: hold them at its end as well
-            for c0, c1, c2 in self.segments[k]:
-                d1 = (3.0 * c0 * tau + 2.0 * c1) * tau + c2
-                if abs(d1) < TURNING * abs(6.0 * c0 * tau + 2.0 * c1) * reach:
-                    i = j - 1
-                    points.append((i, min(s + reach, knots[i + 1]) - knots[i]))
-                    break
-        floor = min(self.floor[i] for i, _ in points)
-        vv = v * v
-        v3 = vv * v
-        hi, lo, vmax, jerk = math.inf, -math.inf, math.inf, math.inf
         rows = []
-        for i, tau in points:
-            for (c0, c1, c2), aa, jj, vl in zip(self.segments[i], self.acc, self.jerk, self.vel):
-                d1 = (3.0 * c0 * tau + 2.0 * c1) * tau + c2
-                d2 = 6.0 * c0 * tau + 2.0 * c1
-                ad = abs(d1)
-                g = 3.0 * d2 * v
-                c = 6.0 * c0 * v3
-                if ad > TANGENT_EPS:
-                    cen = d2 * vv
-                    if d1 > 0:
-                        h, l = (aa - cen) / d1, (-aa - cen) / d1
-                    else:
-                        h, l = (-aa - cen) / d1, (aa - cen) / d1
-                    if h < hi:
-                        hi = h
-                    if l > lo:
-                        lo = l
-                    if vl < vmax * ad:
-                        vmax = vl / ad
-                    # within the reach the tangent grows by d2 * ds and the
-                    # term 3 d2 v a by 3 d2 v u dt: both act like a larger tangent
-                    eff = ad + SWEEP * abs(d2) * reach
-                    room = (jj - abs(g * a + c)) / eff
-                    if room < jerk:
-                        jerk = room
-                    rows.append((eff, g, c, jj))
-                if abs(g) > 1e-12:
-                    budget = jj - ad * floor
-                    h, l = (budget - c) / g, (-budget - c) / g
-                    if g < 0:
-                        h, l = l, h
-                    if h < hi:
-                        hi = h
-                    if l > lo:
-                        lo = l
+        hi, lo, vmax, jerk, turning = self._point(self.segments[k], tau, v, a, reach, floor, rows)
+        if turning:
+            i = j - 1
+            more.append((i, min(end, knots[i + 1]) - knots[i]))
+        for i, t in more:
+            h, l, vm, jk, _ = self._point(self.segments[i], t, v, a, reach, floor, rows)
+            hi, lo, vmax, jerk = min(hi, h), max(lo, l), min(vmax, vm), min(jerk, jk)
         self._rows = rows
         self._floor = floor
         return hi, lo, (jerk if jerk > floor else floor), vmax
+
+    def _point(self, segment, tau, v, a, reach, floor, rows):
+        """Bounds at one point of a segment; appends the jerk rows; flags a turning joint."""
+        vv = v * v
+        v3 = vv * v
+        hi, lo, vmax, jerk = math.inf, -math.inf, math.inf, math.inf
+        turning = False
+        sweep = SWEEP * reach
+        for (c0, c1, c2, c3x6), aa, jj, vl in zip(segment, self.acc, self.jerk, self.vel):
+            d1 = (3.0 * c0 * tau + 2.0 * c1) * tau + c2
+            d2 = c3x6 * tau + 2.0 * c1
+            ad = d1 if d1 > 0 else -d1
+            ad2 = d2 if d2 > 0 else -d2
+            g = 3.0 * d2 * v
+            c = c3x6 * v3
+            if ad < TURNING * ad2 * reach:
+                turning = True
+            if ad > TANGENT_EPS:
+                cen = d2 * vv
+                if d1 > 0:
+                    h, l = (aa - cen) / d1, (-aa - cen) / d1
+                else:
+                    h, l = (-aa - cen) / d1, (aa - cen) / d1
+                if h < hi:
+                    hi = h
+                if l > lo:
+                    lo = l
+                if vl < vmax * ad:
+                    vmax = vl / ad
+                # within the reach the tangent grows by d2 * ds and the term
+                # 3 d2 v a by 3 d2 v u dt: both act like a larger tangent
+                eff = ad + sweep * ad2
+                used = g * a + c
+                room = (jj - (used if used > 0 else -used)) / eff
+                if room < jerk:
+                    jerk = room
+                rows.append((eff, g, c, jj))
+            if g > 1e-12 or g < -1e-12:
+                budget = jj - ad * floor
+                if g > 0:
+                    h, l = (budget - c) / g, (-budget - c) / g
+                else:
+                    h, l = (-budget - c) / g, (budget - c) / g
+                if h < hi:
+                    hi = h
+                if l > lo:
+                    lo = l
+        return hi, lo, vmax, jerk, turning
 
     def brake_jerk(self, lo: float, a: float) -> float:
         """Largest |sdddot| for every acceleration between ``a`` and ``lo`` at the last state.
