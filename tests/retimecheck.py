@@ -30,17 +30,28 @@ def distinct(waypoints, tol=1e-6):
 
 def reference_polyline(points, stops, per_segment=60):
     """Dense samples (m, dof) of the natural chord-length cubic spline through
-    ``points``, one spline per piece between consecutive ``stops`` (indices)."""
+    ``points``, one spline per piece between consecutive ``stops`` (indices).
+
+    Each segment is sampled finely enough for its curvature that the
+    polyline's chords stay within 1e-5 rad of the curve.
+    """
     dense = []
     for a, b in zip(stops[:-1], stops[1:]):
         p = points[a:b + 1]
         knots = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
-        s = np.concatenate([np.linspace(knots[k], knots[k + 1], per_segment, endpoint=False)
-                            for k in range(len(knots) - 1)] + [knots[-1:]])
         if len(p) == 2:
+            s = np.linspace(0, knots[-1], max(per_segment, int(knots[-1] / 2e-3)))
             dense.append(p[0] + (s / knots[-1])[:, None] * (p[1] - p[0]))
-        else:
-            dense.append(CubicSpline(knots, p, bc_type="natural")(s))
+            continue
+        spline = CubicSpline(knots, p, bc_type="natural")
+        bend = np.linalg.norm(spline(knots, 2), axis=1)  # |q''| is linear on each segment
+        parts = []
+        for k in range(len(knots) - 1):
+            length = knots[k + 1] - knots[k]
+            step = np.sqrt(8e-5 / max(bend[k], bend[k + 1], 1e-12))
+            count = int(min(max(per_segment, length / min(step, 2e-3)), 200_000))
+            parts.append(np.linspace(knots[k], knots[k + 1], count, endpoint=False))
+        dense.append(spline(np.concatenate(parts + [knots[-1:]])))
     return np.concatenate(dense)
 
 
@@ -49,7 +60,7 @@ def distance_to_polyline(q, poly):
     tree = cKDTree(poly)
     # several nearest vertices: a path that passes near itself (a reversal)
     # has its nearest vertex on the wrong pass now and then
-    _, nearest = tree.query(q, k=min(8, len(poly)))
+    _, nearest = tree.query(q, k=min(128, len(poly)))
     nearest = nearest.reshape(len(q), -1)
     best = np.full(len(q), np.inf)
     for column in nearest.T:

@@ -225,14 +225,28 @@ def test_check_reports_each_kind_of_violation():
     assert report.first_violation_s is not None
 
 
-def test_a_result_that_fails_its_check_is_an_error(monkeypatch):
-    real = retimer_module.track
-
-    def twice_as_fast(*args, **kwargs):
-        t = real(*args, **kwargs)
+def faster(function):
+    """``function`` whose PathTiming runs twice as fast (same path, 8 times the jerk)."""
+    def wrapped(*args, **kwargs):
+        t = function(*args, **kwargs)
         return PathTiming(t.t0 / 2, t.s0, 2 * t.v0, 4 * t.a0, 8 * t.u, t.duration / 2)
+    return wrapped
 
-    monkeypatch.setattr(retimer_module, "track", twice_as_fast)
+
+def test_the_fallback_stops_at_every_knot_within_the_limits(monkeypatch):
+    q = smooth_path(11, n=12)
+    monkeypatch.setattr(retimer_module, "track", faster(retimer_module.track))
+    result = retime(q, limits3())  # every tracked attempt fails its check
+    assert_within_limits(result, limits3(), q)
+    _, pos, vel, _ = sample(result)
+    for point in result.path.points:
+        k = int(np.argmin(np.linalg.norm(pos - point, axis=1)))
+        assert np.linalg.norm(vel[k]) < 0.05  # (nearly) at rest at each waypoint
+
+
+def test_a_result_that_fails_its_check_is_an_error(monkeypatch):
+    monkeypatch.setattr(retimer_module, "track", faster(retimer_module.track))
+    monkeypatch.setattr(retimer_module, "stop_at_knots", faster(retimer_module.stop_at_knots))
     with pytest.raises(LimitError, match="failed its check") as info:
         retime(smooth_path(11), limits3())
     assert isinstance(info.value, StxError)

@@ -71,13 +71,14 @@ class Finisher:
         #: plan is a bug, not a result)
         self.longest = 10 * profile.t[-1] + 10.0
 
-    def attempt(self, cursor, s, v, a, hi, lo, brake_jerk, spacing, t_start):
+    def attempt(self, cursor, s, v, a, hi, lo, brake_jerk, spacing, t_start, force=False):
         """``(pieces, end_time)`` of a fitting final trajectory from (s, v, a), or None.
 
         ``hi``, ``lo``, ``brake_jerk``: the stage's bounds at this state. Tried
         once braking to the end is near; taken if it takes at most SLACK times
         the profile's time plus one braking ramp, or whatever fits once the
-        motion has stopped short of the end.
+        motion has stopped short of the end. ``force``: the motion is stuck at
+        rest; try from here whatever the distance left.
         """
         last, end = self.last, self.end
         d_end, j_end = self.decel[last], self.jerk[last]
@@ -85,8 +86,11 @@ class Finisher:
             stretch = 1.5 * stop_distance(v, a, d_end, j_end) + 2 * spacing
             first = min(max(bisect.bisect_left(self.profile.s, end - stretch, cursor), cursor), last)
             d_end, j_end = self.min_decel(first, last), self.min_jerk(first, last)
-        if end - s > stretch:
+        if end - s > stretch and not force:
             return None
+        if force:
+            first = cursor
+            d_end, j_end = self.min_decel(first, last), self.min_jerk(first, last)
         stopped = v < 1e-6
         m = self.margin
         options = [(hi * m, -lo * m, brake_jerk * m), (self.min_accel(first, last), d_end, j_end)]

@@ -4,9 +4,10 @@ Stages: the C2 spline through the waypoints (:mod:`.path`); the time-optimal
 speed profile under velocity and acceleration limits (:mod:`.topp`, with the
 constraints of :mod:`.constraints`); Ruckig driving the path parameter along
 that profile with jerk limits (:mod:`.tracker`); the 1 kHz check
-(:mod:`.check`). If the check fails, the profile is slowed down where it
-failed and that piece runs again; then all margins are tightened in turn.
-A motion that still fails raises :class:`LimitError`.
+(:mod:`.check`). Each piece between stops is checked on its own: if it
+fails, its profile is slowed down where it failed and it runs again, then
+with all margins tightened in turn, and as a last resort it stops at every
+knot (:mod:`.fallback`). A motion that still fails raises :class:`LimitError`.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from ..limits import JointLimits
 from .check import check_motion
 from .constraints import (Margins, ScaledLimits, acceleration_bounds, authority_ceiling,
                           reserve_bounds, stage_capability, still_ceiling, velocity_ceiling)
+from .fallback import stop_at_knots
 from .path import WaypointPath
 from .result import Retimed
 from .timing import PathTiming
@@ -162,39 +164,48 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True, progress=None)
             done[0] = s / path.length
             progress(done[0])
 
-    pieces = list(zip(path.stops[:-1], path.stops[1:]))
-    grids = [piece_grid(path, first, last) for first, last in pieces]
-    report = None
+    parts = []
+    for first, last in zip(path.stops[:-1], path.stops[1:]):
+        parts.append(_retime_piece(path, first, last, limits, check, report_to))
+    timing = PathTiming.concatenate(parts)
+    if not check:
+        return Retimed(path, timing, limits)
+    report = check_motion(path, timing, limits)
+    if not report.ok:  # each piece passed on its own: this would be a bug
+        raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
+    return Retimed(path, timing, limits, report)
+
+
+def _retime_piece(path, first, last, limits, check, report_to) -> PathTiming:
+    """s(t) over points first..last, checked (unless ``check`` is False) before it is returned.
+
+    Tries the jerk-limited tracking with the default margins, repairing the
+    profile where the check fails, then with tighter margins; as a last
+    resort stops at every knot (:mod:`.fallback`).
+    """
+    s = piece_grid(path, first, last)
     for factor in TIGHTENING:
         margins = Margins().tightened(factor) if factor < 1 else Margins()
         scaled = ScaledLimits.of(limits.velocity, limits.acceleration, limits.jerk, margins)
-        caps = [None] * len(pieces)
-        parts = [None] * len(pieces)
-        profiles = [None] * len(pieces)
+        cap = None
         for _ in range(REPAIRS + 1):
-            for k, s in enumerate(grids):
-                if parts[k] is None:
-                    profile, capability = speed_profile(path, s, scaled, caps[k])
-                    profiles[k] = profile.x
-                    parts[k] = track(path, s, profile.x, capability, scaled, CYCLE, report_to)
-            timing = PathTiming.concatenate(parts)
+            profile, capability = speed_profile(path, s, scaled, cap)
+            try:
+                timing = track(path, s, profile.x, capability, scaled, CYCLE, report_to)
+            except LimitError:  # the control loop stalled: try tighter margins
+                break
             if not check:
-                return Retimed(path, timing, limits)
+                return timing
             report = check_motion(path, timing, limits)
             if report.ok:
-                return Retimed(path, timing, limits, report)
-            # slow the profile down around the first violation, in its piece only
-            k = _piece_at(grids, report.first_violation_s)
-            caps[k] = _repair_cap(grids[k], profiles[k], caps[k], report.first_violation_s)
-            parts[k] = None
-    raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
-
-
-def _piece_at(grids, s) -> int:
-    for k, g in enumerate(grids):
-        if s <= g[-1]:
-            return k
-    return len(grids) - 1
+                return timing
+            # slow the profile down around the first violation
+            cap = _repair_cap(s, profile.x, cap, report.first_violation_s)
+    timing = stop_at_knots(path, first, last, limits)
+    report = check_motion(path, timing, limits)
+    if check and not report.ok:
+        raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
+    return timing
 
 
 def _repair_cap(s, x, cap, where):

@@ -20,6 +20,7 @@ the end at rest finishes the piece once it fits (:mod:`.finish`).
 from __future__ import annotations
 
 import bisect
+import math
 
 import numpy as np
 from ruckig import ControlInterface, InputParameter, OutputParameter, Ruckig, RuckigError
@@ -39,15 +40,43 @@ TARGET_TIME = 0.03
 ERODE_CYCLES = 3.0
 #: Cycles between attempts to finish with one trajectory.
 FINISH_EVERY = 4
+#: After this many cycles at rest short of the end (every step judged unsafe:
+#: the profile is too slow for one cycle's motion), one trajectory finishes the piece.
+STUCK_CYCLES = 10
+#: The loop gives up if the path parameter has not advanced for this many
+#: cycles, or after MAX_CYCLES in all (a month of motion at 3 ms).
+STALL_CYCLES = 20_000
+MAX_CYCLES = 10 ** 9
 
 
-def _step(otg, inp, out, a, lo, jerk, dt) -> float:
-    """Acceleration after one Ruckig cycle; if Ruckig refuses the input, brake at ``jerk``."""
+def _step(otg, inp, out, s, v, a, lo, jerk, dt):
+    """One Ruckig cycle from (s, v, a): the state after it and its constant-jerk pieces.
+
+    The pieces ``(offset, s, v, a, jerk)`` are Ruckig's own phases within the
+    cycle, so the motion is exactly the trajectory Ruckig planned. If Ruckig
+    refuses the input, the cycle brakes at ``jerk`` towards ``lo``.
+    """
+    otg.reset()  # Ruckig would continue its last trajectory if the input repeats
     try:
         otg.update(inp, out)
-        return out.new_acceleration[0]
     except RuckigError:
-        return max(a - jerk * dt, min(lo, a))
+        a1 = max(a - jerk * dt, min(lo, a))
+        u = (a1 - a) / dt
+        return (s + (v + (a / 2 + u * dt / 6) * dt) * dt, v + (a + u * dt / 2) * dt, a1,
+                [(0.0, s, v, a, u)])
+    profile = out.trajectory.profiles[0][0]
+    pieces = []
+    offset = 0.0
+    for part in (profile.brake, profile):
+        for duration, j, p0, v0, a0 in zip(part.t, part.j, part.p, part.v, part.a):
+            if duration > 0.0:
+                pieces.append((offset, p0, v0, a0, j))
+                offset += duration
+                if offset >= dt:
+                    return out.new_position[0], out.new_velocity[0], out.new_acceleration[0], pieces
+    # the target is reached within the cycle: Ruckig then holds its velocity
+    pieces.append((offset, profile.p[-1], profile.v[-1], profile.a[-1], 0.0))
+    return out.new_position[0], out.new_velocity[0], out.new_acceleration[0], pieces
 
 
 def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
@@ -106,7 +135,9 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
     t0, s0, v0, a0, uu = [], [], [], [], []
     s, v, a = start, 0.0, 0.0
     cursor = 0
-    for n in range(int(20 * profile.t[-1] / dt) + 100_000):
+    last_s = -math.inf
+    resting = 0
+    for n in range(MAX_CYCLES):
         cursor = max(bisect.bisect_right(grid, s, cursor) - 1, 0)
         if progress is not None and n % 2000 == 0:
             progress(s)
@@ -120,10 +151,12 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
             reach = s + 2.2 * ramp * (v + max(a, 0.0) * ramp) + 2 * spacing
             far = min(bisect.bisect_right(grid, reach, cursor), last)
             decel, jerk = min_decel(cursor, far), min_jerk(cursor, far)
-        if end - s <= 1.5 * stop_distance(v, a, *weakest) + 4 * spacing and \
+        resting = resting + 1 if v < 1e-9 and abs(a) < 1e-9 else 0
+        stuck = resting >= STUCK_CYCLES
+        if stuck or end - s <= 1.5 * stop_distance(v, a, *weakest) + 4 * spacing and \
                 (v < 1e-6 or n % FINISH_EVERY == 0):
             pieces = finisher.attempt(cursor, s, v, a, hi, lo, bounds.brake_jerk(lo, a),
-                                      spacing, n * dt)
+                                      spacing, n * dt, force=stuck)
             if pieces is not None:
                 for col, values in zip((t0, s0, v0, a0, uu), zip(*pieces[0])):
                     col.extend(values)
@@ -138,23 +171,32 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
         ahead = s + max(v, here) * TARGET_TIME + spacing
         inp.target_velocity = [max(here, profile.highest_speed(s, ahead, cursor))
                                if TARGET_TIME > 0 else here]
-        a1 = _step(otg, inp, out, a, lo, jerk_now, dt)
-        u = (a1 - a) / dt
-        s1 = s + (v + (a / 2 + u * dt / 6) * dt) * dt
-        v1 = v + (a + u * dt / 2) * dt
-        samples = min(max(int(v1 * (a1 + decel) / jerk / spacing) + 1, 4), 12)
-        if s1 >= end or (s1 + stop_distance(v1, a1, decel, jerk) > end - 4 * spacing
-                         and brake_reach(s1, v1, a1, decel, jerk) > end) or \
-                not braking_stays_under(profile, cursor, s1, v1, a1, decel, jerk, samples):
+        s1, v1, a1, steps = _step(otg, inp, out, s, v, a, lo, jerk_now, dt)
+
+        def safe(s1, v1, a1):
+            samples = min(max(int(v1 * (a1 + decel) / jerk / spacing) + 1, 4), 12)
+            return s1 < end and not (s1 + stop_distance(v1, a1, decel, jerk) > end - 4 * spacing
+                                     and brake_reach(s1, v1, a1, decel, jerk) > end) and \
+                braking_stays_under(profile, cursor, s1, v1, a1, decel, jerk, samples)
+
+        if not safe(s1, v1, a1) and jerk < jerk_now:
+            # gentler: no faster acceleration ramp than the braking ahead can undo
+            inp.max_jerk = [jerk]
+            s1, v1, a1, steps = _step(otg, inp, out, s, v, a, lo, jerk, dt)
+            inp.max_jerk = [jerk_now]
+        if not safe(s1, v1, a1):
             inp.target_velocity = [0.0]
-            a1 = _step(otg, inp, out, a, lo, jerk_now, dt)
-            u = (a1 - a) / dt
-            s1 = s + (v + (a / 2 + u * dt / 6) * dt) * dt
-            v1 = v + (a + u * dt / 2) * dt
-        t0.append(n * dt)
-        s0.append(s)
-        v0.append(v)
-        a0.append(a)
-        uu.append(u)
-        s, v, a = s1, max(v1, 0.0), a1
+            s1, v1, a1, steps = _step(otg, inp, out, s, v, a, lo, jerk_now, dt)
+        now = n * dt
+        for offset, p_, v_, a_, j_ in steps:
+            t0.append(now + offset)
+            s0.append(p_)
+            v0.append(v_)
+            a0.append(a_)
+            uu.append(j_)
+        s, v, a = s1, v1, a1
+        if n % STALL_CYCLES == 0:
+            if s <= last_s:
+                break
+            last_s = s
     raise LimitError(f"retiming stalled at path parameter {s:.6g} of {end:.6g} rad")
