@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import stx.core.retiming.retimer as retimer_module
 from retimecheck import H, assert_within_limits, sample
@@ -272,3 +274,17 @@ def test_timing_pieces_join_continuously():
     for left, right in zip(s_left[:3], s_right[:3]):
         np.testing.assert_allclose(left, right, atol=1e-6)
     assert H == 1e-3
+
+
+@settings(derandomize=True, max_examples=12, deadline=None)
+@given(st.integers(2, 14), st.integers(1, 4), st.integers(0, 2 ** 31 - 1),
+       st.floats(0.02, 0.5), st.floats(0.5, 3.0), st.floats(2.0, 10.0), st.floats(5.0, 20.0))
+def test_random_paths_and_limits(n, dof, seed, step, v, a_over_v, j_over_a):
+    rng = np.random.default_rng(seed)
+    q = np.cumsum(rng.normal(scale=step, size=(n, dof)), axis=0)
+    span = np.abs(q).max(axis=0) + 0.05
+    limits = JointLimits([f"q{i}" for i in range(dof)], -1.2 * span, 1.2 * span,
+                         np.full(dof, v) * rng.uniform(0.5, 1.5, dof),
+                         np.full(dof, v * a_over_v), np.full(dof, v * a_over_v * j_over_a))
+    result = retime(q, limits)
+    assert_within_limits(result, limits, q, result.path.stops)

@@ -50,11 +50,17 @@ class CheckReport:
         return not self.violations
 
 
-def sample_times(duration: float, rate: float = CHECK_RATE) -> np.ndarray:
-    """0, 1/rate, ... up to ``duration`` and ``duration`` itself, seconds."""
-    n = int(np.floor(duration * rate + 1e-9))
-    t = np.arange(n + 1) / rate
-    return t if t[-1] >= duration - 1e-12 else np.append(t, duration)
+def sample_times(duration: float, rate: float = CHECK_RATE, offset: float = 0.0) -> np.ndarray:
+    """0, the instants k/rate - offset within (0, duration), and ``duration``, seconds.
+
+    ``offset`` is when this motion starts within a longer one, so that a part
+    is sampled at the same instants as the whole.
+    """
+    first = int(np.floor(offset * rate)) + 1
+    last = int(np.ceil((offset + duration) * rate)) - 1
+    inner = np.arange(first, last + 1) / rate - offset
+    inner = inner[(inner > 0) & (inner < duration)]
+    return np.concatenate([[0.0], inner, [duration]]) if duration > 0 else np.zeros(1)
 
 
 def joint_motion(path, timing, t):
@@ -78,9 +84,12 @@ def distance_to_path(path, q, s_guess, iterations: int = 3) -> np.ndarray:
     return np.linalg.norm(path(sigma) - q, axis=1)
 
 
-def check_motion(path, timing, limits) -> CheckReport:
-    """Sample ``timing`` along ``path`` at 1 kHz and compare with ``limits`` (JointLimits)."""
-    t = sample_times(timing.duration)
+def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
+    """Sample ``timing`` along ``path`` at 1 kHz and compare with ``limits`` (JointLimits).
+
+    ``offset`` (s): where this motion starts within the whole (see :func:`sample_times`).
+    """
+    t = sample_times(timing.duration, offset=offset)
     q, qd, qdd, qddd, s = joint_motion(path, timing, t)
     deviation = distance_to_path(path, q, s)
     names = limits.joint_names

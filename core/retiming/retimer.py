@@ -34,10 +34,10 @@ CYCLE = 3e-3
 #: When the check fails, the profile is first slowed down around the first
 #: violation (REPAIRS times, to REPAIR_FACTOR of its sdot^2 within
 #: REPAIR_TIME seconds of travel), then all margins are tightened in turn.
-REPAIRS = 3
+REPAIRS = 2
 REPAIR_FACTOR = 0.8
 REPAIR_TIME = 0.3
-TIGHTENING = (1.0, 0.9, 0.75, 0.5)
+TIGHTENING = (1.0, 0.8, 0.6)
 
 
 def validate(waypoints, limits, source=None, lines=None) -> np.ndarray:
@@ -166,7 +166,8 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True, progress=None)
 
     parts = []
     for first, last in zip(path.stops[:-1], path.stops[1:]):
-        parts.append(_retime_piece(path, first, last, limits, check, report_to))
+        start = sum(part.duration for part in parts)
+        parts.append(_retime_piece(path, first, last, limits, check, report_to, start))
     timing = PathTiming.concatenate(parts)
     if not check:
         return Retimed(path, timing, limits)
@@ -176,8 +177,11 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True, progress=None)
     return Retimed(path, timing, limits, report)
 
 
-def _retime_piece(path, first, last, limits, check, report_to) -> PathTiming:
+def _retime_piece(path, first, last, limits, check, report_to, start) -> PathTiming:
     """s(t) over points first..last, checked (unless ``check`` is False) before it is returned.
+
+    ``start`` (s) is when the piece begins in the whole motion: it is checked
+    at the same 1 kHz instants as the whole.
 
     Tries the jerk-limited tracking with the default margins, repairing the
     profile where the check fails, then with tighter margins; as a last
@@ -196,13 +200,13 @@ def _retime_piece(path, first, last, limits, check, report_to) -> PathTiming:
                 break
             if not check:
                 return timing
-            report = check_motion(path, timing, limits)
+            report = check_motion(path, timing, limits, start)
             if report.ok:
                 return timing
             # slow the profile down around the first violation
             cap = _repair_cap(s, profile.x, cap, report.first_violation_s)
     timing = stop_at_knots(path, first, last, limits)
-    report = check_motion(path, timing, limits)
+    report = check_motion(path, timing, limits, start)
     if check and not report.ok:
         raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
     return timing

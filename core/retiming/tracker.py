@@ -44,9 +44,10 @@ FINISH_EVERY = 4
 #: the profile is too slow for one cycle's motion), one trajectory finishes the piece.
 STUCK_CYCLES = 10
 #: The loop gives up if the path parameter has not advanced for this many
-#: cycles, or after MAX_CYCLES in all (a month of motion at 3 ms).
+#: cycles, or once the motion takes SLOWEST times the profile (plus 10 s):
+#: the retimer then tries tighter margins or its fallback.
 STALL_CYCLES = 20_000
-MAX_CYCLES = 10 ** 9
+SLOWEST = 20.0
 
 
 def _step(otg, inp, out, s, v, a, lo, jerk, dt):
@@ -137,7 +138,7 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
     cursor = 0
     last_s = -math.inf
     resting = 0
-    for n in range(MAX_CYCLES):
+    for n in range(int((SLOWEST * profile.t[-1] + 10.0) / dt)):
         cursor = max(bisect.bisect_right(grid, s, cursor) - 1, 0)
         if progress is not None and n % 2000 == 0:
             progress(s)
