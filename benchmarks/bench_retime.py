@@ -97,13 +97,14 @@ def distance_to(points, poly, tree):
         for offset in (-1, 0):
             i = np.clip(column + offset, 0, len(poly) - 2)
             a, d = poly[i], poly[i + 1] - poly[i]
-            w = np.clip(np.sum((points - a) * d, axis=1) / np.maximum(np.sum(d * d, 1), 1e-300), 0, 1)
+            w = np.sum((points - a) * d, axis=1) / np.maximum(np.sum(d * d, 1), 1e-300)
+            w = np.clip(w, 0, 1)
             best = np.minimum(best, np.linalg.norm(points - (a + w[:, None] * d), axis=1))
     return best
 
 
 def sampled_fractions(q, v, a):
-    """Largest |velocity|, |acceleration| (samples) and |jerk| (finite differences) over the limits."""
+    """Largest |velocity|, |acceleration| (samples), |jerk| (finite differences) over limits."""
     jerk = np.diff(a, axis=0) * RATE
     return (np.max(np.abs(v) / VELOCITY), np.max(np.abs(a) / ACCELERATION),
             np.max(np.abs(jerk) / JERK))
@@ -211,7 +212,8 @@ def main(paths: int = 20):
     jerks = [r["toppra_jerk"] for r in rows]
     print(f"  toppra (velocity + acceleration)     1.000   1.000 1.000   jerk kept 0 of {len(rows)}"
           f"  (on the path)   {statistics.median(tsecs):6.3f} {max(tsecs):6.3f} s")
-    print(f"     its jerk / limit (1 kHz finite differences): median {statistics.median(jerks):.1f}x, "
+    print(f"     its jerk / limit (1 kHz finite differences): "
+          f"median {statistics.median(jerks):.1f}x, "
           f"range {min(jerks):.1f}x to {max(jerks):.1f}x; velocity/acceleration up to "
           f"{max(r['toppra_va'] for r in rows):.4f} of the limits")
     med_s, worst_s, best_s = summary("stops")

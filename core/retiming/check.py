@@ -73,7 +73,7 @@ def joint_motion(path, timing, t):
 
 
 def distance_to_path(path, q, s_guess, iterations: int = 3) -> np.ndarray:
-    """Distance (rad) of each row of ``q`` (n, dof) from the path near parameter ``s_guess`` (n,)."""
+    """Distance (rad) of each row of ``q`` (n, dof) from the path near ``s_guess`` (n,)."""
     sigma = np.clip(np.asarray(s_guess, float), 0.0, path.length)
     for _ in range(iterations):
         r = path(sigma) - q

@@ -25,7 +25,7 @@ SLACK = 1.02
 
 
 def pieces_of(trajectory: Trajectory, t_start: float):
-    """Constant-jerk pieces ``(t0, s0, v0, a0, u)`` of a 1-DOF Ruckig trajectory, and its end time."""
+    """Constant-jerk pieces ``(t0, s0, v0, a0, u)`` of a 1-DOF Ruckig trajectory, and its end."""
     profile = trajectory.profiles[0][0]
     out = []
     t = t_start
@@ -60,7 +60,8 @@ class Finisher:
         self.margin = margin
         self.last = len(profile.s) - 1
         self.decel, self.jerk = decel.tolist(), jerk.tolist()
-        self.min_decel, self.min_accel, self.min_jerk = RangeMin(decel), RangeMin(accel), RangeMin(jerk)
+        self.min_decel, self.min_accel = RangeMin(decel), RangeMin(accel)
+        self.min_jerk = RangeMin(jerk)
         self.otg = Ruckig(1)
         self.inp = InputParameter(1)
         self.inp.target_position = [end]
@@ -84,7 +85,8 @@ class Finisher:
         d_end, j_end = self.decel[last], self.jerk[last]
         for _ in range(2):  # the stretch that braking from here to the end covers
             stretch = 1.5 * stop_distance(v, a, d_end, j_end) + 2 * spacing
-            first = min(max(bisect.bisect_left(self.profile.s, end - stretch, cursor), cursor), last)
+            first = bisect.bisect_left(self.profile.s, end - stretch, cursor)
+            first = min(max(first, cursor), last)
             d_end, j_end = self.min_decel(first, last), self.min_jerk(first, last)
         if end - s > stretch and not force:
             return None

@@ -4,17 +4,20 @@ Only the path parameter s is planned, so the joints stay on the geometric
 path. A one-dimensional Ruckig (community version, offline; velocity control
 in its online mode, one update per control cycle) chooses the jerk of s each
 cycle, with limits from the joint limits at the current state
-(:mod:`.stage_bounds`) and the profile just ahead as its target.
+(:mod:`.stage_bounds`) and the profile just ahead as its target. The motion
+is exactly Ruckig's plan within each cycle (its phases are kept).
 
 Before a cycle's step is taken, a look-ahead checks that from the new state
 the hardest jerk-limited braking the path ahead allows (deceleration and
 jerk that :func:`.constraints.stage_capability` guarantees under the
 profile) stays under the profile and can stop before the end; otherwise the
-cycle brakes instead. Once the profile's deceleration is reached, braking at
+cycle steers with no more jerk than that braking assumes, and if that is not
+safe either, it brakes. Once the profile's deceleration is reached, braking at
 least that hard keeps the motion under the profile, because the profile was
 computed with a fraction (``Margins.profile``) of the deceleration the stage
-may use. Near the end of a piece, one Ruckig position-control trajectory to
-the end at rest finishes the piece once it fits (:mod:`.finish`).
+may use. Near the end of a piece (or when it is stuck at rest) one Ruckig
+position-control trajectory to the end at rest finishes the piece once it
+fits (:mod:`.finish`); a straight or short piece may be one such trajectory.
 """
 
 from __future__ import annotations
@@ -81,7 +84,7 @@ def _step(otg, inp, out, s, v, a, lo, jerk, dt):
 
 
 def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
-          cycle: float = 2e-3, progress=None) -> PathTiming:
+          cycle: float = 3e-3, progress=None) -> PathTiming:
     """Jerk-limited s(t) from rest at ``grid_s[0]`` to rest at ``grid_s[-1]`` under the profile.
 
     Parameters
@@ -102,102 +105,121 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
     Raises
     ------
     LimitError
-        If the loop fails to reach the end (it never should).
+        If the loop stops making progress or gets far slower than the
+        profile (the retimer then tries again more conservatively).
     """
-    start, end = float(grid_s[0]), float(grid_s[-1])
-    grid_x = eroded(grid_s, grid_x, ERODE_CYCLES * cycle * np.sqrt(np.maximum(grid_x, 0.0)))
-    profile = SpeedLookup(grid_s, grid_x)
-    bounds = StageBounds(path, limits)
-    margin = limits.margins.brake
-    decel_c, accel_c, jerk_c = (np.maximum(c, 1e-9) * margin for c in capability)
-    min_decel, min_jerk = RangeMin(decel_c), RangeMin(jerk_c)
-    weakest = (float(decel_c.min()), float(jerk_c.min()))
-    finisher = Finisher(profile, StageBounds(path, limits), end, decel_c, accel_c, jerk_c, margin)
-    grid = profile.s
-    last = len(grid) - 1
-    spacing = float(np.median(np.diff(grid_s)))
-    decel_l, jerk_l = decel_c.tolist(), jerk_c.tolist()
+    return _Loop(path, grid_s, grid_x, capability, limits, cycle).run(progress)
 
-    brake_reach = BrakeReach()
-    dt = cycle
-    otg = Ruckig(1, cycle)
-    inp = InputParameter(1)
-    out = OutputParameter(1)
-    inp.control_interface = ControlInterface.Velocity
-    inp.target_acceleration = [0.0]
-    inp.max_velocity = [1e9]
 
-    # a straight or short piece: one trajectory from rest to rest may be as good
-    hi, lo, _, _ = bounds.at(start, 0.0, 0.0)
-    pieces = finisher.whole(hi, lo, bounds.brake_jerk(lo, 0.0))
-    if pieces is not None:
-        return PathTiming(*zip(*pieces[0]), pieces[1])
+class _Loop:
+    """The control loop of one piece; see :func:`track`."""
 
-    t0, s0, v0, a0, uu = [], [], [], [], []
-    s, v, a = start, 0.0, 0.0
-    cursor = 0
-    last_s = -math.inf
-    resting = 0
-    for n in range(int((SLOWEST * profile.t[-1] + 10.0) / dt)):
-        cursor = max(bisect.bisect_right(grid, s, cursor) - 1, 0)
-        if progress is not None and n % 2000 == 0:
-            progress(s)
-        hi, lo, jerk_now, _ = bounds.at(s, v, a, (v + abs(a) * dt) * dt * 1.5)
-        hi = max(hi, 1e-9)
-        lo = min(lo, -1e-9)
-        # what braking can rely on over the stretch a ramp and as long again cover
-        decel, jerk = decel_l[cursor], jerk_l[cursor]
+    def __init__(self, path, grid_s, grid_x, capability, limits, cycle):
+        self.start, self.end = float(grid_s[0]), float(grid_s[-1])
+        grid_x = eroded(grid_s, grid_x, ERODE_CYCLES * cycle * np.sqrt(np.maximum(grid_x, 0.0)))
+        self.profile = SpeedLookup(grid_s, grid_x)
+        self.bounds = StageBounds(path, limits)
+        margin = limits.margins.brake
+        decel, accel, jerk = (np.maximum(c, 1e-9) * margin for c in capability)
+        self.min_decel, self.min_jerk = RangeMin(decel), RangeMin(jerk)
+        self.weakest = (float(decel.min()), float(jerk.min()))
+        self.decel, self.jerk = decel.tolist(), jerk.tolist()
+        self.finisher = Finisher(self.profile, StageBounds(path, limits), self.end,
+                                 decel, accel, jerk, margin)
+        self.last = len(grid_s) - 1
+        self.spacing = float(np.median(np.diff(grid_s)))
+        self.brake_reach = BrakeReach()
+        self.dt = cycle
+        self.otg = Ruckig(1, cycle)
+        self.inp = InputParameter(1)
+        self.out = OutputParameter(1)
+        self.inp.control_interface = ControlInterface.Velocity
+        self.inp.target_acceleration = [0.0]
+        self.inp.max_velocity = [1e9]
+
+    def braking(self, cursor, s, v, a):
+        """Deceleration and jerk braking can rely on over a ramp and as long again."""
+        grid, spacing = self.profile.s, self.spacing
+        decel, jerk = self.decel[cursor], self.jerk[cursor]
         for _ in range(2):
             ramp = (max(a, 0.0) + decel) / jerk
             reach = s + 2.2 * ramp * (v + max(a, 0.0) * ramp) + 2 * spacing
-            far = min(bisect.bisect_right(grid, reach, cursor), last)
-            decel, jerk = min_decel(cursor, far), min_jerk(cursor, far)
-        resting = resting + 1 if v < 1e-9 and abs(a) < 1e-9 else 0
-        stuck = resting >= STUCK_CYCLES
-        if stuck or end - s <= 1.5 * stop_distance(v, a, *weakest) + 4 * spacing and \
-                (v < 1e-6 or n % FINISH_EVERY == 0):
-            pieces = finisher.attempt(cursor, s, v, a, hi, lo, bounds.brake_jerk(lo, a),
-                                      spacing, n * dt, force=stuck)
-            if pieces is not None:
-                for col, values in zip((t0, s0, v0, a0, uu), zip(*pieces[0])):
-                    col.extend(values)
-                return PathTiming(t0, s0, v0, a0, uu, pieces[1])
-        inp.current_position = [s]
-        inp.current_velocity = [v]
-        inp.current_acceleration = [a]
-        inp.max_acceleration = [hi]
-        inp.min_acceleration = [lo]
-        inp.max_jerk = [jerk_now]
+            far = min(bisect.bisect_right(grid, reach, cursor), self.last)
+            decel, jerk = self.min_decel(cursor, far), self.min_jerk(cursor, far)
+        return decel, jerk
+
+    def safe(self, cursor, s, v, a, decel, jerk) -> bool:
+        """Whether braking from (s, v, a) stays under the profile and stops before the end."""
+        end, spacing = self.end, self.spacing
+        if s >= end:
+            return False
+        if s + stop_distance(v, a, decel, jerk) > end - 4 * spacing and \
+                self.brake_reach(s, v, a, decel, jerk) > end:
+            return False
+        samples = min(max(int(v * (a + decel) / jerk / spacing) + 1, 4), 12)
+        return braking_stays_under(self.profile, cursor, s, v, a, decel, jerk, samples)
+
+    def target(self, cursor, s, v) -> float:
+        """The velocity the cycle steers for: the profile just ahead, or its best soon after."""
+        profile, spacing = self.profile, self.spacing
         here = profile.speed(s + LEAD_SPACINGS * spacing, cursor)
         ahead = s + max(v, here) * TARGET_TIME + spacing
-        inp.target_velocity = [max(here, profile.highest_speed(s, ahead, cursor))
-                               if TARGET_TIME > 0 else here]
-        s1, v1, a1, steps = _step(otg, inp, out, s, v, a, lo, jerk_now, dt)
+        return max(here, profile.highest_speed(s, ahead, cursor))
 
-        def safe(s1, v1, a1):
-            samples = min(max(int(v1 * (a1 + decel) / jerk / spacing) + 1, 4), 12)
-            return s1 < end and not (s1 + stop_distance(v1, a1, decel, jerk) > end - 4 * spacing
-                                     and brake_reach(s1, v1, a1, decel, jerk) > end) and \
-                braking_stays_under(profile, cursor, s1, v1, a1, decel, jerk, samples)
+    def run(self, progress) -> PathTiming:
+        start, end, dt, inp = self.start, self.end, self.dt, self.inp
+        bounds, profile, finisher = self.bounds, self.profile, self.finisher
+        step = lambda jerk: _step(self.otg, inp, self.out, s, v, a, lo, jerk, dt)  # noqa: E731
 
-        if not safe(s1, v1, a1) and jerk < jerk_now:
-            # gentler: no faster acceleration ramp than the braking ahead can undo
-            inp.max_jerk = [jerk]
-            s1, v1, a1, steps = _step(otg, inp, out, s, v, a, lo, jerk, dt)
+        # a straight or short piece: one trajectory from rest to rest may be as good
+        hi, lo, _, _ = bounds.at(start, 0.0, 0.0)
+        pieces = finisher.whole(hi, lo, bounds.brake_jerk(lo, 0.0))
+        if pieces is not None:
+            return PathTiming(*zip(*pieces[0]), pieces[1])
+
+        t0, s0, v0, a0, uu = [], [], [], [], []
+        s, v, a = start, 0.0, 0.0
+        cursor, last_s, resting = 0, -math.inf, 0
+        for n in range(int((SLOWEST * profile.t[-1] + 10.0) / dt)):
+            cursor = max(bisect.bisect_right(profile.s, s, cursor) - 1, 0)
+            if progress is not None and n % 2000 == 0:
+                progress(s)
+            hi, lo, jerk_now, _ = bounds.at(s, v, a, (v + abs(a) * dt) * dt * 1.5)
+            hi, lo = max(hi, 1e-9), min(lo, -1e-9)
+            decel, jerk = self.braking(cursor, s, v, a)
+            resting = resting + 1 if v < 1e-9 and abs(a) < 1e-9 else 0
+            stuck = resting >= STUCK_CYCLES
+            if stuck or (end - s <= 1.5 * stop_distance(v, a, *self.weakest) + 4 * self.spacing
+                         and (v < 1e-6 or n % FINISH_EVERY == 0)):
+                pieces = finisher.attempt(cursor, s, v, a, hi, lo, bounds.brake_jerk(lo, a),
+                                          self.spacing, n * dt, force=stuck)
+                if pieces is not None:
+                    for col, values in zip((t0, s0, v0, a0, uu), zip(*pieces[0])):
+                        col.extend(values)
+                    return PathTiming(t0, s0, v0, a0, uu, pieces[1])
+            inp.current_position, inp.current_velocity, inp.current_acceleration = [s], [v], [a]
+            inp.max_acceleration, inp.min_acceleration = [hi], [lo]
             inp.max_jerk = [jerk_now]
-        if not safe(s1, v1, a1):
-            inp.target_velocity = [0.0]
-            s1, v1, a1, steps = _step(otg, inp, out, s, v, a, lo, jerk_now, dt)
-        now = n * dt
-        for offset, p_, v_, a_, j_ in steps:
-            t0.append(now + offset)
-            s0.append(p_)
-            v0.append(v_)
-            a0.append(a_)
-            uu.append(j_)
-        s, v, a = s1, v1, a1
-        if n % STALL_CYCLES == 0:
-            if s <= last_s:
-                break
-            last_s = s
-    raise LimitError(f"retiming stalled at path parameter {s:.6g} of {end:.6g} rad")
+            inp.target_velocity = [self.target(cursor, s, v)]
+            s1, v1, a1, steps = step(jerk_now)
+            if not self.safe(cursor, s1, v1, a1, decel, jerk) and jerk < jerk_now:
+                # gentler: no faster acceleration ramp than the braking ahead can undo
+                inp.max_jerk = [jerk]
+                s1, v1, a1, steps = step(jerk)
+                inp.max_jerk = [jerk_now]
+            if not self.safe(cursor, s1, v1, a1, decel, jerk):
+                inp.target_velocity = [0.0]
+                s1, v1, a1, steps = step(jerk_now)
+            now = n * dt
+            for offset, p, w, c, j in steps:
+                t0.append(now + offset)
+                s0.append(p)
+                v0.append(w)
+                a0.append(c)
+                uu.append(j)
+            s, v, a = s1, v1, a1
+            if n % STALL_CYCLES == 0:
+                if s <= last_s:
+                    break
+                last_s = s
+        raise LimitError(f"retiming stalled at path parameter {s:.6g} of {end:.6g} rad")
