@@ -36,8 +36,8 @@ class Margins:
         The time-optimal profile uses ``profile * acceleration``: the gap lets
         the jerk-limited stage brake harder than the profile it follows.
     brake
-        The braking look-ahead assumes ``brake`` times the deceleration
-        available now (the deceleration available later may be a little lower).
+        The braking look-ahead assumes ``brake`` times the deceleration and
+        jerk that :func:`stage_capability` finds under the profile.
     jerk_floor
         Fraction of the joint jerk limit (along the path tangent) always
         kept for the path-parameter jerk.

@@ -81,15 +81,11 @@ class Finisher:
         motion has stopped short of the end. ``force``: the motion is stuck at
         rest; try from here whatever the distance left.
         """
-        last, end = self.last, self.end
-        d_end, j_end = self.decel[last], self.jerk[last]
-        for _ in range(2):  # the stretch that braking from here to the end covers
-            stretch = 1.5 * stop_distance(v, a, d_end, j_end) + 2 * spacing
-            first = bisect.bisect_left(self.profile.s, end - stretch, cursor)
-            first = min(max(first, cursor), last)
-            d_end, j_end = self.min_decel(first, last), self.min_jerk(first, last)
-        if end - s > stretch and not force:
+        last = self.last
+        near = self.near_end(cursor, s, v, a, spacing)
+        if near is None and not force:
             return None
+        first, d_end, j_end = near if near is not None else (cursor, 0.0, 0.0)
         if force:
             first = cursor
             d_end, j_end = self.min_decel(first, last), self.min_jerk(first, last)
@@ -109,6 +105,21 @@ class Finisher:
             if self._plan(s):
                 return pieces_of(self.trajectory, t_start)
         return None
+
+    def near_end(self, cursor, s, v, a, spacing):
+        """``(first, decel, jerk)`` if braking from (s, v, a) to the end is near, else None.
+
+        ``first``: grid index where the stretch braking covers begins; decel,
+        jerk: what the stage can rely on over it.
+        """
+        last, end = self.last, self.end
+        d_end, j_end = self.decel[last], self.jerk[last]
+        for _ in range(2):  # the stretch that braking from here to the end covers
+            stretch = 1.5 * stop_distance(v, a, d_end, j_end) + 2 * spacing
+            first = bisect.bisect_left(self.profile.s, end - stretch, cursor)
+            first = min(max(first, cursor), last)
+            d_end, j_end = self.min_decel(first, last), self.min_jerk(first, last)
+        return (first, d_end, j_end) if end - s <= stretch else None
 
     def whole(self, hi, lo, brake_jerk):
         """``(pieces, end_time)`` of one trajectory from rest to rest over the whole piece, or None.

@@ -122,7 +122,6 @@ class _Loop:
         margin = limits.margins.brake
         decel, accel, jerk = (np.maximum(c, 1e-9) * margin for c in capability)
         self.min_decel, self.min_jerk = RangeMin(decel), RangeMin(jerk)
-        self.weakest = (float(decel.min()), float(jerk.min()))
         self.decel, self.jerk = decel.tolist(), jerk.tolist()
         self.finisher = Finisher(self.profile, StageBounds(path, limits), self.end,
                                  decel, accel, jerk, margin)
@@ -189,8 +188,8 @@ class _Loop:
             decel, jerk = self.braking(cursor, s, v, a)
             resting = resting + 1 if v < 1e-9 and abs(a) < 1e-9 else 0
             stuck = resting >= STUCK_CYCLES
-            if stuck or (end - s <= 1.5 * stop_distance(v, a, *self.weakest) + 4 * self.spacing
-                         and (v < 1e-6 or n % FINISH_EVERY == 0)):
+            if stuck or ((v < 1e-6 or n % FINISH_EVERY == 0)
+                         and finisher.near_end(cursor, s, v, a, self.spacing) is not None):
                 pieces = finisher.attempt(cursor, s, v, a, hi, lo, bounds.brake_jerk(lo, a),
                                           self.spacing, n * dt, force=stuck)
                 if pieces is not None:
