@@ -65,3 +65,32 @@ def echo_json(obj) -> None:
 param_option = click.option(
     "--param", "-p", "params", multiple=True, metavar="KEY=VALUE",
     help="Platform parameter (repeatable), e.g. -p tool_length=0.28.")
+
+
+class Progress:
+    """A ``progress(done, total, label)`` callback drawing click progress bars on stderr."""
+
+    def __init__(self, enabled: bool = True):
+        self.enabled = enabled
+        self._bar = None
+        self._label = None
+        self._done = 0
+
+    def __call__(self, done: int, total: int, label: str = "") -> None:
+        if not self.enabled:
+            return
+        if self._bar is None or label != self._label:
+            self.close()
+            self._bar = click.progressbar(length=max(int(total), 1), label=label or "working",
+                                          file=click.get_text_stream("stderr"))
+            self._bar.__enter__()
+            self._label, self._done = label, 0
+        self._bar.update(max(int(done) - self._done, 0))
+        self._done = int(done)
+        if done >= total:
+            self.close()
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.__exit__(None, None, None)
+            self._bar = None

@@ -1,0 +1,106 @@
+"""``stx transfer``: a demonstration on one platform as a program for another."""
+
+import click
+
+from ..common import Progress, echo_json, parse_floats
+
+
+def _default_output(clip, controller_suffix: str) -> str:
+    import re
+    from pathlib import Path
+
+    stem = "DEMO" if clip is None else Path(clip).stem
+    name = re.sub(r"[^A-Z0-9_]", "_", stem.upper())[:8] or "SKILL"
+    if not name[0].isalpha():
+        name = ("S" + name)[:8]
+    suffix = controller_suffix.upper() if controller_suffix == ".jbi" else controller_suffix
+    return name + suffix
+
+
+@click.command(name="transfer")
+@click.argument("clip", required=False, type=click.Path(exists=True, dir_okay=False))
+@click.option("--from", "source", default="human", show_default=True,
+              help="Platform the demonstration is of.")
+@click.option("--to", "target", required=True, help="Platform to write a program for.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
+              help="Program file; its suffix picks the format (default from the clip's name).")
+@click.option("--asf", type=click.Path(exists=True, dir_okay=False),
+              help="Skeleton of a motion-capture clip (default: the subject's ASF beside it).")
+@click.option("--fps", type=float, help="Frame rate of the clip (AMC: 120 Hz).")
+@click.option("--raw", is_flag=True, help="Do not low-pass filter the source.")
+@click.option("--direct", is_flag=True, help="Skip the dictionary and DMPs (direct transfer).")
+@click.option("--goal", help="New end point X,Y,Z of the skill, metres in the target's base frame.")
+@click.option("--via", multiple=True, help="Platform the chain must pass through (repeatable).")
+@click.option("--orientation", type=click.Choice(["source", "fixed", "free"]),
+              help="Tool orientation: the source's (default when it has one), one fixed "
+                   "orientation, or free (kept away from joint limits).")
+@click.option("--fit-workspace", is_flag=True,
+              help="Scale and shift the path until the arm reaches all of it.")
+@click.option("--nnz", type=click.IntRange(min=1), help="Non-zero codes per window.")
+@click.option("--tol", "tol_mm", type=click.FloatRange(min=0, min_open=True),
+              help="Coding error tolerance, millimetres.")
+@click.option("--speed-scale", type=click.FloatRange(0, 1, min_open=True), default=1.0,
+              show_default=True, help="Scale the robot's speed limits down.")
+@click.option("--trajectories", type=click.IntRange(min=10), default=10000, show_default=True,
+              help="Potential trajectories a dictionary learned on first use is taught with.")
+@click.option("--bases", type=click.IntRange(min=1), default=25, show_default=True,
+              help="Bases of a dictionary learned on first use.")
+@click.option("--store", type=click.Path(file_okay=False),
+              help="Cache of registrations and dictionaries (default $STX_HOME).")
+@click.option("--upload", help="Send the program to ftp://HOST/PATH.")
+@click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
+@click.option("--plot", type=click.Path(dir_okay=False), help="Draw the paths to FILE.png.")
+def command(clip, source, target, output, asf, fps, raw, direct, goal, via, orientation,
+            fit_workspace, nnz, tol_mm, speed_scale, trajectories, bases, store, upload, as_json,
+            plot):
+    """Transfer CLIP (or the built-in demonstration) from one platform to another.
+
+    The demonstration is coded on the source's motion dictionary, decoded
+    with DMPs, mapped through the chain of registrations into the target's
+    base frame, solved by IK, retimed within the target's joint limits and
+    written as the target's program (INFORM jobs for motoman, a
+    joint_recorder CSV or ROS trajectory JSON for baxter). Dictionaries and
+    registrations are computed on first use and cached.
+
+        stx transfer --from human --to motoman
+
+        stx transfer 13_17.amc --to motoman -o BOXING.JBI --via baxter
+    """
+    if nnz is not None and tol_mm is not None:
+        raise click.UsageError("give either --nnz or --tol, not both")
+    from stx.plugins.transfer import Transfer
+
+    progress = Progress()
+    transfer = Transfer(store=store, progress=progress,
+                        dictionary_params={"n_trajectories": trajectories, "n_bases": bases})
+    recording = transfer.load(clip, source, asf=asf, fps=fps, raw=raw)
+    target_info = transfer.registry.platform_info(target)
+    if output is None:
+        controller = transfer.registry.controller(target_info.name)
+        output = _default_output(clip, controller.formats[0])
+    goal_point = None if goal is None else parse_floats([goal], 3, "--goal", "--goal")
+    result = transfer.run(recording, target_info.name, output, direct=direct, goal=goal_point,
+                          via=via, orientation=orientation, fit_workspace=fit_workspace,
+                          nnz=nnz, tol_mm=tol_mm, speed_scale=speed_scale, upload=upload)
+    progress.close()
+    report = result.report
+    if plot:
+        from stx.plugins.transfer_plot import plot_transfer
+
+        plot_transfer(recording, result, plot)
+        report["plot"] = plot
+    if as_json:
+        echo_json(report)
+        return
+    click.echo(f"{report['source'] or 'demonstration'}: {report['from']} -> {report['to']} via "
+               f"{' -> '.join(report['path'])} ({report['method']}, orientation "
+               f"{report['orientation']})")
+    click.echo(f"  frames {report['frames']}, reachable {100 * report['reachable_fraction']:.1f} %"
+               f" (worst {1000 * report['worst_distance']:.1f} mm outside)")
+    if "fit_workspace" in report:
+        click.echo(f"  fitted to the workspace: {report['fit_workspace'].get('message', '')}")
+    click.echo(f"  duration {report['duration']:.2f} s, time scale {report['time_scale']:.2f}")
+    click.echo(f"  path deviation max {1000 * report['max_deviation']:.2f} mm, "
+               f"rms {1000 * report['rms_deviation']:.2f} mm")
+    for out in report["outputs"]:
+        click.echo(f"  wrote {out}")

@@ -1,0 +1,45 @@
+"""Chain robots from a script: a human demonstration to Baxter, Baxter's program to the HP3JC.
+
+    python examples/chain_robots.py [CLIP.amc] [--out DIR] [--trajectories N]
+
+Without a clip it uses stx's built-in demonstration. It writes Baxter's
+joint_recorder CSV, then reads that CSV back as a Baxter *source* and
+transfers it on to the Motoman HP3JC as INFORM jobs, and prints what each
+step did. Dictionaries and registrations are learned on first use and cached
+under $STX_HOME.
+"""
+
+import argparse
+from pathlib import Path
+
+from stx.plugins.transfer import Transfer
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("clip", nargs="?", help="a CMU AMC clip (default: the built-in demonstration)")
+    parser.add_argument("--out", default=".", help="folder for the programs")
+    parser.add_argument("--trajectories", type=int, default=10000,
+                        help="potential trajectories for dictionaries learned on first use")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+
+    stx = Transfer(dictionary_params={"n_trajectories": args.trajectories})
+    human = stx.load(args.clip, platform="human")                    # a Recording
+    to_baxter = stx.run(human, "baxter", out / "demo_baxter.csv")    # human -> baxter
+    print("human -> baxter:", summary(to_baxter.report))
+
+    baxter = stx.load(to_baxter.outputs[0], platform="baxter")       # Baxter's program as a source
+    to_motoman = stx.run(baxter, "motoman", out / "DEMO.JBI", orientation="free")
+    print("baxter -> motoman:", summary(to_motoman.report))
+    return to_baxter, to_motoman
+
+
+def summary(report: dict) -> str:
+    return (f"{report['frames']} frames via {' -> '.join(report['path'])}, "
+            f"time scale {report['time_scale']:.2f}, "
+            f"max deviation {1000 * report['max_deviation']:.2f} mm, wrote {', '.join(report['outputs'])}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,271 @@
+"""The transfer pipeline: a demonstration on one platform becomes another platform's program.
+
+The default path is the thesis's (chapter 3): encode the source path with
+the source platform's motion dictionary, decode the codes with DMPs (towards
+a new goal if asked), map the result through the registration chain into the
+target's base frame, solve IK, retime within the target's limits, write the
+target's program, read it back and measure how far its tool path strays from
+the registered target path. ``direct=True`` skips the dictionary (the
+thesis's "direct transfer" baseline).
+
+Python use::
+
+    from stx.plugins.transfer import Transfer
+
+    t = Transfer()
+    demo = t.load("13_17.amc", platform="human")
+    result = t.run(demo, "motoman", "BOXING.JBI", via=["baxter"])
+    print(result.report["max_deviation"])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from stx.core.errors import InputError, UnreachableError
+from stx.core.path import CartesianPath
+from stx.core.recording import Recording
+from stx.core.sim3 import Sim3
+
+ORIENTATIONS = ("source", "fixed", "free")
+
+
+@dataclass
+class TransferResult:
+    """What :meth:`Transfer.run` made.
+
+    report : dict, JSON-ready summary (see :meth:`Transfer.run`).
+    outputs : list of Path, the files written (main program first).
+    target_path : CartesianPath, the registered path in the target's base frame.
+    trajectory : JointTrajectory, the retimed joint motion that was written.
+    transform : Sim3, source frame -> target base frame, as applied.
+    platform : the target platform instance.
+    """
+
+    report: dict
+    outputs: list
+    target_path: CartesianPath
+    trajectory: object
+    transform: Sim3
+    platform: object
+
+
+class Transfer:
+    """Loads demonstrations, builds chains and transfers skills between platforms.
+
+    Parameters
+    ----------
+    registry : stx.plugins.registry.Registry, optional
+        Platforms, readers and controllers (default: built-ins and installed plugins).
+    store : path, optional
+        Where registrations and dictionaries are cached (default ``$STX_HOME``).
+    progress : callable(done, total, label), optional
+        Told about long steps (registration, dictionary learning).
+    dictionary_params : dict, optional
+        Learning parameters of dictionaries learned on first use
+        (``n_trajectories``, ``n_bases``, ``seed``; default the thesis's 10,000 and 25).
+    """
+
+    def __init__(self, registry=None, store=None, progress=None, dictionary_params=None):
+        if registry is None:
+            from .registry import load_registry
+
+            registry = load_registry()
+        self.registry = registry
+        self.store = None if store is None else Path(store)
+        self.progress = progress
+        self.dictionary_params = dict(dictionary_params or {})
+
+    # -- sources ----------------------------------------------------------------
+    def load(self, clip=None, platform: str = "human", **options) -> Recording:
+        """A demonstration: ``clip`` read by the reader that claims it, or the
+        built-in demonstration when ``clip`` is None (human only).
+
+        ``options`` go to the reader (``asf``, ``fps``, ``raw`` for motion capture).
+        """
+        name = self.registry.platform_info(platform).name
+        if clip is None:
+            if name != "human":
+                raise InputError(f"the built-in demonstration is a human one; give a "
+                                 f"{name} program to transfer from {name}")
+            from stx.adapters.human.demo import builtin_demonstration
+
+            asf = options.get("asf")
+            model = self.registry.platform("human", asf=asf) if asf else None
+            return builtin_demonstration(model)
+        reader = self.registry.reader_for(clip, platform_name=name)
+        options = {k: v for k, v in options.items() if v is not None and v is not False}
+        return reader.read(Path(clip), **options)
+
+    def source_platform(self, recording: Recording):
+        """The platform model the recording's path was computed with."""
+        params = dict(recording.notes.get("platform_parameters", {}))
+        return self.registry.platform(recording.platform, **params)
+
+    # -- registration -------------------------------------------------------------
+    def chain(self, source, target, via: Sequence[str] = ()):
+        """``(source2target Sim3, ChainReport)`` along the best chain of registrations."""
+        from .chains import transform_between
+
+        return transform_between(self.registry, source, target, store=self.store, via=via,
+                                 progress=self.progress)
+
+    # -- the dictionary path ----------------------------------------------------------
+    def reproduce(self, recording: Recording, platform, goal=None, nnz=None, tol_mm=None):
+        """The recording's path coded on the platform's dictionary and decoded
+        with DMPs (towards ``goal``, metres in the source frame). Returns
+        (CartesianPath, notes)."""
+        from stx.core.dictionary.skill import decode_skill, encode_path
+        from stx.core.dictionary.store import load_or_learn
+
+        progress = None
+        if self.progress is not None:
+            def progress(done, total):
+                self.progress(done, total, f"learning the {platform.name} dictionary")
+        dictionary = load_or_learn(platform, store=self.store, progress=progress,
+                                   **self.dictionary_params)
+        skill = encode_path(recording.path, dictionary, nnz=nnz,
+                            tol=None if tol_mm is None else tol_mm / 1000.0)
+        decoded = decode_skill(skill, dictionary, goal=goal)
+        error = np.linalg.norm(decoded.positions - recording.path.positions, axis=1) \
+            if goal is None and len(decoded) == len(recording.path) else None
+        notes = {"dictionary": dictionary.id, "codes": int(skill.support.sum()),
+                 "windows": int(skill.support.shape[0]),
+                 "reconstruction_rmse": None if error is None else float(np.sqrt(np.mean(error ** 2))),
+                 "reconstruction_max": None if error is None else float(error.max())}
+        decoded = CartesianPath(decoded.t, decoded.positions, recording.path.orientations,
+                                recording.path.frame, recording.path.landmarks) \
+            if len(decoded) == len(recording.path) else decoded
+        return decoded, notes
+
+    # -- the whole transfer ---------------------------------------------------------------
+    def run(self, recording: Recording, target, output, *, direct: bool = False, goal=None,
+            via: Sequence[str] = (), orientation: str | None = None, fit_workspace: bool = False,
+            nnz: int | None = None, tol_mm: float | None = None, speed_scale: float = 1.0,
+            upload: str | None = None, **write_options) -> TransferResult:
+        """Transfer ``recording`` to platform ``target`` and write ``output``.
+
+        Parameters
+        ----------
+        target : str or platform instance
+        output : path; its suffix picks the program format (``.JBI``, ``.csv``, ``.json``).
+        direct : skip the dictionary and DMPs.
+        goal : (3,) metres in the target's base frame, the skill's new end point.
+        via : platforms the chain must pass through.
+        orientation : ``source`` (the source's tool orientation mapped through
+            the chain), ``fixed`` (one tool orientation) or ``free`` (keep away
+            from joint limits); default ``source`` when the source has
+            orientations, else ``fixed``.
+        fit_workspace : scale and shift the path until the arm reaches all of
+            it, instead of failing with the reachability report.
+        nnz, tol_mm : the coding budget (non-zero codes per window, or error
+            tolerance in millimetres).
+        speed_scale : in (0, 1], scales the target's velocity limits down
+            (acceleration by its square, jerk by its cube).
+        upload : ``ftp://HOST/PATH`` to send the program to (INFORM jobs).
+
+        Returns a TransferResult whose report has ``frames``,
+        ``reachable_fraction``, ``worst_distance`` (m), ``time_scale``,
+        ``max_deviation`` and ``rms_deviation`` (m), ``transform`` (scale,
+        rotation, translation actually applied), ``path`` (the chain),
+        ``outputs``.
+        """
+        src_platform = self.source_platform(recording)
+        dst_platform = self.registry.platform(target) if isinstance(target, str) else target
+        controller = self.registry.controller(dst_platform)
+        source2target, chain_report = self.chain(src_platform, dst_platform, via)
+        path = recording.path
+        if orientation is None:
+            orientation = "source" if path.orientations is not None else "fixed"
+        if orientation not in ORIENTATIONS:
+            raise InputError(f"orientation must be one of {', '.join(ORIENTATIONS)}, "
+                             f"got {orientation!r}")
+        if orientation == "source" and path.orientations is None:
+            raise InputError(f"{recording.source}: the source has no orientations; "
+                             "use --orientation fixed or free")
+        report = {"source": recording.source, "from": src_platform.name,
+                  "to": dst_platform.name, "path": chain_report.path,
+                  "chain": chain_report.to_dict(), "orientation": orientation,
+                  "method": "direct" if direct else "dictionary"}
+        goal_source = None
+        if goal is not None:
+            goal_source = source2target.inverse().apply(np.asarray(goal, dtype=float))
+        if not direct:
+            path, notes = self.reproduce(recording, src_platform, goal_source, nnz, tol_mm)
+            report.update(notes)
+        elif goal is not None:
+            raise InputError("--goal needs the dictionary path (it moves the skill with DMPs); "
+                             "drop --direct")
+        offset = chain_report.chain.tool_offset
+
+        def registered(transform: Sim3) -> CartesianPath:
+            moved = path.transformed(transform, dst_platform.name)
+            if moved.orientations is None:
+                return moved
+            return moved.replace(orientations=moved.orientations @ offset)
+
+        target_path = registered(source2target)
+        try:
+            joints, ik = controller.ik(target_path, orientation=orientation)
+        except UnreachableError:
+            if not fit_workspace:
+                raise
+            if not hasattr(controller, "fit_workspace"):
+                raise InputError(f"{dst_platform.name} cannot fit a path to its workspace; "
+                                 "drop --fit-workspace") from None
+            source2target, fit = controller.fit_workspace(path, source2target, orientation)
+            report["fit_workspace"] = {**fit.to_dict(), "message": fit.message()}
+            target_path = registered(source2target)
+            joints, ik = controller.ik(target_path, orientation=orientation)
+            ik = {**ik, "reachable_fraction": fit.before.reachable_fraction,
+                  "worst_distance": fit.before.worst_distance}
+        report.update({"frames": len(target_path),
+                       "reachable_fraction": float(ik["reachable_fraction"]),
+                       "worst_distance": float(ik["worst_distance"]),
+                       "largest_joint_step": float(ik["max_joint_step"])})
+        trajectory, timing = retime_for(dst_platform, joints, speed_scale)
+        report.update(timing)
+        report["time_scale"] = trajectory.duration / max(target_path.duration, 1e-9)
+        outputs = [Path(p) for p in controller.write(trajectory, output, **write_options)]
+        deviation = written_deviation(controller, dst_platform, outputs[0], target_path)
+        report.update({"max_deviation": float(deviation.max()),
+                       "rms_deviation": float(np.sqrt(np.mean(deviation ** 2))),
+                       "transform": source2target.to_dict(),
+                       "outputs": [str(p) for p in outputs]})
+        if upload:
+            from stx.adapters.motoman.upload import upload_jobs
+
+            report["uploaded"] = upload_jobs(outputs, upload)
+        return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform)
+
+
+def retime_for(platform, joints, speed_scale: float = 1.0):
+    """The IK's joint path retimed within ``platform``'s limits (scaled by
+    ``speed_scale``), sampled at its controller rate: (JointTrajectory, notes)."""
+    from stx.core.retiming import retime
+
+    limits = platform.limits.scaled(speed_scale) if speed_scale != 1.0 else platform.limits
+    retimed = retime(joints.positions, limits)
+    trajectory = retimed.to_trajectory(platform.controller_rate)
+    return trajectory, {"duration": float(retimed.duration),
+                        "retime_max_deviation": float(retimed.max_deviation)}
+
+
+def written_deviation(controller, platform, program: Path, target_path: CartesianPath):
+    """Distance (n,) metres from each target point to the tool path of the program
+    as written: read back, joints interpolated linearly between its points (joint
+    moves), forward kinematics."""
+    from stx.core.deviation import path_deviation
+
+    written = controller.read(program)
+    q = written.positions
+    steps = np.abs(np.diff(q, axis=0)).max(axis=1) if len(q) > 1 else np.zeros(0)
+    pieces = np.maximum(np.ceil(steps / 0.002).astype(int), 1)  # joint steps <= 2 mrad
+    u = np.concatenate([np.arange(k) / k for k in pieces]) if len(pieces) else np.zeros(0)
+    dense = np.vstack([np.repeat(q[:-1], pieces, axis=0)
+                       + u[:, None] * np.repeat(np.diff(q, axis=0), pieces, axis=0), q[-1:]])
+    return path_deviation(target_path.positions, platform.tool_positions(dense))

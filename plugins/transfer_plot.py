@@ -1,0 +1,43 @@
+"""``stx transfer --plot``: the demonstration, the registered target path and the robot's tool path."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def plot_transfer(recording, result, destination) -> Path:
+    """Draw the source path (its frame) and, in the target's base frame, the
+    registered path against the tool path of the written trajectory; PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from stx.core.atomic import atomic_writer
+    from stx.core.errors import InputError
+
+    destination = Path(destination)
+    if destination.suffix.lower() != ".png":
+        raise InputError("the plot must be a .png file", source=destination)
+    report = result.report
+    platform_tool = result.trajectory.positions
+    fig = plt.figure(figsize=(11, 5))
+    left = fig.add_subplot(1, 2, 1, projection="3d")
+    src = recording.path.positions
+    left.plot(*src.T, color="tab:red", lw=1)
+    left.set_title(f"{report['from']}: demonstration")
+    right = fig.add_subplot(1, 2, 2, projection="3d")
+    right.plot(*result.target_path.positions.T, color="tab:blue", lw=1, label="registered target path")
+    tool = result.platform.tool_positions(platform_tool)
+    right.plot(*tool.T, color="tab:green", lw=1, ls="--", label="program's tool path")
+    right.set_title(f"{report['to']}: max deviation {1000 * report['max_deviation']:.2f} mm")
+    right.legend(loc="upper left", fontsize=8)
+    for ax in (left, right):
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_zlabel("z (m)")
+    fig.tight_layout()
+    with atomic_writer(destination, "wb") as handle:
+        fig.savefig(handle, format="png", dpi=110)
+    plt.close(fig)
+    return destination

@@ -1,0 +1,130 @@
+"""stx transfer end to end (issue 6 req. 7-8, issue 7 req. 5): built-in demo, robot programs as sources."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from clihelpers import assert_one_line_error, run
+from stx.core import CartesianPath, Recording, UnreachableError
+from stx.plugins.transfer import Transfer
+
+REPO = Path(__file__).resolve().parents[1]
+# small dictionaries keep the suite fast; the CLI's default is the thesis's 10,000
+LEARN = ["--trajectories", "1000"]
+
+
+@pytest.fixture(scope="module")
+def home(tmp_path_factory):
+    """One store of registrations and dictionaries for the whole module."""
+    return tmp_path_factory.mktemp("stx_home")
+
+
+def transfer(home, *args):
+    result = run("transfer", *args, *LEARN, "--json", env={"STX_HOME": str(home)})
+    assert result.exit_code == 0, result.stderr
+    return json.loads(result.stdout)
+
+
+@pytest.fixture(scope="module")
+def demo_job(home, tmp_path_factory):
+    out = tmp_path_factory.mktemp("jobs") / "DEMO.JBI"
+    return transfer(home, "--from", "human", "--to", "motoman", "-o", out), out
+
+
+def test_builtin_demo_becomes_a_verified_inform_job(demo_job, home):
+    report, out = demo_job
+    assert set(report) >= {"frames", "reachable_fraction", "time_scale", "max_deviation",
+                           "rms_deviation", "transform", "outputs"}
+    assert report["path"] == ["human", "baxter", "motoman"]
+    assert report["frames"] == 900 and report["reachable_fraction"] == 1.0
+    assert report["max_deviation"] < 2e-3 and report["rms_deviation"] <= report["max_deviation"]
+    assert set(report["transform"]) == {"scale", "rotation", "translation"}
+    assert report["outputs"] == [str(out)] and out.read_bytes().startswith(b"/JOB\r\n//NAME DEMO\r\n")
+    verified = run("verify", out, "--to", "motoman", "--json")
+    assert verified.exit_code == 0, verified.stderr
+    assert json.loads(verified.stdout)["ok"]
+
+
+def test_the_job_follows_the_registered_path(demo_job, home):
+    """Independently: FK of the job read back against the demo mapped by the reported transform."""
+    from stx.adapters.human.demo import builtin_demonstration
+    from stx.core import Sim3
+    from stx.plugins.registry import load_registry
+
+    report, out = demo_job
+    reg = load_registry()
+    joints = reg.controller("motoman").read(out)
+    tool = reg.platform("motoman").tool_positions(joints.positions)
+    target = Sim3.from_dict(report["transform"]).apply(builtin_demonstration().path.positions)
+    # start and end of the job are the path's (within the dictionary's and the job's tolerances)
+    assert np.linalg.norm(tool[0] - target[0]) < 3e-3
+    assert np.linalg.norm(tool[-1] - target[-1]) < 3e-3
+
+
+def test_direct_transfer_skips_the_dictionary(home, tmp_path):
+    report = transfer(home, "--to", "motoman", "--direct", "-o", tmp_path / "D.JBI")
+    assert report["method"] == "direct" and "dictionary" not in report
+    assert report["max_deviation"] < 2e-3
+
+
+def test_goal_moves_the_skill_end_point(home, tmp_path, demo_job):
+    from stx.core import Sim3
+    from stx.plugins.registry import load_registry
+    from stx.adapters.human.demo import builtin_demonstration
+
+    base, _ = demo_job
+    end = Sim3.from_dict(base["transform"]).apply(builtin_demonstration().path.positions[-1])
+    goal = end + np.array([0.0, 0.04, 0.02])
+    out = tmp_path / "GOAL.JBI"
+    report = transfer(home, "--to", "motoman", "--goal", ",".join(map(str, goal)), "-o", out)
+    reg = load_registry()
+    q = reg.controller("motoman").read(out).positions
+    assert np.linalg.norm(reg.platform("motoman").tool_positions(q[-1]) - goal) < 3e-3
+    assert report["max_deviation"] < 2e-3
+
+
+def test_an_inform_job_is_a_source_for_baxter(demo_job, home, tmp_path):
+    _, job = demo_job
+    out = tmp_path / "from_job.csv"
+    report = transfer(home, job, "--from", "motoman", "--to", "baxter", "-o", out)
+    assert report["path"] == ["motoman", "baxter"] and report["max_deviation"] < 2e-3
+    assert out.read_text().startswith("time,left_s0,")
+    verified = run("verify", out, "--to", "baxter", "--json")
+    assert verified.exit_code == 0 and json.loads(verified.stdout)["ok"]
+
+
+def test_an_unreachable_path_fails_unless_fitted(home, tmp_path):
+    demo = Transfer(store=home, dictionary_params={"n_trajectories": 1000}).load()
+    far = demo.path.replace(positions=demo.path.positions * 3.0, orientations=None, landmarks={})
+    rec = Recording("human", far, None, "far.amc", {})
+    t = Transfer(store=home, dictionary_params={"n_trajectories": 1000})
+    with pytest.raises(UnreachableError, match="out of the arm's reach"):
+        t.run(rec, "motoman", tmp_path / "FAR.JBI", orientation="free")
+    assert not (tmp_path / "FAR.JBI").exists()
+    fitted = t.run(rec, "motoman", tmp_path / "FAR.JBI", orientation="free", fit_workspace=True)
+    assert fitted.report["reachable_fraction"] < 1.0
+    assert "fit_workspace" in fitted.report and fitted.report["max_deviation"] < 2e-3
+    fit = fitted.report["fit_workspace"]
+    assert fit["scale_factor"] <= 1.0 and (fit["scale_factor"] < 1.0 or np.linalg.norm(fit["shift"]) > 0)
+    # the transform reported is the adjusted one, the one the job follows
+    assert fitted.report["transform"] == fit["transform"]
+
+
+def test_cli_unreachable_is_one_line_exit_1(home, tmp_path):
+    result = run("transfer", "--to", "motoman", "--orientation", "source", "--goal", "3,0,0",
+                 *LEARN, "-o", tmp_path / "X.JBI", env={"STX_HOME": str(home)})
+    assert_one_line_error(result, 1, "out of the arm's reach")
+
+
+def test_example_script_chains_human_baxter_motoman(home, tmp_path):
+    env = {**os.environ, "STX_HOME": str(home)}
+    out = subprocess.run([sys.executable, str(REPO / "examples" / "chain_robots.py"),
+                          "--out", str(tmp_path), *LEARN], capture_output=True, text=True, env=env)
+    assert out.returncode == 0, out.stderr
+    assert "human -> baxter" in out.stdout and "baxter -> motoman" in out.stdout
+    assert (tmp_path / "demo_baxter.csv").is_file() and (tmp_path / "DEMO.JBI").is_file()
