@@ -243,15 +243,17 @@ class Transfer:
         return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform)
 
 
-def retime_for(platform, joints, speed_scale: float = 1.0):
+def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True):
     """The IK's joint path retimed within ``platform``'s limits (scaled by
-    ``speed_scale``), sampled at its controller rate: (JointTrajectory, notes)."""
-    from stx.core.retiming import retime
+    ``speed_scale``), sampled at its controller rate: (JointTrajectory, notes).
+    With ``pace`` the motion follows the frames' own timing where the limits
+    allow (see :mod:`stx.core.retiming.demonstration`)."""
+    from stx.core.retiming.demonstration import retime_demonstration
 
     limits = platform.limits.scaled(speed_scale) if speed_scale != 1.0 else platform.limits
-    retimed = retime(joints.positions, limits)
+    retimed, notes = retime_demonstration(joints, limits, pace=pace)
     trajectory = retimed.to_trajectory(platform.controller_rate)
-    return trajectory, {"duration": float(retimed.duration),
+    return trajectory, {"duration": float(retimed.duration), "waypoints": notes["waypoints"],
                         "retime_max_deviation": float(retimed.max_deviation)}
 
 

@@ -225,8 +225,8 @@ def test_solve_retimes_the_ik_into_a_writable_trajectory(tmp_path, controller):
     from baxter_paths import joint_motion, tool_path
 
     arm = controller.platform
-    t, q = joint_motion(arm, n=400, duration=2.0)   # faster than Baxter may move
-    path = tool_path(arm, t, q, orientations=False)
+    t, q = joint_motion(arm, n=400, duration=2.0)
+    path = tool_path(arm, 0.2 * t, q, orientations=False)   # s0 at 1.6 x its speed limit
     traj = controller.solve(path)
     assert np.allclose(np.diff(traj.t), 0.01)      # 100 Hz, the controller rate
     assert traj.t[-1] > path.duration              # slowed down to respect the limits

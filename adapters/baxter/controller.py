@@ -55,12 +55,15 @@ class BaxterController:
                                     fixed_rotation=fixed_rotation, start=start,
                                     allow_unreachable=allow_unreachable)
 
-    def retime(self, waypoints: JointTrajectory, limits=None, rate_hz: float | None = None):
+    def retime(self, waypoints: JointTrajectory, limits=None, rate_hz: float | None = None,
+               pace: bool = True):
         """The waypoints retimed within ``limits`` (the platform's by default),
-        sampled at ``rate_hz`` (the controller's 100 Hz by default)."""
-        from stx.core.retiming import retime
+        sampled at ``rate_hz`` (the controller's 100 Hz by default). With
+        ``pace`` the motion follows the waypoints' time stamps where the
+        limits allow, else it is as fast as they allow."""
+        from stx.core.retiming.demonstration import retime_demonstration
 
-        retimed = retime(waypoints.positions, limits or self.platform.limits)
+        retimed, _ = retime_demonstration(waypoints, limits or self.platform.limits, pace=pace)
         return retimed.to_trajectory(rate_hz or self.platform.controller_rate)
 
     def solve(self, path: CartesianPath, orientation: str = "free", elbow="auto",

@@ -13,6 +13,7 @@ knot (:mod:`.fallback`). A motion that still fails raises :class:`LimitError`.
 from __future__ import annotations
 
 import numpy as np
+from scipy.ndimage import maximum_filter1d
 
 from ..errors import InputError, LimitError
 from ..limits import JointLimits
@@ -38,6 +39,10 @@ REPAIRS = 2
 REPAIR_FACTOR = 0.8
 REPAIR_TIME = 0.3
 TIGHTENING = (1.0, 0.8, 0.6)
+#: The pace of the waypoints' timing (``times``) is held over this many
+#: seconds either side, and kept above this fraction of its median.
+PACE_WINDOW = 0.1
+PACE_FLOOR = 0.05
 
 
 def validate(waypoints, limits, source=None, lines=None) -> np.ndarray:
@@ -122,7 +127,8 @@ def speed_profile(path, s, limits: ScaledLimits, cap=None):
     return profile, stage_capability(d1, d2, d3, np.sqrt(profile.x), limits)
 
 
-def retime(waypoints, limits: JointLimits, *, check: bool = True, progress=None) -> Retimed:
+def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
+           progress=None) -> Retimed:
     """A jerk-limited motion through ``waypoints`` within ``limits``, close to time-optimal.
 
     Parameters
@@ -132,6 +138,12 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True, progress=None)
         Repeated consecutive waypoints are allowed (they are one point).
     limits : JointLimits
         Position, velocity, acceleration and jerk limits (rad, rad/s, rad/s^2, rad/s^3).
+    times : array-like, shape (n,), optional
+        The waypoints' own time stamps, seconds, increasing (a demonstration's
+        timing). The motion then never moves along the path faster than they
+        do: it follows their timing where the limits allow it and is slower
+        where they do not. Without ``times`` the motion is as fast as the
+        limits allow.
     check : bool
         Check the result at 1 kHz (see :mod:`.check`) and raise LimitError if
         it fails. Without the check the result is returned unverified.
@@ -154,6 +166,7 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True, progress=None)
     """
     q = validate(waypoints, limits)
     path = WaypointPath(q, limits.lower, limits.upper)
+    pace = None if times is None else PaceCap(path, _validate_times(times, len(q)))
     if path.length == 0.0:
         timing = PathTiming([0.0], [0.0], [0.0], [0.0], [0.0], 0.0)
         return Retimed(path, timing, limits)
@@ -167,7 +180,7 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True, progress=None)
     parts = []
     for first, last in zip(path.stops[:-1], path.stops[1:]):
         start = sum(part.duration for part in parts)
-        parts.append(_retime_piece(path, first, last, limits, check, report_to, start))
+        parts.append(_retime_piece(path, first, last, limits, check, report_to, start, pace))
     timing = PathTiming.concatenate(parts)
     if not check:
         return Retimed(path, timing, limits)
@@ -177,11 +190,12 @@ def retime(waypoints, limits: JointLimits, *, check: bool = True, progress=None)
     return Retimed(path, timing, limits, report)
 
 
-def _retime_piece(path, first, last, limits, check, report_to, start) -> PathTiming:
+def _retime_piece(path, first, last, limits, check, report_to, start, pace=None) -> PathTiming:
     """s(t) over points first..last, checked (unless ``check`` is False) before it is returned.
 
     ``start`` (s) is when the piece begins in the whole motion: it is checked
-    at the same 1 kHz instants as the whole.
+    at the same 1 kHz instants as the whole. ``pace`` (a :class:`PaceCap`),
+    optional, bounds the path speed by the waypoints' own timing.
 
     Tries the jerk-limited tracking with the default margins, repairing the
     profile where the check fails, then with tighter margins; as a last
@@ -191,7 +205,7 @@ def _retime_piece(path, first, last, limits, check, report_to, start) -> PathTim
     for factor in TIGHTENING:
         margins = Margins().tightened(factor) if factor < 1 else Margins()
         scaled = ScaledLimits.of(limits.velocity, limits.acceleration, limits.jerk, margins)
-        cap = None
+        cap = None if pace is None else pace(s)
         for _ in range(REPAIRS + 1):
             profile, capability = speed_profile(path, s, scaled, cap)
             try:
@@ -210,6 +224,52 @@ def _retime_piece(path, first, last, limits, check, report_to, start) -> PathTim
     if check and not report.ok:
         raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
     return timing
+
+
+def _validate_times(times, n) -> np.ndarray:
+    try:
+        t = np.asarray(times, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"times are not numeric: {exc}") from None
+    if t.shape != (n,):
+        raise InputError(f"times have shape {t.shape}, expected ({n},), one per waypoint")
+    if not np.isfinite(t).all():
+        raise InputError(f"time {int(np.argmax(~np.isfinite(t)))} is not a finite number")
+    if (np.diff(t) <= 0).any():
+        i = int(np.argmax(np.diff(t) <= 0)) + 1
+        raise InputError(f"times must increase: time {i} is {t[i]:.6g} s after {t[i - 1]:.6g} s")
+    return t
+
+
+class PaceCap:
+    """A bound on sdot^2 from the waypoints' own timing: never faster than they move.
+
+    At each distinct waypoint the pace is its central chord-length speed
+    (ds/dt over the neighbouring waypoints; one-sided at the ends), held up
+    to the largest pace within about PACE_WINDOW seconds (in waypoints at
+    their median spacing) so that a brief slow-down
+    of the timing (noise, a pause the path has merged into one point) does
+    not make the motion crawl, and never below PACE_FLOOR of the median pace.
+    """
+
+    def __init__(self, path: WaypointPath, times: np.ndarray):
+        t = times[path.source_index]
+        s = path.knots
+        if len(s) < 2:
+            self.s, self.pace2 = s, np.full(len(s), np.inf)
+            return
+        pace = np.empty(len(s))
+        pace[1:-1] = (s[2:] - s[:-2]) / (t[2:] - t[:-2])
+        pace[0] = (s[1] - s[0]) / (t[1] - t[0])
+        pace[-1] = (s[-1] - s[-2]) / (t[-1] - t[-2])
+        half = int(round(PACE_WINDOW / float(np.median(np.diff(t)))))
+        held = maximum_filter1d(pace, size=2 * half + 1, mode="nearest")
+        held = np.maximum(held, PACE_FLOOR * float(np.median(pace)))
+        self.s, self.pace2 = s, held ** 2
+
+    def __call__(self, s) -> np.ndarray:
+        """sdot^2 bound (rad^2/s^2) at path parameters ``s`` (N,)."""
+        return np.interp(s, self.s, self.pace2)
 
 
 def _repair_cap(s, x, cap, where):

@@ -1,0 +1,47 @@
+"""Retime a joint path that comes from a demonstration (IK of a recorded motion).
+
+Two things differ from retiming a handful of planned waypoints: there is one
+waypoint per frame (thinned first, :mod:`.thin`), and the frames carry the
+demonstration's timing, which the motion follows where the limits allow
+(``times`` of :func:`.retimer.retime`): a slow demonstration is not sped up
+to the robot's limits, a fast one is slowed down and the time scale says by
+how much.
+"""
+
+from __future__ import annotations
+
+from ..trajectory import JointTrajectory
+from .result import Retimed
+from .retimer import retime
+from .thin import thin_waypoints
+
+#: Joint-space tolerance (rad) of the thinning: dropped frames lie at most
+#: this far from the path through the kept ones.
+WAYPOINT_TOLERANCE = 1e-3
+
+
+def retime_demonstration(trajectory: JointTrajectory, limits, *, tolerance=WAYPOINT_TOLERANCE,
+                         pace: bool = True, progress=None) -> tuple[Retimed, dict]:
+    """``(Retimed, notes)`` for the frames of ``trajectory`` within ``limits``.
+
+    Parameters
+    ----------
+    trajectory : JointTrajectory
+        The frames (n, dof), radians, at their time stamps (s).
+    limits : JointLimits
+    tolerance : float
+        Thinning tolerance, radians (see :func:`.thin.thin_waypoints`).
+    pace : bool
+        Follow the frames' timing where the limits allow (default); False
+        moves as fast as the limits allow.
+
+    ``notes``: ``waypoints`` (kept), ``thinning_tolerance`` (rad),
+    ``time_scale`` (the motion's duration over the frames').
+    """
+    q, t = trajectory.positions, trajectory.t
+    keep = thin_waypoints(q, tolerance, limits.lower, limits.upper)
+    retimed = retime(q[keep], limits, times=t[keep] if pace else None, progress=progress)
+    span = float(t[-1] - t[0])
+    notes = {"waypoints": int(len(keep)), "thinning_tolerance": float(tolerance),
+             "time_scale": retimed.duration / span if span > 0 else float("inf")}
+    return retimed, notes

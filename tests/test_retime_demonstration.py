@@ -1,0 +1,112 @@
+"""Retiming a demonstration: thinning dense frames, following the frames' own timing."""
+
+import numpy as np
+import pytest
+
+from retimecheck import assert_within_limits, distance_to_polyline, reference_polyline, sample
+from stx.core import InputError, JointLimits, JointTrajectory
+from stx.core.retiming import retime
+from stx.core.retiming.demonstration import retime_demonstration
+from stx.core.retiming.thin import thin_waypoints
+
+
+def limits3(velocity=(1.0, 1.5, 2.0)):
+    return JointLimits(["a", "b", "c"], [-2, -2, -2], [2, 2, 2], list(velocity),
+                       [3.0, 4.0, 5.0], [30.0, 40.0, 50.0])
+
+
+def dense_curve(n=2000):
+    """A smooth 3-joint curve sampled densely (n, 3), radians."""
+    u = np.linspace(0.0, 1.0, n)
+    return np.stack([1.2 * np.sin(2 * np.pi * u), 0.8 * np.cos(3 * np.pi * u) - 0.3,
+                     0.5 * u ** 2], axis=1)
+
+
+def constant_speed_times(q, speed):
+    """Time stamps (n,) that move along the polyline through q at ``speed`` rad/s."""
+    chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
+    return chord / speed
+
+
+# -- thinning ------------------------------------------------------------------------------
+@pytest.mark.parametrize("tolerance", [1e-3, 1e-4])
+def test_thinning_keeps_few_waypoints_and_every_frame_near_the_path(tolerance):
+    q = dense_curve()
+    keep = thin_waypoints(q, tolerance)
+    assert keep[0] == 0 and keep[-1] == len(q) - 1 and np.all(np.diff(keep) > 0)
+    assert len(keep) < 0.1 * len(q)
+    # independent: the natural chord-length spline through the kept points,
+    # sampled densely by the test's own scipy spline, passes every frame
+    path = reference_polyline(q[keep], [0, len(keep) - 1])
+    assert distance_to_polyline(q, path).max() <= tolerance
+
+
+def test_thinning_keeps_a_sharp_corner():
+    leg = np.linspace(0.0, 1.0, 500)[:, None]
+    q = np.vstack([leg * [1.0, 0.0, 0.0], [1.0, 0.0, 0.0] + leg[1:] * [0.0, 1.0, 0.0]])
+    keep = thin_waypoints(q, 1e-4)
+    assert 499 in keep  # the corner
+    path = reference_polyline(q[keep], [0, len(keep) - 1])
+    assert distance_to_polyline(q, path).max() <= 1e-4
+
+
+def test_a_looser_tolerance_keeps_fewer_waypoints():
+    q = dense_curve()
+    counts = [len(thin_waypoints(q, tol)) for tol in (1e-5, 1e-4, 1e-3, 1e-2)]
+    assert counts == sorted(counts, reverse=True) and counts[0] > counts[-1]
+
+
+def test_thinning_rejects_a_non_positive_tolerance():
+    with pytest.raises(ValueError, match="tolerance must be positive"):
+        thin_waypoints(dense_curve(10), 0.0)
+
+
+# -- the frames' timing --------------------------------------------------------------------
+def test_a_slow_demonstration_keeps_its_pace():
+    """Far inside the limits, the motion moves along the path at the frames'
+    speed: never faster, and only the start and stop ramps make it longer."""
+    q = dense_curve(400)
+    speed = 0.2  # rad/s along the path; the limits allow about 1 rad/s
+    times = constant_speed_times(q, speed)
+    limits = limits3()
+    result = retime(q, limits, times=times)
+    assert_within_limits(result, limits, q)
+    t, _, v, _ = sample(result)
+    path_speed = np.linalg.norm(v, axis=1)
+    assert path_speed.max() <= speed * 1.02  # |q'(s)| of the chord-length spline is ~1
+    assert times[-1] <= result.duration <= times[-1] + 1.0
+    fast = retime(q, limits)
+    assert fast.duration < 0.5 * result.duration
+
+
+def test_a_fast_demonstration_is_slowed_to_the_limits():
+    q = dense_curve(400)
+    limits = limits3()
+    result = retime(q, limits, times=constant_speed_times(q, 20.0))
+    assert_within_limits(result, limits, q)
+    unpaced = retime(q, limits)
+    assert result.duration == pytest.approx(unpaced.duration, rel=0.01)
+
+
+def test_times_must_match_and_increase():
+    q = dense_curve(50)
+    with pytest.raises(InputError, match=r"expected \(50,\)"):
+        retime(q, limits3(), times=np.arange(49.0))
+    t = np.arange(50.0)
+    t[10] = t[9]
+    with pytest.raises(InputError, match="times must increase: time 10"):
+        retime(q, limits3(), times=t)
+
+
+def test_retime_demonstration_thins_follows_and_reports():
+    q = dense_curve(1200)
+    times = constant_speed_times(q, 0.3)
+    limits = limits3()
+    result, notes = retime_demonstration(JointTrajectory(times, q, limits.joint_names), limits)
+    assert notes["waypoints"] < 120
+    assert notes["time_scale"] == pytest.approx(result.duration / times[-1])
+    assert 1.0 <= notes["time_scale"] <= 1.0 + 1.0 / times[-1]
+    _, positions, _, _ = sample(result)
+    # within the thinning tolerance and the retimer's own deviation of every frame's path
+    dense = reference_polyline(q, [0, len(q) - 1])
+    assert distance_to_polyline(positions, dense).max() <= 1e-3 + 1e-3
