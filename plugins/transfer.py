@@ -31,6 +31,14 @@ from stx.core.path import CartesianPath
 from stx.core.recording import Recording
 from stx.core.sim3 import Sim3
 
+#: Windows a transfer codes the demonstration in, seconds: 0.5 s windows that
+#: overlap by half. Decoded windows are cross-faded where they overlap; without
+#: overlap each join is a small kink that a robot must slow down for (on the
+#: built-in demonstration to the HP3JC: time scale 1.85 with 0.3 s windows and
+#: no overlap, 1.03 with these, 1.00 for the direct transfer;
+#: benchmarks/bench_transfer.py measures real clips).
+CODING_WINDOW = 0.5
+CODING_OVERLAP = 0.25
 ORIENTATIONS = ("source", "fixed", "free")
 
 
@@ -128,7 +136,8 @@ class Transfer:
                 self.progress(done, total, f"learning the {platform.name} dictionary")
         dictionary = load_or_learn(platform, store=self.store, progress=progress,
                                    **self.dictionary_params)
-        skill = encode_path(recording.path, dictionary, nnz=nnz,
+        skill = encode_path(recording.path, dictionary, nnz=nnz, window=CODING_WINDOW,
+                            overlap=CODING_OVERLAP,
                             tol=None if tol_mm is None else tol_mm / 1000.0)
         decoded = decode_skill(skill, dictionary, goal=goal)
         error = np.linalg.norm(decoded.positions - recording.path.positions, axis=1) \

@@ -110,3 +110,24 @@ def test_retime_demonstration_thins_follows_and_reports():
     # within the thinning tolerance and the retimer's own deviation of every frame's path
     dense = reference_polyline(q, [0, len(q) - 1])
     assert distance_to_polyline(positions, dense).max() <= 1e-3 + 1e-3
+
+
+def test_the_pace_holds_on_a_straight_line_too():
+    """A straight piece may be one rest-to-rest trajectory: it keeps the pace as well."""
+    u = np.linspace(0.0, 1.0, 201)
+    q = np.outer(u, [0.6, -0.4, 0.3]) - [0.3, -0.2, 0.1]
+    chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
+    half = chord[100]
+    speed = np.where(chord <= half, 0.1, 0.3)  # slow, then three times as fast
+    times = np.concatenate([[0.0], np.cumsum(np.diff(chord) / speed[1:])])
+    limits = limits3()
+    result = retime(q, limits, times=times)
+    assert_within_limits(result, limits, q)
+    _, positions, v, _ = sample(result)
+    travelled = np.linalg.norm(positions - q[0], axis=1)
+    pace = np.concatenate([[0.1], speed[1:]])  # per waypoint: the speed of the step into it
+    # the pace is linear between waypoints: allow its rise across the step
+    # and the 1 % the retimer allows
+    allowed = np.interp(travelled + chord[1], chord, pace) * 1.011
+    assert (np.linalg.norm(v, axis=1) <= allowed).all()
+    assert result.duration >= times[-1] - 1e-6

@@ -22,6 +22,8 @@ from .lookahead import RangeMin, stop_distance
 SAMPLES = 64
 #: A final trajectory may take this much longer than the profile (plus one braking ramp).
 SLACK = 1.02
+#: A final trajectory may exceed the pace (``retime(times=...)``) by this factor.
+PACE_SLACK = 1.01
 
 
 def pieces_of(trajectory: Trajectory, t_start: float):
@@ -51,10 +53,14 @@ class Finisher:
         What the stage can rely on per grid point, margins applied.
     margin : float
         ``Margins.brake``, applied to the bounds of the current state.
+    pace : SpeedLookup, optional
+        A speed the final trajectory never exceeds (the waypoints' own
+        timing): unlike the profile, a bound here too.
     """
 
-    def __init__(self, profile, bounds, end, decel, accel, jerk, margin):
+    def __init__(self, profile, bounds, end, decel, accel, jerk, margin, pace=None):
         self.profile = profile
+        self.pace = pace
         self.bounds = bounds
         self.end = end
         self.margin = margin
@@ -151,7 +157,11 @@ class Finisher:
         for accel, decel, jerk in options:
             self._set_state(s, v, a, accel, decel, jerk)
             top = self.profile.highest_speed(s, self.end, cursor)
-            for cap in sorted({max(v, top), max(v, self.profile.speed(s, cursor))}, reverse=True):
+            caps = {max(v, top), max(v, self.profile.speed(s, cursor))}
+            if self.pace is not None:
+                caps = {min(c, self.pace.highest_speed(s, self.end, cursor)) for c in caps}
+                caps.add(self.pace.lowest_speed(s, self.end, cursor))
+            for cap in sorted(caps, reverse=True):
                 if cap <= 1e-9 and self.end - s > 1e-9:
                     continue
                 self.inp.max_velocity = [cap]
@@ -184,5 +194,7 @@ class Finisher:
                 return False
             hi, lo, j_now, vmax = bounds.at(p, max(w, 0.0), c)
             if c > hi + 1e-9 or c < lo - 1e-9 or jerk > j_now * (1 + 1e-9) or w > vmax:
+                return False
+            if self.pace is not None and w > self.pace.speed(p, cursor) * PACE_SLACK + 1e-9:
                 return False
         return True

@@ -13,7 +13,6 @@ knot (:mod:`.fallback`). A motion that still fails raises :class:`LimitError`.
 from __future__ import annotations
 
 import numpy as np
-from scipy.ndimage import maximum_filter1d
 
 from ..errors import InputError, LimitError
 from ..limits import JointLimits
@@ -39,9 +38,7 @@ REPAIRS = 2
 REPAIR_FACTOR = 0.8
 REPAIR_TIME = 0.3
 TIGHTENING = (1.0, 0.8, 0.6)
-#: The pace of the waypoints' timing (``times``) is held over this many
-#: seconds either side, and kept above this fraction of its median.
-PACE_WINDOW = 0.1
+#: The pace of the waypoints' timing (``times``) is kept above this fraction of its median.
 PACE_FLOOR = 0.05
 
 
@@ -140,8 +137,8 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
         Position, velocity, acceleration and jerk limits (rad, rad/s, rad/s^2, rad/s^3).
     times : array-like, shape (n,), optional
         The waypoints' own time stamps, seconds, increasing (a demonstration's
-        timing). The motion then never moves along the path faster than they
-        do: it follows their timing where the limits allow it and is slower
+        timing). The motion then moves along the path no faster than they do
+        (to within 1 %): it follows their timing where the limits allow it and is slower
         where they do not. Without ``times`` the motion is as fast as the
         limits allow.
     check : bool
@@ -209,7 +206,8 @@ def _retime_piece(path, first, last, limits, check, report_to, start, pace=None)
         for _ in range(REPAIRS + 1):
             profile, capability = speed_profile(path, s, scaled, cap)
             try:
-                timing = track(path, s, profile.x, capability, scaled, CYCLE, report_to)
+                timing = track(path, s, profile.x, capability, scaled, CYCLE, report_to,
+                               None if pace is None else pace(s))
             except LimitError:  # the control loop stalled: try tighter margins
                 break
             if not check:
@@ -245,11 +243,10 @@ class PaceCap:
     """A bound on sdot^2 from the waypoints' own timing: never faster than they move.
 
     At each distinct waypoint the pace is its central chord-length speed
-    (ds/dt over the neighbouring waypoints; one-sided at the ends), held up
-    to the largest pace within about PACE_WINDOW seconds (in waypoints at
-    their median spacing) so that a brief slow-down
-    of the timing (noise, a pause the path has merged into one point) does
-    not make the motion crawl, and never below PACE_FLOOR of the median pace.
+    (ds/dt over the neighbouring waypoints; one-sided at the ends), linear
+    in s between them, and never below PACE_FLOOR of the median pace (a
+    pause, where the path does not move, is not kept: repeated waypoints
+    are one point of the path).
     """
 
     def __init__(self, path: WaypointPath, times: np.ndarray):
@@ -262,10 +259,8 @@ class PaceCap:
         pace[1:-1] = (s[2:] - s[:-2]) / (t[2:] - t[:-2])
         pace[0] = (s[1] - s[0]) / (t[1] - t[0])
         pace[-1] = (s[-1] - s[-2]) / (t[-1] - t[-2])
-        half = int(round(PACE_WINDOW / float(np.median(np.diff(t)))))
-        held = maximum_filter1d(pace, size=2 * half + 1, mode="nearest")
-        held = np.maximum(held, PACE_FLOOR * float(np.median(pace)))
-        self.s, self.pace2 = s, held ** 2
+        pace = np.maximum(pace, PACE_FLOOR * float(np.median(pace)))
+        self.s, self.pace2 = s, pace ** 2
 
     def __call__(self, s) -> np.ndarray:
         """sdot^2 bound (rad^2/s^2) at path parameters ``s`` (N,)."""

@@ -84,7 +84,7 @@ def _step(otg, inp, out, s, v, a, lo, jerk, dt):
 
 
 def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
-          cycle: float = 3e-3, progress=None) -> PathTiming:
+          cycle: float = 3e-3, progress=None, pace=None) -> PathTiming:
     """Jerk-limited s(t) from rest at ``grid_s[0]`` to rest at ``grid_s[-1]`` under the profile.
 
     Parameters
@@ -101,6 +101,10 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
         Control cycle of the Ruckig online loop, seconds.
     progress : callable, optional
         Called now and then with the path parameter reached (rad).
+    pace : ndarray, shape (N,), optional
+        sdot^2 the loop never steers above (the waypoints' own timing, see
+        ``retime(times=...)``). The loop otherwise steers for the profile's
+        best speed just ahead, which may lie above the profile here.
 
     Raises
     ------
@@ -108,14 +112,15 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
         If the loop stops making progress or gets far slower than the
         profile (the retimer then tries again more conservatively).
     """
-    return _Loop(path, grid_s, grid_x, capability, limits, cycle).run(progress)
+    return _Loop(path, grid_s, grid_x, capability, limits, cycle, pace).run(progress)
 
 
 class _Loop:
     """The control loop of one piece; see :func:`track`."""
 
-    def __init__(self, path, grid_s, grid_x, capability, limits, cycle):
+    def __init__(self, path, grid_s, grid_x, capability, limits, cycle, pace=None):
         self.start, self.end = float(grid_s[0]), float(grid_s[-1])
+        self.pace = None if pace is None else SpeedLookup(grid_s, pace)
         grid_x = eroded(grid_s, grid_x, ERODE_CYCLES * cycle * np.sqrt(np.maximum(grid_x, 0.0)))
         self.profile = SpeedLookup(grid_s, grid_x)
         self.bounds = StageBounds(path, limits)
@@ -124,7 +129,7 @@ class _Loop:
         self.min_decel, self.min_jerk = RangeMin(decel), RangeMin(jerk)
         self.decel, self.jerk = decel.tolist(), jerk.tolist()
         self.finisher = Finisher(self.profile, StageBounds(path, limits), self.end,
-                                 decel, accel, jerk, margin)
+                                 decel, accel, jerk, margin, self.pace)
         self.last = len(grid_s) - 1
         self.spacing = float(np.median(np.diff(grid_s)))
         self.brake_reach = BrakeReach()
@@ -163,7 +168,10 @@ class _Loop:
         profile, spacing = self.profile, self.spacing
         here = profile.speed(s + LEAD_SPACINGS * spacing, cursor)
         ahead = s + max(v, here) * TARGET_TIME + spacing
-        return max(here, profile.highest_speed(s, ahead, cursor))
+        best = max(here, profile.highest_speed(s, ahead, cursor))
+        if self.pace is not None:
+            return min(best, self.pace.speed(s + LEAD_SPACINGS * spacing, cursor))
+        return best
 
     def run(self, progress) -> PathTiming:
         start, end, dt, inp = self.start, self.end, self.dt, self.inp
