@@ -51,6 +51,9 @@ class ReachReport:
     worst_distance: float
     worst_frame: int
     orientation: str
+    #: unreachable frames whose point lies inside the workspace: the tool
+    #: orientation asked for needs a joint beyond its limits
+    beyond_limits: int = 0
 
     @property
     def reachable_fraction(self) -> float:
@@ -61,15 +64,24 @@ class ReachReport:
         return self.unreachable == 0
 
     def message(self) -> str:
-        return (f"{self.unreachable} of {self.frames} points are out of the arm's reach "
-                f"(worst {self.worst_distance * 1000:.1f} mm outside the workspace at frame "
-                f"{self.worst_frame}); --fit-workspace scales and shifts the path to fit")
+        outside = self.unreachable - self.beyond_limits
+        parts = []
+        if outside:
+            parts.append(f"{outside} of {self.frames} points are out of the arm's reach "
+                         f"(worst {self.worst_distance * 1000:.1f} mm outside the workspace at "
+                         f"frame {self.worst_frame}); --fit-workspace scales and shifts the "
+                         "path to fit")
+        if self.beyond_limits:
+            parts.append(f"{self.beyond_limits} of {self.frames} points are inside the workspace "
+                         f"but the {self.orientation} tool orientation there needs a joint "
+                         "beyond its limits; --orientation free leaves the orientation open")
+        return "; ".join(parts) or f"all {self.frames} points are reachable"
 
     def to_dict(self) -> dict:
         return {"frames": self.frames, "unreachable": self.unreachable,
                 "reachable_fraction": self.reachable_fraction,
                 "worst_distance": self.worst_distance, "worst_frame": self.worst_frame,
-                "orientation": self.orientation}
+                "beyond_limits": self.beyond_limits, "orientation": self.orientation}
 
 
 def _field_points(geom: HP3JCGeometry, positions, rotations, free: bool) -> np.ndarray:
@@ -84,8 +96,9 @@ def reach_report(platform, result: IKResult) -> ReachReport:
     outside = np.maximum(signed_distance(geom, points, free), 0.0)
     outside[result.valid] = 0.0
     worst = int(np.argmax(outside)) if len(outside) else 0
+    beyond = int(((~result.valid) & (outside <= 0.0)).sum())
     return ReachReport(len(result.t), int((~result.valid).sum()), float(outside[worst]),
-                       worst, result.orientation)
+                       worst, result.orientation, beyond)
 
 
 @dataclass(frozen=True, eq=False)
