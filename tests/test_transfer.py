@@ -128,3 +128,48 @@ def test_example_script_chains_human_baxter_motoman(home, tmp_path):
     assert out.returncode == 0, out.stderr
     assert "human -> baxter" in out.stdout and "baxter -> motoman" in out.stdout
     assert (tmp_path / "demo_baxter.csv").is_file() and (tmp_path / "DEMO.JBI").is_file()
+
+
+def test_the_job_keeps_the_demonstration_pace(demo_job):
+    """The demo is within the HP3JC's limits: the job follows its timing (not faster,
+    and slower only by the start and stop from rest)."""
+    report, _ = demo_job
+    assert 1.0 <= report["time_scale"] <= 1.1
+
+
+def test_human_to_baxter_playback_csv_and_trajectory_json(home, tmp_path):
+    """Issue 7 req. 2, 3, 5: retimed at 100 Hz within Baxter's limits, both files, verified."""
+    out = tmp_path / "demo.csv"
+    report = transfer(home, "--from", "human", "--to", "baxter", "-o", out)
+    assert report["path"] == ["human", "baxter"] and report["reachable_fraction"] == 1.0
+    assert set(report) >= {"frames", "time_scale", "max_deviation", "rms_deviation",
+                           "transform", "outputs"}
+    assert report["max_deviation"] < 2e-3 and report["time_scale"] >= 1.0
+    lines = out.read_text().splitlines()
+    header = lines[0].split(",")
+    assert header[0] == "time" and header[1:9] == [f"left_{j}" for j in
+                                                   ("s0", "s1", "e0", "e1", "w0", "w1", "w2",
+                                                    "gripper")]
+    rows = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    assert np.allclose(np.diff(rows[:, 0]), 0.01)                  # 100 Hz
+    assert np.ptp(rows[:, 1:9], axis=0).max() == 0.0               # the left arm holds
+    right = rows[:, 9:16]
+    from stx.plugins.registry import load_registry
+
+    limits = load_registry().platform("baxter").limits
+    speeds = np.abs(np.diff(right, axis=0)) / 0.01
+    assert (speeds <= limits.velocity * (1 + 1e-6)).all()
+    verified = run("verify", out, "--to", "baxter", "--json")
+    assert verified.exit_code == 0 and json.loads(verified.stdout)["ok"]
+    # the same motion as a ROS JointTrajectory-shaped JSON
+    js = tmp_path / "demo.json"
+    transfer(home, "--from", "human", "--to", "baxter", "-o", js)
+    msg = json.loads(js.read_text())
+    assert msg["joint_names"] == [f"right_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")]
+    point = msg["points"][1]
+    assert set(point) >= {"positions", "velocities", "accelerations", "time_from_start"}
+    # a Baxter playback file is a source too
+    job = tmp_path / "FROMBAX.JBI"
+    back = transfer(home, out, "--from", "baxter", "--to", "motoman", "-o", job)
+    assert back["path"] == ["baxter", "motoman"] and back["max_deviation"] < 2e-3
+    assert run("verify", job, "--to", "motoman").exit_code == 0
