@@ -85,3 +85,20 @@ def test_urls_and_files_are_checked():
         parse_ftp_url("http://10.0.0.2/JOB")
     with pytest.raises(InputError, match="no such job file"):
         upload_jobs(["/nonexistent/X.JBI"], "ftp://127.0.0.1/JOB")
+
+
+def test_transfer_uploads_the_jobs_it_wrote(tmp_path, ftp_server):
+    """stx transfer ... --upload: the job on the controller is the one written and verified."""
+    import json
+
+    from clihelpers import run
+
+    port, folder = ftp_server
+    out = tmp_path / "DEMO.JBI"
+    result = run("transfer", "--from", "human", "--to", "motoman", "-o", out, "--trajectories",
+                 "1000", "--upload", f"ftp://127.0.0.1:{port}/JOB", "--json",
+                 env={"STX_HOME": str(tmp_path / "home")})
+    assert result.exit_code == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert report["uploaded"] == ["DEMO.JBI"]
+    assert (folder / "DEMO.JBI").read_text().splitlines() == out.read_text().splitlines()
