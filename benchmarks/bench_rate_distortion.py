@@ -299,6 +299,40 @@ def window_study(clips, dictionary, ratios=RATIOS, out=print):
                 for c in curves.values()))
 
 
+def peak_acceleration(path) -> float:
+    """99th percentile of the path's acceleration magnitude, m/s^2 (central differences)."""
+    v = np.gradient(path.positions, path.t, axis=0)
+    return float(np.percentile(np.linalg.norm(np.gradient(v, path.t, axis=0), axis=1), 99))
+
+
+def smoothness_study(clips, dictionary, tol_mm=1.0, out=print):
+    """At the transfer's budget: bytes/s, RMSE and how much the decoded path's
+    accelerations exceed the source's, by window duration / overlap.
+
+    Closed-loop windows join without a jump in position, but each decoded
+    window's velocity and acceleration start afresh: at every join the
+    decoded path has a small kink. A stored skill does not mind; a robot
+    following the decoded path must slow down for each kink (its jerk and
+    acceleration limits). Overlapping windows are cross-faded and join smoothly.
+    """
+    from stx.core.dictionary.skill import decode_skill, encode_path
+
+    variants = [(0.3, 0.0), (0.5, 0.0), (0.3, 0.15), (0.4, 0.2), (0.5, 0.25)]
+    out(f"\nsmoothness at {tol_mm:g} mm: decoded path's p99 acceleration / the source's "
+        "(1 = as smooth), RMSE mm, bytes/s")
+    out("  clip     " + " ".join(f"{f'{d:g}/{o:g}':>22}" for d, o in variants))
+    for name, path in clips:
+        source = peak_acceleration(path)
+        cells = []
+        for duration, overlap in variants:
+            skill = encode_path(path, dictionary, tol=tol_mm / 1000, window=duration,
+                                overlap=overlap)
+            decoded = decode_skill(skill, dictionary)
+            cells.append(f"{peak_acceleration(decoded) / source:6.2f} {1000 * skill.stats['rmse']:6.3f}"
+                         f" {skill.payload_bytes / path.duration:7.0f}")
+        out(f"  {name:8s} " + " ".join(f"{c:>22}" for c in cells))
+
+
 def verdict(results, out=print):
     """Check the targets; returns True when every one is met."""
     ok = True
@@ -348,6 +382,8 @@ def main(argv=None):
     parser.add_argument("--store", default=None, help="dictionary store (default $STX_HOME)")
     parser.add_argument("--windows", action="store_true",
                         help="instead: stx by window duration and overlap (requirement 1)")
+    parser.add_argument("--smoothness", action="store_true",
+                        help="instead: only the smoothness of decoded paths by window choice")
     args = parser.parse_args(argv)
     try:
         human, clips = load_clips(args.raw, args.quick)
@@ -359,8 +395,14 @@ def main(argv=None):
     X = training_windows(human, learning_params(**dictionary.params))
     print(f"human dictionary {dictionary.id}: {dictionary.n_bases} bases, {len(X)} training "
           f"windows ({time.perf_counter() - started:.1f} s to load or learn)")
+    if args.smoothness:
+        from stx.adapters.human.demo import builtin_demonstration
+
+        smoothness_study(clips + [("demo", builtin_demonstration().path)], dictionary)
+        return 0
     if args.windows:
         window_study(clips, dictionary)
+        smoothness_study(clips, dictionary)
         return 0
     results = evaluate(clips, dictionary, X, window=args.window)
     return 0 if verdict(results) else 1

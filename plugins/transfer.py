@@ -31,14 +31,16 @@ from stx.core.path import CartesianPath
 from stx.core.recording import Recording
 from stx.core.sim3 import Sim3
 
-#: Windows a transfer codes the demonstration in, seconds: 0.5 s windows that
-#: overlap by half. Decoded windows are cross-faded where they overlap; without
-#: overlap each join is a small kink that a robot must slow down for (on the
-#: built-in demonstration to the HP3JC: time scale 1.85 with 0.3 s windows and
-#: no overlap, 1.03 with these, 1.00 for the direct transfer;
-#: benchmarks/bench_transfer.py measures real clips).
-CODING_WINDOW = 0.5
-CODING_OVERLAP = 0.25
+#: Windows a transfer codes the demonstration in: half-overlapping, the longest
+#: of these durations (seconds) whose skill meets the tolerance. Decoded windows
+#: are cross-faded where they overlap; without overlap each join is a small kink
+#: a robot must slow down for (benchmarks/bench_rate_distortion.py --smoothness:
+#: on the built-in demonstration the decoded path's peak acceleration is 6.9
+#: times the source's with 0.3 s windows and no overlap, 1.9 with 0.3/0.15 and
+#: 1.2 with 0.5/0.25; the HP3JC job's time scale 1.85, 1.20 and 1.03). Fast
+#: motions need the short windows to stay within the tolerance (13_17: 4.7 mm
+#: RMSE with 0.5/0.25 against 1.1 mm with 0.3/0.15).
+CODING_WINDOWS = (0.5, 0.3)
 ORIENTATIONS = ("source", "fixed", "free")
 
 
@@ -127,7 +129,7 @@ class Transfer:
         """The recording's path coded on the platform's dictionary and decoded
         with DMPs (towards ``goal``, metres in the source frame). Returns
         (CartesianPath, notes)."""
-        from stx.core.dictionary.skill import decode_skill, encode_path
+        from stx.core.dictionary.skill import DEFAULT_TOLERANCE, decode_skill, encode_path
         from stx.core.dictionary.store import load_or_learn
 
         progress = None
@@ -136,13 +138,17 @@ class Transfer:
                 self.progress(done, total, f"learning the {platform.name} dictionary")
         dictionary = load_or_learn(platform, store=self.store, progress=progress,
                                    **self.dictionary_params)
-        skill = encode_path(recording.path, dictionary, nnz=nnz, window=CODING_WINDOW,
-                            overlap=CODING_OVERLAP,
-                            tol=None if tol_mm is None else tol_mm / 1000.0)
+        tol = None if nnz is not None else (DEFAULT_TOLERANCE if tol_mm is None else tol_mm / 1000)
+        for window in CODING_WINDOWS if nnz is None else CODING_WINDOWS[-1:]:
+            skill = encode_path(recording.path, dictionary, nnz=nnz, tol=tol, window=window,
+                                overlap=window / 2)
+            if nnz is not None or skill.stats["rmse"] <= tol:
+                break
         decoded = decode_skill(skill, dictionary, goal=goal)
         error = np.linalg.norm(decoded.positions - recording.path.positions, axis=1) \
             if goal is None and len(decoded) == len(recording.path) else None
         notes = {"dictionary": dictionary.id, "codes": int(skill.support.sum()),
+                 "window": window, "overlap": window / 2,
                  "windows": int(skill.support.shape[0]),
                  "reconstruction_rmse": None if error is None else float(np.sqrt(np.mean(error ** 2))),
                  "reconstruction_max": None if error is None else float(error.max())}
