@@ -12,7 +12,7 @@ trusting the path parameter the motion was built from.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -38,12 +38,15 @@ class CheckReport:
         One line per kind of violation (first sample, joint and value); empty when it passes.
     first_violation_s : float or None
         Path parameter (rad) of the earliest violating sample.
+    violation_s : ndarray, shape (k,)
+        Path parameters (rad) of every violating sample, increasing.
     """
 
     fractions: np.ndarray
     max_deviation: float
     violations: list
     first_violation_s: float | None
+    violation_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def ok(self) -> bool:
@@ -95,10 +98,12 @@ def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
     names = limits.joint_names
     violations = []
     first = []
+    any_bad = np.zeros(len(t), dtype=bool)
     for kind, values, limit, tol in (("velocity", qd, limits.velocity, VELOCITY_TOL),
                                      ("acceleration", qdd, limits.acceleration, ACCELERATION_TOL),
                                      ("jerk", qddd, limits.jerk, JERK_TOL)):
         bad = np.abs(values) > limit * (1 + tol)
+        any_bad |= bad.any(axis=1)
         if bad.any():
             i, j = np.argwhere(bad)[0]
             violations.append(f"{kind} of joint {names[j]!r} is {abs(values[i, j]):.6g} at "
@@ -110,7 +115,9 @@ def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
         violations.append(f"joint {names[j]!r} is at {q[i, j]:.6g} rad at t = {t[i]:.3f} s, "
                           f"outside [{limits.lower[j]:.6g}, {limits.upper[j]:.6g}]")
         first.append(int(i))
+        any_bad |= outside.any(axis=1)
     far = deviation > DEVIATION_LIMIT
+    any_bad |= far
     if far.any():
         i = int(np.argmax(far))
         violations.append(f"the motion is {deviation[i]:.3g} rad from the path at t = {t[i]:.3f} s")
@@ -119,4 +126,4 @@ def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
                           ((qd, limits.velocity), (qdd, limits.acceleration),
                            (qddd, limits.jerk))])
     return CheckReport(fractions, float(deviation.max()), violations,
-                       float(s[min(first)]) if first else None)
+                       float(s[min(first)]) if first else None, np.sort(s[any_bad]))

@@ -215,8 +215,8 @@ def _retime_piece(path, first, last, limits, check, report_to, start, pace=None)
             report = check_motion(path, timing, limits, start)
             if report.ok:
                 return timing
-            # slow the profile down around the first violation
-            cap = _repair_cap(s, profile.x, cap, report.first_violation_s)
+            # slow the profile down around every violation
+            cap = _repair_cap(s, profile.x, cap, report.violation_s)
     timing = stop_at_knots(path, first, last, limits)
     report = check_motion(path, timing, limits, start)
     if check and not report.ok:
@@ -268,10 +268,17 @@ class PaceCap:
 
 
 def _repair_cap(s, x, cap, where):
-    """``cap`` lowered to REPAIR_FACTOR times the profile ``x`` near path parameter ``where``."""
+    """``cap`` lowered to REPAIR_FACTOR times the profile ``x`` near each path parameter in ``where``."""
     cap = np.full(len(s), np.inf) if cap is None else cap.copy()
-    speed = np.sqrt(max(np.interp(where, s, x), 0.0))
+    where = np.atleast_1d(np.asarray(where, dtype=float))
+    speed = np.sqrt(np.maximum(np.interp(where, s, x), 0.0))
     width = REPAIR_TIME * speed + 4 * float(np.median(np.diff(s)))
-    near = np.abs(s - where) <= width
+    # the grid points within ``width`` of some violation: intervals merged by sorting
+    lo = np.searchsorted(s, where - width, side="left")
+    hi = np.searchsorted(s, where + width, side="right")
+    mark = np.zeros(len(s) + 1, dtype=int)
+    np.add.at(mark, lo, 1)
+    np.add.at(mark, hi, -1)
+    near = np.cumsum(mark[:-1]) > 0
     cap[near] = np.minimum(cap[near], REPAIR_FACTOR * x[near])
     return cap
