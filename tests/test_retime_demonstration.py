@@ -138,8 +138,8 @@ def test_a_repair_slows_the_profile_near_every_violation_and_nowhere_else():
 
     s = np.linspace(0.0, 10.0, 1001)
     x = np.full(len(s), 4.0)                       # sdot = 2 rad/s everywhere
-    cap = retimer._repair_cap(s, x, None, np.array([2.0, 2.01, 7.0]))
+    cap = retimer._repair_cap(s, x, None, np.array([2.0037, 2.0137, 7.0051]))
     width = retimer.REPAIR_TIME * 2.0 + 4 * 0.01
-    near = (np.abs(s - 2.0) <= width) | (np.abs(s - 2.01) <= width) | (np.abs(s - 7.0) <= width)
+    near = (np.abs(s - 2.0037) <= width) | (np.abs(s - 2.0137) <= width) | (np.abs(s - 7.0051) <= width)
     assert np.allclose(cap[near], retimer.REPAIR_FACTOR * 4.0)
     assert np.isinf(cap[~near]).all() and (~near).sum() > 500
