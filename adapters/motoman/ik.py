@@ -6,9 +6,11 @@
     result = solve_path(robot, path, orientation="fixed")   # IKResult
     trajectory = result.to_trajectory()                      # at the path's time stamps
 
-Closed form for all 8 branches (:mod:`.closed_form`), one branch per frame
-continuous with the previous frame (:mod:`.branches`), tool orientation by
-policy (:mod:`.orientation`). Units: metres, radians, seconds.
+Poses (``source``, ``fixed``): closed form for all 8 branches
+(:mod:`.closed_form`), one branch per frame continuous with the previous
+frame (:mod:`.branches`). Position only (``free``): the redundancy resolved
+along the path (:mod:`.free_path`). Every jump is listed in
+``IKResult.jumps``. Units: metres, radians, seconds.
 """
 
 from __future__ import annotations
@@ -21,8 +23,12 @@ from stx.core.trajectory import JointTrajectory
 from stx.core.validation import check_finite_array, check_rotations
 
 from .branches import choose_branches
-from .closed_form import BRANCH_NAMES, HP3JCGeometry, all_branches, within_limits
+from .closed_form import BRANCH_NAMES, HP3JCGeometry, all_branches, branch_labels, within_limits
+from .free_path import solve_free
 from .orientation import target_rotations
+
+#: A joint step larger than this (rad) between consecutive frames is counted in reports.
+LARGE_STEP = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,6 +58,11 @@ class IKResult:
         |FK(q) - target| of the tool point, metres.
     orientation_error : ndarray, shape (n,)
         Angle between FK(q)'s rotation and the target, radians.
+    limits : JointLimits
+    jumps : tuple of dict
+        The discontinuities the solver had to make, in frame order:
+        ``{"frame" (the later frame), "joint", "size" (rad), "reason"}``, plus
+        ``"from"`` and ``"to"`` (branch names) for a branch switch.
     """
 
     t: np.ndarray
@@ -66,6 +77,7 @@ class IKResult:
     position_error: np.ndarray
     orientation_error: np.ndarray
     limits: object
+    jumps: tuple = ()
 
     @property
     def ok(self) -> bool:
@@ -104,6 +116,8 @@ class IKResult:
             "max_position_error": float(self.position_error[valid].max()) if valid.any() else None,
             "max_orientation_error": float(self.orientation_error[valid].max()) if valid.any() else None,
             "largest_step": self.largest_step(),
+            "large_steps": int((self.steps.max(axis=1) > LARGE_STEP).sum()) if len(self.t) > 1 else 0,
+            "jumps": [dict(j) for j in self.jumps],
             "min_margin": {n: float(margin[:, k].min()) for k, n in enumerate(self.joint_names)},
             "min_margin_fraction": float((margin / span).min()),
             "branches": {BRANCH_NAMES[int(b)]: int(c) for b, c in zip(branches, counts)},
@@ -151,14 +165,27 @@ def solve_path(platform, path, orientation: str = "fixed", fixed_rotation=None,
     platform : MotomanHP3JC
     path : CartesianPath
     orientation : {"source", "fixed", "free"}
-        See :mod:`.orientation`. ``free`` solves for position only.
+        See :mod:`.orientation`. ``free`` solves for position only
+        (:mod:`.free_path`).
     fixed_rotation : array (3, 3), optional
         The rotation ``fixed`` holds (default: the path's first orientation,
         else tool pointing down).
     start : array (6,), optional
         Configuration to start nearest to (radians).
     """
-    geom = HP3JCGeometry(platform)
-    rotations = target_rotations(platform, path, orientation, fixed_rotation, geom)
+    if orientation == "free":
+        return _solve_free_path(platform, path, start)
+    rotations = target_rotations(platform, path, orientation, fixed_rotation)
     return solve_poses(platform, path.positions, rotations, t=path.t, start=start,
                        orientation=orientation)
+
+
+def _solve_free_path(platform, path, start) -> IKResult:
+    geom = HP3JCGeometry(platform)
+    sol = solve_free(platform, path.t, path.positions, start=start)
+    pose = platform.fk(sol.q)
+    rotations = pose[:, :3, :3]
+    labels = branch_labels(geom, sol.q, geom.wrist_centres(pose[:, :3, 3], rotations))
+    return IKResult(np.asarray(path.t, dtype=float), sol.q, tuple(platform.joint_names), labels,
+                    sol.valid, sol.reachable, np.asarray(path.positions), rotations, "free",
+                    sol.position_error, np.zeros(len(path.t)), platform.limits, sol.jumps)

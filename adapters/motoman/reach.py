@@ -217,9 +217,12 @@ def fit_workspace(platform, path, transform: Sim3, orientation: str = "free",
     if first.ok:
         return transform, FitReport(1.0, np.zeros(3), registered.positions.mean(axis=0), 0.0,
                                     transform, before, before)
-    rotations = target_rotations(platform, registered, orientation, fixed_rotation, geom)
     base = registered.positions
-    offsets = np.zeros_like(base) if free else geom.l6 * np.asarray(rotations)[:, :, 2]
+    if free:
+        offsets = np.zeros_like(base)
+    else:
+        rotations = target_rotations(platform, registered, orientation, fixed_rotation)
+        offsets = geom.l6 * np.asarray(rotations)[:, :, 2]
     for _ in range(rounds):
         alpha, delta, centroid = _fit(geom, base, offsets, free, margin)
         adjusted = Sim3(alpha * transform.scale, transform.rotation,
