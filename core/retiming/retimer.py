@@ -1,0 +1,282 @@
+"""``retime``: joint waypoints to a checked, jerk-limited, nearly time-optimal motion.
+
+Stages: the C2 spline through the waypoints (:mod:`.path`); the time-optimal
+speed profile under velocity and acceleration limits (:mod:`.topp`, with the
+constraints of :mod:`.constraints`); Ruckig driving the path parameter along
+that profile with jerk limits (:mod:`.tracker`); the 1 kHz check
+(:mod:`.check`). Each piece between stops is checked on its own: if it
+fails, its profile is slowed down where it failed and it runs again, then
+with all margins tightened in turn, and as a last resort it stops at every
+knot (:mod:`.fallback`). A motion that still fails raises :class:`LimitError`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.ndimage import maximum_filter1d
+
+from ..errors import InputError, LimitError
+from ..limits import JointLimits
+from .check import check_motion
+from .constraints import (Margins, ScaledLimits, acceleration_bounds, authority_ceiling,
+                          reserve_bounds, stage_capability, still_ceiling, velocity_ceiling)
+from .fallback import stop_at_knots
+from .path import WaypointPath
+from .result import Retimed
+from .timing import PathTiming
+from .topp import time_optimal_profile
+from .tracker import track
+
+#: Grid points of the speed profile per piece of path (at least MIN_PER_SEGMENT per segment).
+GRID_POINTS = 1500
+MIN_PER_SEGMENT = 4
+#: Control cycle of the Ruckig stage, seconds.
+CYCLE = 3e-3
+#: When the check fails, the profile is first slowed down around the first
+#: violation (REPAIRS times, to REPAIR_FACTOR of its sdot^2 within
+#: REPAIR_TIME seconds of travel), then all margins are tightened in turn.
+REPAIRS = 2
+REPAIR_FACTOR = 0.8
+REPAIR_TIME = 0.3
+TIGHTENING = (1.0, 0.8, 0.6)
+#: The pace of the waypoints' timing (``times``) is held over this many
+#: seconds either side, and kept above this fraction of its median.
+PACE_WINDOW = 0.1
+PACE_FLOOR = 0.05
+
+
+def validate(waypoints, limits, source=None, lines=None) -> np.ndarray:
+    """The waypoints as a float array (n, dof), or InputError saying what is wrong.
+
+    ``source`` and ``lines`` (the 1-based line of each waypoint in that
+    file), when given, make the errors name the file and line.
+    """
+    def error(reason, i=None):
+        line = lines[i] if lines is not None and i is not None and i < len(lines) else None
+        return InputError(reason, source=source, line=line)
+
+    if not isinstance(limits, JointLimits):
+        raise InputError(f"limits must be a JointLimits, got {type(limits).__name__}")
+    for attr in ("velocity", "acceleration", "jerk"):
+        values = np.asarray(getattr(limits, attr), dtype=float)
+        bad = ~(np.isfinite(values) & (values > 0))
+        if bad.any():
+            j = int(np.argmax(bad))
+            raise InputError(f"joint {limits.joint_names[j]!r}: {attr} limit must be positive, "
+                             f"got {values[j]!r}")
+    try:
+        q = np.array(waypoints, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise error(f"waypoints are not numeric: {exc}") from None
+    if q.ndim != 2 or q.shape[1] != limits.dof:
+        raise error(f"waypoints have shape {q.shape}, expected (n, {limits.dof}) "
+                    f"for joints {list(limits.joint_names)}")
+    if len(q) < 2:
+        raise error(f"retiming needs at least two waypoints, got {len(q)}")
+    bad = ~np.isfinite(q)
+    if bad.any():
+        i, j = (int(v) for v in np.argwhere(bad)[0])
+        raise error(f"waypoint {i}, joint {limits.joint_names[j]!r} is {q[i, j]} "
+                    f"(not a finite number)", i)
+    outside = (q < limits.lower) | (q > limits.upper)
+    if outside.any():
+        i, j = (int(v) for v in np.argwhere(outside)[0])
+        raise error(f"waypoint {i} is outside the limits of joint "
+                    f"{limits.joint_names[j]!r}: {q[i, j]:.6g} rad not in "
+                    f"[{limits.lower[j]:.6g}, {limits.upper[j]:.6g}]", i)
+    return q
+
+
+def piece_grid(path: WaypointPath, first: int, last: int) -> np.ndarray:
+    """Grid of the path parameter over points first..last: every knot, subdivided."""
+    knots = path.knots[first:last + 1]
+    lengths = np.diff(knots)
+    step = (knots[-1] - knots[0]) / GRID_POINTS
+    counts = np.maximum(MIN_PER_SEGMENT, np.ceil(lengths / step)).astype(int)
+    parts = [np.linspace(a, b, c, endpoint=False) for a, b, c in zip(knots[:-1], knots[1:], counts)]
+    return np.append(np.concatenate(parts), knots[-1])
+
+
+def path_derivatives(path: WaypointPath, s):
+    """d1, d2 and |d3| (the larger of both sides at knots) at ``s``, each (N, dof)."""
+    d3 = np.abs(path(s, 3))
+    left = np.abs(path(np.maximum(s - 1e-9 * max(path.length, 1.0), 0.0), 3))
+    return path(s, 1), path(s, 2), np.maximum(d3, left)
+
+
+def speed_profile(path, s, limits: ScaledLimits, cap=None):
+    """Time-optimal sdot^2 over grid ``s`` under ``limits`` with the profile margin.
+
+    ``cap`` (N,), optional, is a further bound on sdot^2 (local repairs).
+    Returns the profile and what the jerk-limited stage can rely on under it
+    (:func:`stage_capability`: deceleration, acceleration, jerk; each (N,)).
+    """
+    d1, d2, d3 = path_derivatives(path, s)
+    share = limits.margins.profile
+    joint = acceleration_bounds(d1, d2, limits.acceleration * share)
+    ceiling = np.minimum.reduce([velocity_ceiling(d1, d3, limits),
+                                 still_ceiling(d1, d2, limits.acceleration * share),
+                                 authority_ceiling(joint, d1, d2, limits, share),
+                                 np.full(len(s), np.inf) if cap is None else cap])
+    first = time_optimal_profile(s, joint, ceiling)
+    # the jerk reserve bounds sddot less the slower the motion: evaluate it at
+    # the first pass's ceiling speed, an upper bound of the final profile's
+    reserve = reserve_bounds(d1, d2, d3, np.sqrt(first.ceiling), limits)
+    reserve = type(reserve)(reserve.l0 * share, reserve.l1, reserve.h0 * share, reserve.h1)
+    profile = time_optimal_profile(s, joint.combined(reserve), ceiling)
+    return profile, stage_capability(d1, d2, d3, np.sqrt(profile.x), limits)
+
+
+def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
+           progress=None) -> Retimed:
+    """A jerk-limited motion through ``waypoints`` within ``limits``, close to time-optimal.
+
+    Parameters
+    ----------
+    waypoints : array-like, shape (n, dof)
+        Joint positions, radians, n >= 2, inside the position limits.
+        Repeated consecutive waypoints are allowed (they are one point).
+    limits : JointLimits
+        Position, velocity, acceleration and jerk limits (rad, rad/s, rad/s^2, rad/s^3).
+    times : array-like, shape (n,), optional
+        The waypoints' own time stamps, seconds, increasing (a demonstration's
+        timing). The motion then never moves along the path faster than they
+        do: it follows their timing where the limits allow it and is slower
+        where they do not. Without ``times`` the motion is as fast as the
+        limits allow.
+    check : bool
+        Check the result at 1 kHz (see :mod:`.check`) and raise LimitError if
+        it fails. Without the check the result is returned unverified.
+    progress : callable, optional
+        Called now and then with the fraction of the path done, in [0, 1].
+
+    Returns
+    -------
+    Retimed
+        Starts and ends at rest; moves along the C2 spline through the
+        waypoints (stopping where the spline would leave the position limits).
+
+    Raises
+    ------
+    InputError
+        NaN or infinite values, fewer than two waypoints, a waypoint outside
+        the position limits (naming the first one and the joint), non-positive limits.
+    LimitError
+        The motion failed the check even with the tightest margins.
+    """
+    q = validate(waypoints, limits)
+    path = WaypointPath(q, limits.lower, limits.upper)
+    pace = None if times is None else PaceCap(path, _validate_times(times, len(q)))
+    if path.length == 0.0:
+        timing = PathTiming([0.0], [0.0], [0.0], [0.0], [0.0], 0.0)
+        return Retimed(path, timing, limits)
+    done = [0.0]
+
+    def report_to(s):
+        if progress is not None and s / path.length > done[0]:
+            done[0] = s / path.length
+            progress(done[0])
+
+    parts = []
+    for first, last in zip(path.stops[:-1], path.stops[1:]):
+        start = sum(part.duration for part in parts)
+        parts.append(_retime_piece(path, first, last, limits, check, report_to, start, pace))
+    timing = PathTiming.concatenate(parts)
+    if not check:
+        return Retimed(path, timing, limits)
+    report = check_motion(path, timing, limits)
+    if not report.ok:  # each piece passed on its own: this would be a bug
+        raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
+    return Retimed(path, timing, limits, report)
+
+
+def _retime_piece(path, first, last, limits, check, report_to, start, pace=None) -> PathTiming:
+    """s(t) over points first..last, checked (unless ``check`` is False) before it is returned.
+
+    ``start`` (s) is when the piece begins in the whole motion: it is checked
+    at the same 1 kHz instants as the whole. ``pace`` (a :class:`PaceCap`),
+    optional, bounds the path speed by the waypoints' own timing.
+
+    Tries the jerk-limited tracking with the default margins, repairing the
+    profile where the check fails, then with tighter margins; as a last
+    resort stops at every knot (:mod:`.fallback`).
+    """
+    s = piece_grid(path, first, last)
+    for factor in TIGHTENING:
+        margins = Margins().tightened(factor) if factor < 1 else Margins()
+        scaled = ScaledLimits.of(limits.velocity, limits.acceleration, limits.jerk, margins)
+        cap = None if pace is None else pace(s)
+        for _ in range(REPAIRS + 1):
+            profile, capability = speed_profile(path, s, scaled, cap)
+            try:
+                timing = track(path, s, profile.x, capability, scaled, CYCLE, report_to)
+            except LimitError:  # the control loop stalled: try tighter margins
+                break
+            if not check:
+                return timing
+            report = check_motion(path, timing, limits, start)
+            if report.ok:
+                return timing
+            # slow the profile down around the first violation
+            cap = _repair_cap(s, profile.x, cap, report.first_violation_s)
+    timing = stop_at_knots(path, first, last, limits)
+    report = check_motion(path, timing, limits, start)
+    if check and not report.ok:
+        raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
+    return timing
+
+
+def _validate_times(times, n) -> np.ndarray:
+    try:
+        t = np.asarray(times, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"times are not numeric: {exc}") from None
+    if t.shape != (n,):
+        raise InputError(f"times have shape {t.shape}, expected ({n},), one per waypoint")
+    if not np.isfinite(t).all():
+        raise InputError(f"time {int(np.argmax(~np.isfinite(t)))} is not a finite number")
+    if (np.diff(t) <= 0).any():
+        i = int(np.argmax(np.diff(t) <= 0)) + 1
+        raise InputError(f"times must increase: time {i} is {t[i]:.6g} s after {t[i - 1]:.6g} s")
+    return t
+
+
+class PaceCap:
+    """A bound on sdot^2 from the waypoints' own timing: never faster than they move.
+
+    At each distinct waypoint the pace is its central chord-length speed
+    (ds/dt over the neighbouring waypoints; one-sided at the ends), held up
+    to the largest pace within about PACE_WINDOW seconds (in waypoints at
+    their median spacing) so that a brief slow-down
+    of the timing (noise, a pause the path has merged into one point) does
+    not make the motion crawl, and never below PACE_FLOOR of the median pace.
+    """
+
+    def __init__(self, path: WaypointPath, times: np.ndarray):
+        t = times[path.source_index]
+        s = path.knots
+        if len(s) < 2:
+            self.s, self.pace2 = s, np.full(len(s), np.inf)
+            return
+        pace = np.empty(len(s))
+        pace[1:-1] = (s[2:] - s[:-2]) / (t[2:] - t[:-2])
+        pace[0] = (s[1] - s[0]) / (t[1] - t[0])
+        pace[-1] = (s[-1] - s[-2]) / (t[-1] - t[-2])
+        half = int(round(PACE_WINDOW / float(np.median(np.diff(t)))))
+        held = maximum_filter1d(pace, size=2 * half + 1, mode="nearest")
+        held = np.maximum(held, PACE_FLOOR * float(np.median(pace)))
+        self.s, self.pace2 = s, held ** 2
+
+    def __call__(self, s) -> np.ndarray:
+        """sdot^2 bound (rad^2/s^2) at path parameters ``s`` (N,)."""
+        return np.interp(s, self.s, self.pace2)
+
+
+def _repair_cap(s, x, cap, where):
+    """``cap`` lowered to REPAIR_FACTOR times the profile ``x`` near path parameter ``where``."""
+    cap = np.full(len(s), np.inf) if cap is None else cap.copy()
+    speed = np.sqrt(max(np.interp(where, s, x), 0.0))
+    width = REPAIR_TIME * speed + 4 * float(np.median(np.diff(s)))
+    near = np.abs(s - where) <= width
+    cap[near] = np.minimum(cap[near], REPAIR_FACTOR * x[near])
+    return cap

@@ -1,0 +1,157 @@
+"""Bounds on the path parameter's acceleration and jerk at one state, for the control loop.
+
+The same constraints as :mod:`.constraints`, evaluated for a single state
+``(s, v, a)`` straight from the spline coefficients in plain Python floats:
+the Ruckig loop calls this once per control cycle, where numpy's per-call
+overhead would dominate.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .constraints import TANGENT_EPS, ScaledLimits, jerk_floor
+
+#: Points per spline segment at which the jerk floor is evaluated (its minimum is used).
+FLOOR_SAMPLES = 9
+#: A joint whose |q'| is below TURNING * |q''| * reach turns noticeably within the reach.
+TURNING = 20.0
+#: Over a reach ds = 1.5 v dt, the jerk's factor on sdddot grows by up to
+#: |q''| (v + 3 v) dt = SWEEP |q''| ds.
+SWEEP = 2.7
+
+
+class StageBounds:
+    """sddot and sdddot bounds of the jerk-limited stage at single states.
+
+    Parameters
+    ----------
+    path : WaypointPath
+    limits : ScaledLimits
+        Joint limits with the stage's margins applied.
+    """
+
+    def __init__(self, path, limits: ScaledLimits):
+        c = path.coefficients  # (4, m - 1, dof), highest power first
+        self.knots = path.knots.tolist()
+        self.segments = [list(zip(*(c[p, k].tolist() for p in range(3)), (6.0 * c[0, k]).tolist()))
+                         for k in range(c.shape[1])]
+        u = np.linspace(0.0, 1.0, FLOOR_SAMPLES)
+        s = (path.knots[:-1, None] + np.diff(path.knots)[:, None] * u).ravel()
+        floors = jerk_floor(path(s, 1), limits.jerk, limits.margins.jerk_floor)
+        self.floor = floors.reshape(-1, FLOOR_SAMPLES).min(axis=1).tolist()
+        self.vel = limits.velocity.tolist()
+        self.acc = limits.acceleration.tolist()
+        self.jerk = limits.jerk.tolist()
+        self.segment = 0
+        self._rows = []
+        self._floor = 0.0
+
+    def _locate(self, s: float) -> int:
+        knots = self.knots
+        k = self.segment
+        while k + 2 < len(knots) and s >= knots[k + 1]:
+            k += 1
+        while k > 0 and s < knots[k]:
+            k -= 1
+        self.segment = k
+        return k
+
+    def at(self, s: float, v: float, a: float, reach: float = 0.0):
+        """``(hi, lo, jerk, vmax)`` at the path state (s rad, v rad/s, a rad/s^2).
+
+        ``lo <= sddot <= hi`` keeps every joint within its acceleration limit
+        and within the jerk reserve ``|3 d2 v a + d3 v^3| <= J - |d1| floor``;
+        ``jerk`` is the largest |sdddot| that keeps every joint's jerk within
+        its limit at this acceleration (at least the floor); ``vmax`` is the
+        sdot allowed by the joint velocity limits. The bounds hold at ``s``
+        and at every knot within the next ``reach`` radians of path (where
+        the path's third derivative jumps), and at ``s + reach`` where a
+        joint turns (its tangent changes a lot within the reach), at this
+        speed and acceleration.
+        """
+        k = self._locate(s)
+        knots = self.knots
+        tau = s - knots[k]
+        end = s + reach
+        floor = self.floor[k]
+        more = []
+        j = k + 1
+        while j < len(knots) - 1 and knots[j] <= end:
+            more.append((j, 0.0))
+            floor = min(floor, self.floor[j])
+            j += 1
+        rows = []
+        hi, lo, vmax, jerk, turning = self._point(self.segments[k], tau, v, a, reach, floor, rows)
+        if turning:
+            i = j - 1
+            more.append((i, min(end, knots[i + 1]) - knots[i]))
+        for i, t in more:
+            h, l, vm, jk, _ = self._point(self.segments[i], t, v, a, reach, floor, rows)
+            hi, lo, vmax, jerk = min(hi, h), max(lo, l), min(vmax, vm), min(jerk, jk)
+        self._rows = rows
+        self._floor = floor
+        return hi, lo, (jerk if jerk > floor else floor), vmax
+
+    def _point(self, segment, tau, v, a, reach, floor, rows):
+        """Bounds at one point of a segment; appends the jerk rows; flags a turning joint."""
+        vv = v * v
+        v3 = vv * v
+        hi, lo, vmax, jerk = math.inf, -math.inf, math.inf, math.inf
+        turning = False
+        sweep = SWEEP * reach
+        for (c0, c1, c2, c3x6), aa, jj, vl in zip(segment, self.acc, self.jerk, self.vel):
+            d1 = (3.0 * c0 * tau + 2.0 * c1) * tau + c2
+            d2 = c3x6 * tau + 2.0 * c1
+            ad = d1 if d1 > 0 else -d1
+            ad2 = d2 if d2 > 0 else -d2
+            g = 3.0 * d2 * v
+            c = c3x6 * v3
+            if ad < TURNING * ad2 * reach:
+                turning = True
+            if ad > TANGENT_EPS:
+                cen = d2 * vv
+                if d1 > 0:
+                    h, l = (aa - cen) / d1, (-aa - cen) / d1
+                else:
+                    h, l = (-aa - cen) / d1, (aa - cen) / d1
+                if h < hi:
+                    hi = h
+                if l > lo:
+                    lo = l
+                if vl < vmax * ad:
+                    vmax = vl / ad
+                # within the reach the tangent grows by d2 * ds and the term
+                # 3 d2 v a by 3 d2 v u dt: both act like a larger tangent
+                eff = ad + sweep * ad2
+                used = g * a + c
+                room = (jj - (used if used > 0 else -used)) / eff
+                if room < jerk:
+                    jerk = room
+                rows.append((eff, g, c, jj))
+            if g > 1e-12 or g < -1e-12:
+                budget = jj - ad * floor
+                if g > 0:
+                    h, l = (budget - c) / g, (-budget - c) / g
+                else:
+                    h, l = (-budget - c) / g, (budget - c) / g
+                if h < hi:
+                    hi = h
+                if l > lo:
+                    lo = l
+        return hi, lo, vmax, jerk, turning
+
+    def brake_jerk(self, lo: float, a: float) -> float:
+        """Largest |sdddot| for every acceleration between ``a`` and ``lo`` at the last state.
+
+        Call after :meth:`at`; the joint jerk terms are linear in the
+        acceleration, so its two ends decide.
+        """
+        jerk = math.inf
+        for ad, g, c, jj in self._rows:
+            room = (jj - max(abs(g * a + c), abs(g * lo + c))) / ad
+            if room < jerk:
+                jerk = room
+        return jerk if jerk > self._floor else self._floor
