@@ -8,7 +8,7 @@ from stx.adapters.motoman import MotomanHP3JC
 from stx.adapters.motoman.closed_form import (BRANCH_NAMES, HP3JCGeometry, all_branches,
                                               planar_wrist_solutions, within_limits, wrap)
 from stx.adapters.motoman.ik import solve_path, solve_poses
-from stx.adapters.motoman.orientation import free_pitches, tool_down_rotation
+from stx.adapters.motoman.orientation import tool_down_rotation
 from stx.core import CartesianPath, InputError, ValidationError
 
 ROBOT = MotomanHP3JC()
@@ -195,8 +195,6 @@ def test_planar_wrist_solutions_put_the_tool_on_the_point():
     err = np.linalg.norm(ROBOT.tool_positions(sols) - points[:, None, None], axis=-1)
     assert reach.any() and err[reach].max() < TOL
     assert (sols[..., 3] == 0).all() and (sols[..., 5] == 0).all()
-    pitch_choice, q_free = free_pitches(GEOM, np.arange(200.0), points)
-    assert pitch_choice.shape == (200,) and q_free.shape == (200, 6)
 
 
 def test_other_platforms_are_refused():

@@ -188,17 +188,6 @@ def all_branches(geom: HP3JCGeometry, positions, rotations):
     return q.reshape(n, 8, 6), np.repeat(reach, 2, axis=1)
 
 
-def branch_labels(geom: HP3JCGeometry, q, wrist) -> np.ndarray:
-    """Branch index (n,) ``4*back + 2*down + flip`` of joint vectors ``q`` (n, 6) whose
-    wrist centres are ``wrist`` (n, 3) (the labels :func:`all_branches` uses)."""
-    q = np.asarray(q, dtype=float)
-    radial = wrist[:, 0] * np.cos(q[:, 0]) + wrist[:, 1] * np.sin(q[:, 0])
-    back = radial < 0
-    down = wrap(geom.gamma - q[:, 2]) < 0
-    flip = q[:, 4] < 0
-    return 4 * back + 2 * down + flip.astype(int)
-
-
 def within_limits(geom: HP3JCGeometry, q, periodic=(3, 5)) -> np.ndarray:
     """True where every joint of ``q`` (..., 6) is inside its limits; for the
     ``periodic`` joints (R, T) any 2*pi equivalent inside counts."""

@@ -3,23 +3,40 @@
 ::
 
     from stx.adapters.motoman.free_path import solve_free
-    sol = solve_free(robot, t, points)          # FreeSolution: q (n, 6), valid, jumps
+    sol = solve_free(robot, t, points)      # FreeSolution: q (n, 6), valid, jumps
 
-The redundancy (3 joint freedoms the tool point leaves open) is resolved
-along the path by :mod:`.tracking`: the first frame starts from the
-closed-form solution with the most joint-limit margin on the arm branch
-that serves most of the path, settled in the null space; every later frame
-continues from the one before. The joints therefore move continuously
-wherever the path lets them.
+A tool point fixes 3 of the HP3JC's 6 joint freedoms. stx keeps the wrist
+planar (R = T = 0, the middle of their ranges): the arm then moves in one
+vertical plane, and with B given the forearm, wrist and tool are one rigid
+link, so S, L and U follow in closed form (:func:`planar_arm`; 4 arm
+branches: front/back, elbow up/down). B is the one freedom left, and it is
+chosen for the whole path at once, not per frame:
 
-Where the tracker loses a target that another configuration reaches within
-the limits (the path crosses a joint limit or a singularity that this
-configuration cannot pass), the path *re-seeds*: it jumps to the nearest
-closed-form configuration that reaches that frame and tracks on from there,
-if that serves more of the remaining frames. Every such jump is reported
-(frame, joint, size); nothing is smoothed over.
+1. every frame is evaluated at :data:`BENDS` values of B across its range
+   on the 4 arm branches; a state costs the square of its largest
+   normalized distance from mid-range over S, L, U, B (plus a small mean
+   square as a tie-break), and much more outside a limit or out of reach;
+2. dynamic programming (:mod:`.grid_path`) picks one state per frame,
+   moving at most one B step per frame on one branch, so that the whole
+   path keeps the most joint-limit margin; it *re-seeds* (jumps to another
+   branch or B) only where that serves a frame that no continuous path in
+   this family can;
+3. B is smoothed (penalized second differences, :data:`SMOOTHING_S`
+   seconds, one banded solve) within each stretch between re-seeds, and
+   pulled back towards the grid path where smoothing would leave a limit;
+4. the joints are evaluated in closed form at the smoothed B: the tool
+   point is exact (about 1e-15 m) on every reachable frame.
 
-Units: metres, radians, seconds.
+Holding B still (rather than the tool's direction) lets the tool ride on
+the forearm, so the joint step between frames is that of a 3-joint arm
+following the point: large only where the tool moves fast, or near the
+edge of the workspace, where every IK must straighten the elbow quickly.
+Every re-seed is reported (frame, joint, size, branches). The planar wrist
+cannot keep S steady when the tool point passes close over the S axis
+(within about the 135 mm wrist-to-tool length): there S turns by about pi,
+a reported re-seed.
+
+Units: metres, radians, seconds. Joint vectors (..., 6) S, L, U, R, B, T.
 """
 
 from __future__ import annotations
@@ -28,15 +45,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .closed_form import HP3JCGeometry, planar_wrist_solutions
-from .tracking import NULL_SPEED, polish, settle, track
+from .closed_form import BRANCH_NAMES, TWO_PI, HP3JCGeometry, wrap
+from .grid_path import cheapest_path
 
+#: Candidate B angles per frame, over B's range (every 10 degrees), for the path search.
+BENDS = 25
+#: Time constant of the B smoothing, seconds.
+SMOOTHING_S = 0.1
+#: Cost of one B grid step between frames, against node costs in [0, 1.25].
+STEP_COST = 0.02
 #: A frame is reached when its tool point is this close, metres (0.01 mm is required).
 TOLERANCE = 1e-6
-#: Tool pitches per frame the closed-form candidates are taken at (every 3.75 degrees).
-PITCHES = 96
-#: At most this many re-seeds per path.
-MAX_RESEEDS = 8
+#: Rounds of pulling the smoothed B back towards the grid path where it leaves the limits.
+REPAIR_ROUNDS = 8
+#: Fine B grid for frames in reach that no grid state serves.
+RESCUE_BENDS = 721
+#: The joints the planar wrist moves (S, L, U, B); R and T stay at 0.
+ARM_JOINTS = (0, 1, 2, 4)
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,117 +71,232 @@ class FreeSolution:
     Attributes
     ----------
     q : ndarray, shape (n, 6)
-        Joint angles, radians, inside the limits on every frame.
+        Joint angles, radians, inside the limits on every frame (R = T = 0).
     position_error : ndarray, shape (n,)
         |FK(q) - target|, metres.
     reachable : ndarray, shape (n,), bool
         The point is within the arm's reach (joint limits aside).
     valid : ndarray, shape (n,), bool
-        Reached (error <= :data:`TOLERANCE`).
+        Reached within the joint limits (error <= :data:`TOLERANCE`).
+    branch : ndarray, shape (n,), int
+        Closed-form branch label per frame, ``4*back + 2*down`` (down: the wrist
+        centre below the L-U line, as in :mod:`.closed_form`; never flipped).
     jumps : tuple of dict
-        Re-seeds: ``{"frame", "joint", "size" (rad), "reason"}``.
+        Re-seeds: ``{"frame" (the later frame), "joint", "size" (rad), "reason",
+        "from", "to" (branch names)}``.
     """
 
     q: np.ndarray
     position_error: np.ndarray
     reachable: np.ndarray
     valid: np.ndarray
+    branch: np.ndarray
     jumps: tuple
 
 
-def _margin(geom: HP3JCGeometry, q) -> np.ndarray:
-    """Smallest joint-limit margin (..., 6) -> (...) as a fraction of each joint's range."""
-    return (np.minimum(q - geom.lower, geom.upper - q) / (geom.upper - geom.lower)).min(axis=-1)
+def planar_arm(geom: HP3JCGeometry, points, bend, back):
+    """Closed-form S, L, U that put the tool point on ``points`` with R = T = 0 and B = ``bend``.
+
+    With R = T = 0 and B given, the forearm, the wrist and the tool are one
+    rigid link from the U axis to the tool point (length ``c'``, at angle
+    ``epsilon`` from the forearm), so L and U solve a two-link problem in the
+    arm plane (elbow up: ``gamma - U + epsilon > 0``; down: < 0).
+
+    Parameters
+    ----------
+    points : array, shape (n, 3)
+        Tool points, metres, base frame.
+    bend : array, shape (n, m) or (n,)
+        B per point, radians.
+    back : bool or array (n,) of bool
+        Reach over the back (S turned by pi).
+
+    Returns
+    -------
+    s : ndarray, shape (n,)
+        S, radians.
+    lu : ndarray, shape (2, 2) + bend.shape
+        L and U for the extended elbow up (index 0) and down (1), radians; U
+        mapped by 2*pi into its limits where that helps.
+    gap : ndarray, shape bend.shape
+        How far (metres) the tool point is outside the extended arm's reach
+        (<= 0: reachable); there the arm stretches (or folds) towards it.
+    """
+    points = np.asarray(points, dtype=float)
+    bend = np.asarray(bend, dtype=float)
+    rho = np.hypot(points[:, 0], points[:, 1])
+    azimuth = np.arctan2(points[:, 1], points[:, 0])
+    back = np.asarray(back, dtype=bool)
+    s = np.where(back, wrap(azimuth + np.pi), azimuth)
+    column = (slice(None),) + (None,) * (bend.ndim - 1)
+    r = np.where(back, -rho, rho)[column]
+    h = (points[:, 2] - geom.d1)[column]
+    # the tool point from the U axis, in the forearm's frame: c along it, l6 at psi from it
+    psi = np.pi / 2 - geom.gamma - bend
+    across, along = geom.l6 * np.sin(psi), geom.c + geom.l6 * np.cos(psi)
+    link = np.hypot(across, along)
+    epsilon = np.arctan2(across, along)
+    dist = np.hypot(r, h)
+    gap = np.maximum(dist - (geom.a2 + link), np.abs(geom.a2 - link) - dist)
+    k = np.clip((dist * dist - geom.a2 ** 2 - link * link) / (2 * geom.a2 * link), -1.0, 1.0)
+    delta = np.arccos(k)
+    base = np.arctan2(r, h)
+    e = np.arctan2(link * np.sqrt(1.0 - k * k), geom.a2 + link * k)
+    lu = np.empty((2, 2) + bend.shape)
+    lu[0, 0] = wrap(base - e)
+    lu[1, 0] = wrap(base + e)
+    centre = (geom.lower[2] + geom.upper[2]) / 2
+    lu[0, 1] = wrap(geom.gamma + epsilon - delta - centre) + centre
+    lu[1, 1] = wrap(geom.gamma + epsilon + delta - centre) + centre
+    return s, lu, gap
 
 
-def _candidates(geom: HP3JCGeometry, points):
-    """Closed-form configurations (planar wrist, R = T = 0) for points (m, 3) on every
-    arm branch and :data:`PITCHES` pitches: q (m, 4 * PITCHES, 6), inside limits (m, 4 * PITCHES)."""
-    m = len(points)
-    grid = np.linspace(-np.pi, np.pi, PITCHES, endpoint=False)
-    q, reach = planar_wrist_solutions(geom, points, np.broadcast_to(grid, (m, PITCHES)))
-    ok = reach & ((q >= geom.lower) & (q <= geom.upper)).all(axis=-1)
-    return q.reshape(m, -1, 6), ok.reshape(m, -1)
+def _normalized(geom: HP3JCGeometry, joint: int, value):
+    """|value - mid-range| / half-range of a joint: 1 at a limit."""
+    lo, hi = geom.lower[joint], geom.upper[joint]
+    return np.abs(value - (lo + hi) / 2) / ((hi - lo) / 2)
 
 
-def _first_configuration(geom: HP3JCGeometry, points) -> np.ndarray:
-    """The closed-form start: on the arm branch (front/back, elbow up/down) whose best
-    candidate is inside the limits on most frames of a subsample (ties: more margin),
-    frame 0's candidate with the most margin (any branch if that one cannot serve it)."""
-    sub = points[::max(1, len(points) // 48)]
-    q, ok = _candidates(geom, sub)
-    margin = _margin(geom, q)
-    score = np.where(ok, margin, -1.0).reshape(len(sub), 4, PITCHES).max(axis=2)
-    served = (score >= 0).sum(axis=0)
-    arm = int(np.argmax(served * (len(sub) + 1.0) + score.clip(0).sum(axis=0)))
-    first = np.where(ok[0], margin[0], -np.inf).reshape(4, PITCHES)
-    if np.isfinite(first[arm]).any():
-        return q[0, arm * PITCHES + int(np.argmax(first[arm]))]
-    if np.isfinite(first).any():
-        return q[0, int(np.argmax(first))]
-    return q[0, int(np.argmax(margin[0]))]     # out of reach: the nearest stretched pose
+def _grid_costs(geom: HP3JCGeometry, points, grid, start=None):
+    """Node costs (n, 4, G) of every arm branch and grid B, where they are feasible
+    (inside the limits and in reach), and the cost of a jump (more than any path of
+    feasible states, less than one infeasible state)."""
+    n, g = len(points), len(grid)
+    node = np.empty((n, 4, g))
+    feasible = np.empty((n, 4, g), dtype=bool)
+    bend = np.broadcast_to(grid, (n, g))
+    u_b = _normalized(geom, 4, grid)
+    for back in (0, 1):
+        s, lu, gap = planar_arm(geom, points, bend, back)
+        u_s = _normalized(geom, 0, s)[:, None]
+        for down in (0, 1):
+            u_l, u_u = _normalized(geom, 1, lu[down, 0]), _normalized(geom, 2, lu[down, 1])
+            worst = np.maximum(np.maximum(np.maximum(u_l, u_u), u_b), u_s)
+            cost = worst * worst + (u_l * u_l + u_u * u_u + u_b * u_b) / 12
+            if start is not None:
+                q = (s[0], lu[down, 0, 0], lu[down, 1, 0], grid)
+                cost[0] += 10 * sum(((v - start[j]) / (geom.upper[j] - geom.lower[j])) ** 2
+                                    for v, j in zip(q, ARM_JOINTS))
+            a = 2 * back + down
+            feasible[:, a] = (worst <= 1.0) & (gap <= 0.0)
+            node[:, a] = np.where(feasible[:, a], cost,
+                                  np.maximum(worst - 1.0, 0.0) + 100 * np.maximum(gap, 0.0))
+    jump = 2.0 * n + 10.0
+    node[~feasible] += 10.0 * jump
+    return node, feasible, jump
 
 
-def _errors(platform, q, points) -> np.ndarray:
-    return np.linalg.norm(platform.tool_positions(q) - points, axis=1)
+def _smooth(target, weight, mu, segment):
+    """B (n,) minimizing sum weight*(b - target)^2 + mu * sum (second difference)^2,
+    with no second difference across a change of ``segment`` (a banded solve)."""
+    from scipy.linalg import solve_banded
+
+    n = len(target)
+    if n < 3:
+        return np.array(target, dtype=float)
+    inner = np.where((segment[:-2] == segment[1:-1]) & (segment[1:-1] == segment[2:]), mu, 0.0)
+    # row i of the second-difference operator touches i, i+1, i+2 with (1, -2, 1)
+    bands = np.zeros((5, n))
+    main = np.array(weight, dtype=float)
+    main[:-2] += inner
+    main[1:-1] += 4 * inner
+    main[2:] += inner
+    first = np.zeros(n - 1)
+    first[:-1] -= 2 * inner
+    first[1:] -= 2 * inner
+    bands[0, 2:] = inner
+    bands[1, 1:] = first
+    bands[2] = main
+    bands[3, :-1] = first
+    bands[4, :-2] = inner
+    return solve_banded((2, 2), bands, weight * target)
 
 
-def _run(platform, q0, points, dt, kappa):
-    q = track(platform, q0, points, dt, kappa)
-    err = _errors(platform, q, points)
-    rough = (err > TOLERANCE / 100) & (err < 1e-3)
-    if rough.any():
-        q[rough] = polish(platform, q[rough], points[rough])
-        err[rough] = _errors(platform, q[rough], points[rough])
-    return q, err
+def _joints(geom: HP3JCGeometry, points, bend, arm):
+    """Joint vectors (n, 6) at one B and arm branch per frame, and their
+    feasibility (inside the limits and in reach)."""
+    s, lu, gap = planar_arm(geom, points, bend, arm // 2 == 1)
+    down = arm % 2 == 1
+    q = np.zeros((len(points), 6))
+    q[:, 0] = s
+    q[:, 1:3] = np.where(down[:, None], lu[1].T, lu[0].T)
+    q[:, 4] = bend
+    inside = ((q >= geom.lower) & (q <= geom.upper)).all(axis=1)
+    return q, inside & (gap <= 0.0)
 
 
-def solve_free(platform, t, positions, start=None, kappa: float = NULL_SPEED) -> FreeSolution:
+def _rescue(geom: HP3JCGeometry, points, arm, target, weight, grid_ok, fine: int = RESCUE_BENDS):
+    """Frames in reach whose grid state is infeasible may still be served between
+    grid values: there the nearest feasible B on the frame's branch (a fine grid)
+    becomes the target, held firmly. Updates ``target``, ``weight``, ``grid_ok``."""
+    gap = np.linalg.norm(points - [0.0, 0.0, geom.d1], axis=1) - (geom.a2 + geom.c + geom.l6)
+    frames = np.nonzero(~grid_ok & (gap <= 0.0))[0]
+    if not frames.size:
+        return
+    bends = np.linspace(geom.lower[4], geom.upper[4], fine)
+    m = len(frames)
+    q, ok = _joints(geom, np.repeat(points[frames], fine, axis=0), np.tile(bends, m),
+                    np.repeat(arm[frames], fine))
+    ok = ok.reshape(m, fine)
+    distance = np.where(ok, np.abs(bends - target[frames, None]), np.inf)
+    best = np.argmin(distance, axis=1)
+    found = ok.any(axis=1)
+    target[frames[found]] = bends[best[found]]
+    weight[frames[found]] = 1e6
+    grid_ok[frames[found]] = True
+
+
+def _seeds(branch, jumps, q, names) -> tuple:
+    out = []
+    for f in jumps:
+        step = np.abs(q[f] - q[f - 1])
+        j = int(np.argmax(step))
+        out.append({"frame": int(f), "joint": names[j], "size": float(step[j]),
+                    "from": BRANCH_NAMES[int(branch[f - 1])], "to": BRANCH_NAMES[int(branch[f])],
+                    "reason": "no continuous path serves this frame within the joint limits; "
+                              "re-seeded on a configuration that does"})
+    return tuple(out)
+
+
+def solve_free(platform, t, positions, start=None, bends: int = BENDS,
+               smoothing: float = SMOOTHING_S) -> FreeSolution:
     """Position-only IK of tool points ``positions`` (n, 3), metres, at times ``t`` (n,) s.
 
-    ``start`` (6,) radians: the configuration the path starts from (it is settled onto
-    the first point continuously); by default the closed-form start of
-    :func:`_first_configuration`. ``kappa``: null-space speed as a fraction of the
-    joint speed limits (:mod:`.tracking`).
+    ``start`` (6,) radians: the configuration the first frame should be nearest
+    to (R and T are 0 regardless). ``bends``: B grid size of the path search;
+    ``smoothing``: time constant of the B smoothing, seconds.
     """
     geom = HP3JCGeometry(platform)
     points = np.asarray(positions, dtype=float)
     t = np.asarray(t, dtype=float)
     n = len(points)
-    lim = platform.limits
-    gaps = np.diff(t)
-    dt = np.concatenate([[np.median(gaps) if n > 1 else 1.0], gaps])
-    if start is None:
-        q0 = _first_configuration(geom, points)
+    grid = np.linspace(geom.lower[4], geom.upper[4], bends)
+    start = None if start is None else np.asarray(start, dtype=float)
+    node, feasible, jump = _grid_costs(geom, points, grid, start)
+    states, jumps = cheapest_path(node, STEP_COST, jump)
+    arm, index = states[:, 0], states[:, 1]
+    grid_ok = feasible[np.arange(n), arm, index]
+    segment = np.cumsum(np.isin(np.arange(n), jumps))
+    target = grid[index]
+    weight = np.ones(n)
+    _rescue(geom, points, arm, target, weight, grid_ok)
+    dt = float(np.median(np.diff(t))) if n > 1 else 1.0
+    mu = (smoothing / dt) ** 4 if dt > 0 else 0.0
+    for _ in range(REPAIR_ROUNDS):
+        bend = np.clip(_smooth(target, weight, mu, segment), geom.lower[4], geom.upper[4])
+        q, ok = _joints(geom, points, bend, arm)
+        lost = grid_ok & ~ok
+        if not lost.any():
+            break
+        weight[lost] *= 100.0
     else:
-        q0 = np.clip(np.asarray(start, dtype=float), lim.lower, lim.upper)
-    q0 = settle(platform, q0, points[0], kappa)
-    q, err = _run(platform, q0, points, dt, kappa)
-    jumps = []
-    tried = np.zeros(n, dtype=bool)
-    for _ in range(MAX_RESEEDS):
-        lost = np.nonzero((err > TOLERANCE) & ~tried)[0]
-        if not lost.size:
-            break
-        cand, ok = _candidates(geom, points[lost])
-        servable = ok.any(axis=1)
-        if not servable.any():
-            break
-        i = int(np.argmax(servable))
-        f = int(lost[i])
-        tried[lost[:i + 1]] = True
-        # the closed-form configuration nearest (in time at full speed) to where the tracker is
-        time_to = np.abs(cand[i] - q[f]) / lim.velocity
-        c = cand[i][np.argmin(np.where(ok[i], time_to.max(axis=1), np.inf))]
-        c = polish(platform, c[None], points[f:f + 1])[0]
-        tail_q, tail_err = _run(platform, c, points[f:], dt[f:], kappa)
-        if (tail_err > TOLERANCE).sum() < (err[f:] > TOLERANCE).sum():
-            step = np.abs(tail_q[0] - q[f - 1]) if f > 0 else np.zeros(6)
-            j = int(np.argmax(step))
-            jumps.append({"frame": f, "joint": platform.joint_names[j], "size": float(step[j]),
-                          "reason": "the tracked configuration cannot reach this point within "
-                                    "the joint limits; jumped to one that can"})
-            q[f:], err[f:] = tail_q, tail_err
-    reach_radius = geom.a2 + geom.c + geom.l6
-    reachable = np.linalg.norm(points - [0.0, 0.0, geom.d1], axis=1) <= reach_radius
-    return FreeSolution(q, err, reachable, err <= TOLERANCE, tuple(jumps))
+        bend[lost] = target[lost]
+        q, ok = _joints(geom, points, bend, arm)
+    q = np.clip(q, geom.lower, geom.upper)
+    error = np.linalg.norm(platform.tool_positions(q) - points, axis=1)
+    shoulder = np.linalg.norm(points - [0.0, 0.0, geom.d1], axis=1)
+    reachable = shoulder <= geom.a2 + geom.c + geom.l6
+    valid = ok & (error <= TOLERANCE)
+    branch = 4 * (arm // 2) + 2 * (wrap(geom.gamma - q[:, 2]) < 0)
+    return FreeSolution(q, error, reachable, valid, branch,
+                        _seeds(branch, jumps, q, tuple(platform.joint_names)))

@@ -23,7 +23,7 @@ from stx.core.trajectory import JointTrajectory
 from stx.core.validation import check_finite_array, check_rotations
 
 from .branches import choose_branches
-from .closed_form import BRANCH_NAMES, HP3JCGeometry, all_branches, branch_labels, within_limits
+from .closed_form import BRANCH_NAMES, HP3JCGeometry, all_branches, within_limits
 from .free_path import solve_free
 from .orientation import target_rotations
 
@@ -181,11 +181,8 @@ def solve_path(platform, path, orientation: str = "fixed", fixed_rotation=None,
 
 
 def _solve_free_path(platform, path, start) -> IKResult:
-    geom = HP3JCGeometry(platform)
     sol = solve_free(platform, path.t, path.positions, start=start)
-    pose = platform.fk(sol.q)
-    rotations = pose[:, :3, :3]
-    labels = branch_labels(geom, sol.q, geom.wrist_centres(pose[:, :3, 3], rotations))
-    return IKResult(np.asarray(path.t, dtype=float), sol.q, tuple(platform.joint_names), labels,
+    rotations = platform.fk(sol.q)[:, :3, :3]
+    return IKResult(np.asarray(path.t, dtype=float), sol.q, tuple(platform.joint_names), sol.branch,
                     sol.valid, sol.reachable, np.asarray(path.positions), rotations, "free",
                     sol.position_error, np.zeros(len(path.t)), platform.limits, sol.jumps)
