@@ -82,8 +82,9 @@ class FreeSolution:
         Closed-form branch label per frame, ``4*back + 2*down`` (down: the wrist
         centre below the L-U line, as in :mod:`.closed_form`; never flipped).
     jumps : tuple of dict
-        Re-seeds: ``{"frame" (the later frame), "joint", "size" (rad), "reason",
-        "from", "to" (branch names)}``.
+        Re-seeds: ``{"frame" (the later frame), "joint", "size" (rad), "deviation"
+        (m, the tool off the line between the two points while the joints move
+        linearly), "reason", "from", "to" (branch names)}``.
     """
 
     q: np.ndarray
@@ -183,7 +184,10 @@ def _grid_costs(geom: HP3JCGeometry, points, grid, start=None):
                                   np.maximum(worst - 1.0, 0.0) + 100 * np.maximum(gap, 0.0))
     jump = 2.0 * n + 10.0
     node[~feasible] += 10.0 * jump
-    return node, feasible, jump
+    # Where a jump cannot be avoided, it is cheapest where the tool is nearest the S axis:
+    # turning S there moves the tool least.
+    axis = np.hypot(points[:, 0], points[:, 1]) / geom.l6
+    return node, feasible, jump + np.minimum(axis, 10.0)
 
 
 def _smooth(target, weight, mu, segment):
@@ -246,12 +250,20 @@ def _rescue(geom: HP3JCGeometry, points, arm, target, weight, grid_ok, fine: int
     grid_ok[frames[found]] = True
 
 
-def _seeds(branch, jumps, q, names) -> tuple:
+def _seeds(platform, points, branch, jumps, q) -> tuple:
+    """The re-seeds as dicts; ``deviation`` (m): how far the tool leaves the straight
+    line between the two frames' points while the joints move linearly between them."""
+    names = tuple(platform.joint_names)
     out = []
+    s = np.linspace(0.0, 1.0, 33)[:, None]
     for f in jumps:
         step = np.abs(q[f] - q[f - 1])
         j = int(np.argmax(step))
+        tool = platform.tool_positions(q[f - 1] + s * (q[f] - q[f - 1]))
+        line = points[f - 1] + s * (points[f] - points[f - 1])
+        deviation = float(np.linalg.norm(tool - line, axis=1).max())
         out.append({"frame": int(f), "joint": names[j], "size": float(step[j]),
+                    "deviation": deviation,
                     "from": BRANCH_NAMES[int(branch[f - 1])], "to": BRANCH_NAMES[int(branch[f])],
                     "reason": "no continuous path serves this frame within the joint limits; "
                               "re-seeded on a configuration that does"})
@@ -299,4 +311,4 @@ def solve_free(platform, t, positions, start=None, bends: int = BENDS,
     valid = ok & (error <= TOLERANCE)
     branch = 4 * (arm // 2) + 2 * (wrap(geom.gamma - q[:, 2]) < 0)
     return FreeSolution(q, error, reachable, valid, branch,
-                        _seeds(branch, jumps, q, tuple(platform.joint_names)))
+                        _seeds(platform, points, branch, jumps, q))

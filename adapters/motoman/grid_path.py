@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def cheapest_path(node: np.ndarray, step_cost: float, jump_cost: float):
+def cheapest_path(node: np.ndarray, step_cost: float, jump_cost):
     """Viterbi over frames.
 
     Parameters
@@ -26,8 +26,8 @@ def cheapest_path(node: np.ndarray, step_cost: float, jump_cost: float):
         Cost of each state at each frame (dimensionless).
     step_cost : float
         Cost of moving one grid step on the same branch.
-    jump_cost : float
-        Cost of moving to any state.
+    jump_cost : float or array, shape (n,)
+        Cost of moving to any state (into frame k).
 
     Returns
     -------
@@ -38,6 +38,7 @@ def cheapest_path(node: np.ndarray, step_cost: float, jump_cost: float):
     """
     node = np.asarray(node, dtype=float)
     n, b, g = node.shape
+    jump_cost = np.broadcast_to(np.asarray(jump_cost, dtype=float), (n,))
     cost = np.empty((n, b, g))          # best total up to and including frame k
     arrival = np.empty((n, b, g))       # ... up to frame k, without frame k's node cost
     buf = np.full((b, g + 2), np.inf)     # the grid's ends have one neighbour
@@ -46,7 +47,7 @@ def cheapest_path(node: np.ndarray, step_cost: float, jump_cost: float):
     for k in range(1, n):
         buf[:, 1:-1] = c
         best = np.minimum(np.minimum(buf[:, :-2], buf[:, 2:]) + step_cost, c)
-        floor = c.min() + jump_cost
+        floor = c.min() + jump_cost[k]
         if best.max() > floor:
             np.minimum(best, floor, out=best)
         arrival[k] = best

@@ -9,8 +9,8 @@
 Poses (``source``, ``fixed``): closed form for all 8 branches
 (:mod:`.closed_form`), one branch per frame continuous with the previous
 frame (:mod:`.branches`). Position only (``free``): the redundancy resolved
-along the path (:mod:`.free_path`). Every jump is listed in
-``IKResult.jumps``. Units: metres, radians, seconds.
+for the whole path at once (:mod:`.free_path`), whose re-seeds are listed
+in ``IKResult.jumps``. Units: metres, radians, seconds.
 """
 
 from __future__ import annotations
@@ -47,7 +47,8 @@ class IKResult:
     valid : ndarray, shape (n,), bool
         Target reached with every joint inside its limits.
     reachable : ndarray, shape (n,), bool
-        The wrist centre is within the arm's reach (joint limits aside).
+        The wrist centre (``free``: the tool point) is within the arm's reach
+        (joint limits aside).
     targets : ndarray, shape (n, 3)
         The tool points that were targeted, metres.
     rotations : ndarray, shape (n, 3, 3)
@@ -60,9 +61,10 @@ class IKResult:
         Angle between FK(q)'s rotation and the target, radians.
     limits : JointLimits
     jumps : tuple of dict
-        The discontinuities the solver had to make, in frame order:
-        ``{"frame" (the later frame), "joint", "size" (rad), "reason"}``, plus
-        ``"from"`` and ``"to"`` (branch names) for a branch switch.
+        ``free`` only: the re-seeds the solver had to make, in frame order,
+        ``{"frame" (the later frame), "joint", "size" (rad), "deviation" (m),
+        "from", "to" (branch names), "reason"}`` (:mod:`.free_path`). The pose
+        policies do not re-seed (their branch choice is in :mod:`.branches`).
     """
 
     t: np.ndarray
@@ -103,10 +105,13 @@ class IKResult:
         return JointTrajectory(self.t, self.q, self.joint_names)
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (metres, radians)."""
+        """JSON-ready summary (metres, radians). Margins are over the valid frames
+        (all frames when none is valid); ``reseeds`` counts ``jumps`` (``free``; None
+        for the pose policies)."""
         valid = self.valid
         span = self.limits.upper - self.limits.lower
-        margin = np.minimum(self.q - self.limits.lower, self.limits.upper - self.q)
+        q = self.q[valid] if valid.any() else self.q
+        margin = np.minimum(q - self.limits.lower, self.limits.upper - q)
         branches, counts = np.unique(self.branch, return_counts=True)
         return {
             "frames": int(len(self.t)), "valid": int(valid.sum()),
@@ -117,6 +122,7 @@ class IKResult:
             "max_orientation_error": float(self.orientation_error[valid].max()) if valid.any() else None,
             "largest_step": self.largest_step(),
             "large_steps": int((self.steps.max(axis=1) > LARGE_STEP).sum()) if len(self.t) > 1 else 0,
+            "reseeds": len(self.jumps) if self.orientation == "free" else None,
             "jumps": [dict(j) for j in self.jumps],
             "min_margin": {n: float(margin[:, k].min()) for k, n in enumerate(self.joint_names)},
             "min_margin_fraction": float((margin / span).min()),
