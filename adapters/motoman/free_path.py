@@ -60,6 +60,10 @@ TOLERANCE = 1e-6
 REPAIR_ROUNDS = 8
 #: Fine B grid for frames in reach that no grid state serves.
 RESCUE_BENDS = 721
+#: The arm branch (``2*back + down``) each continues as when the tool crosses the S axis.
+PARTNER = (2, 3, 0, 1)
+#: An S step above this (rad) while the tool is near the S axis is reported as an S turn.
+TURN_STEP = 0.5
 #: The joints the planar wrist moves (S, L, U, B); R and T stay at 0.
 ARM_JOINTS = (0, 1, 2, 4)
 
@@ -82,9 +86,9 @@ class FreeSolution:
         Closed-form branch label per frame, ``4*back + 2*down`` (down: the wrist
         centre below the L-U line, as in :mod:`.closed_form`; never flipped).
     jumps : tuple of dict
-        Re-seeds: ``{"frame" (the later frame), "joint", "size" (rad), "deviation"
-        (m, the tool off the line between the two points while the joints move
-        linearly), "reason", "from", "to" (branch names)}``.
+        Discontinuities (:func:`_events`): ``{"frame" (the later frame), "joint",
+        "size" (rad), "deviation" (m), "kind" ("reseed" or "s_axis"), "reason",
+        "from", "to" (branch names)}``.
     """
 
     q: np.ndarray
@@ -160,11 +164,13 @@ def _normalized(geom: HP3JCGeometry, joint: int, value):
 
 def _grid_costs(geom: HP3JCGeometry, points, grid, start=None):
     """Node costs (n, 4, G) of every arm branch and grid B, where they are feasible
-    (inside the limits and in reach), and the cost of a jump (more than any path of
-    feasible states, less than one infeasible state)."""
+    (inside the limits and in reach), the cost of a jump into each frame (n,) (more
+    than any path of feasible states, less than one infeasible state), and S, L, U
+    of every state (n, 4, G, 3)."""
     n, g = len(points), len(grid)
     node = np.empty((n, 4, g))
     feasible = np.empty((n, 4, g), dtype=bool)
+    joints = np.empty((n, 4, g, 3))
     bend = np.broadcast_to(grid, (n, g))
     u_b = _normalized(geom, 4, grid)
     for back in (0, 1):
@@ -179,6 +185,8 @@ def _grid_costs(geom: HP3JCGeometry, points, grid, start=None):
                 cost[0] += 10 * sum(((v - start[j]) / (geom.upper[j] - geom.lower[j])) ** 2
                                     for v, j in zip(q, ARM_JOINTS))
             a = 2 * back + down
+            joints[:, a, :, 0] = s[:, None]
+            joints[:, a, :, 1:] = np.moveaxis(lu[down], 0, -1)
             feasible[:, a] = (worst <= 1.0) & (gap <= 0.0)
             node[:, a] = np.where(feasible[:, a], cost,
                                   np.maximum(worst - 1.0, 0.0) + 100 * np.maximum(gap, 0.0))
@@ -187,7 +195,40 @@ def _grid_costs(geom: HP3JCGeometry, points, grid, start=None):
     # Where a jump cannot be avoided, it is cheapest where the tool is nearest the S axis:
     # turning S there moves the tool least.
     axis = np.hypot(points[:, 0], points[:, 1]) / geom.l6
-    return node, feasible, jump + np.minimum(axis, 10.0)
+    return node, feasible, jump + np.minimum(axis, 10.0), joints
+
+
+def _continuations(geom: HP3JCGeometry, points, joints):
+    """How the states continue from frame to frame, for :func:`.grid_path.cheapest_path`.
+
+    Where the tool point crosses over the S axis its azimuth turns by nearly pi:
+    there the front branch continues as the back one and vice versa (``crossing``,
+    (n,) bool). Moves that wrap an angle are cut: S changing by more than pi/2
+    (wrapping past +-pi), and U between the top and the bottom quarter of its
+    2*pi window (past the 8 degrees outside its limits); any such move would
+    need more than pi.
+    """
+    n = len(points)
+    azimuth = np.arctan2(points[:, 1], points[:, 0])
+    crossing = np.concatenate([[False], np.abs(wrap(np.diff(azimuth))) > np.pi / 2])
+    came = np.where(crossing[:, None], np.asarray(PARTNER)[None, :], np.arange(4)[None, :])
+    frames = np.arange(1, n)[:, None]
+    s = joints[:, :, 0, 0]                                           # (n, 4): S per branch
+    s_cut = np.zeros((n, 4), dtype=bool)
+    s_cut[1:] = np.abs(s[1:] - s[frames - 1, came[1:]]) > np.pi / 2
+    centre = (geom.lower[2] + geom.upper[2]) / 2
+    u = joints[..., 2]
+    top, bottom = u > centre + np.pi / 2, u < centre - np.pi / 2
+    top_before, bottom_before = top[:-1].copy(), bottom[:-1].copy()
+    cross = np.nonzero(crossing[1:])[0]
+    top_before[cross] = top[cross][:, PARTNER]
+    bottom_before[cross] = bottom[cross][:, PARTNER]
+    top, bottom = top[1:], bottom[1:]
+    cuts = tuple(np.repeat(s_cut[:, :, None], joints.shape[2], axis=2) for _ in range(3))
+    cuts[0][1:] |= (top & bottom_before) | (bottom & top_before)
+    cuts[1][1:, :, 1:] |= (top[:, :, 1:] & bottom_before[:, :, :-1]) | (bottom[:, :, 1:] & top_before[:, :, :-1])
+    cuts[2][1:, :, :-1] |= (top[:, :, :-1] & bottom_before[:, :, 1:]) | (bottom[:, :, :-1] & top_before[:, :, 1:])
+    return crossing, cuts
 
 
 def _smooth(target, weight, mu, segment):
@@ -250,23 +291,35 @@ def _rescue(geom: HP3JCGeometry, points, arm, target, weight, grid_ok, fine: int
     grid_ok[frames[found]] = True
 
 
-def _seeds(platform, points, branch, jumps, q) -> tuple:
-    """The re-seeds as dicts; ``deviation`` (m): how far the tool leaves the straight
-    line between the two frames' points while the joints move linearly between them."""
+def _events(platform, geom: HP3JCGeometry, points, branch, jumps, q) -> tuple:
+    """The discontinuities, in frame order: re-seeds (``kind`` "reseed", every jump of
+    the path search) and S turns (``kind`` "s_axis": S steps by more than
+    :data:`CONTINUITY_STEP` while the tool point is within the wrist-to-tool length of
+    the S axis, where the planar wrist must turn S with the point's azimuth).
+    ``deviation`` (m): how far the tool leaves the straight line between the two
+    frames' points while the joints move linearly between them."""
     names = tuple(platform.joint_names)
+    rho = np.hypot(points[:, 0], points[:, 1])
+    s_step = np.abs(np.diff(q[:, 0]))
+    turns = np.nonzero((s_step > TURN_STEP) & (np.minimum(rho[1:], rho[:-1]) < geom.l6))[0] + 1
+    reseeds = set(int(f) for f in jumps)
     out = []
     s = np.linspace(0.0, 1.0, 33)[:, None]
-    for f in jumps:
+    for f in sorted(reseeds | set(int(f) for f in turns)):
         step = np.abs(q[f] - q[f - 1])
         j = int(np.argmax(step))
         tool = platform.tool_positions(q[f - 1] + s * (q[f] - q[f - 1]))
         line = points[f - 1] + s * (points[f] - points[f - 1])
-        deviation = float(np.linalg.norm(tool - line, axis=1).max())
-        out.append({"frame": int(f), "joint": names[j], "size": float(step[j]),
-                    "deviation": deviation,
-                    "from": BRANCH_NAMES[int(branch[f - 1])], "to": BRANCH_NAMES[int(branch[f])],
-                    "reason": "no continuous path serves this frame within the joint limits; "
-                              "re-seeded on a configuration that does"})
+        event = {"frame": f, "joint": names[j], "size": float(step[j]),
+                 "deviation": float(np.linalg.norm(tool - line, axis=1).max()),
+                 "from": BRANCH_NAMES[int(branch[f - 1])], "to": BRANCH_NAMES[int(branch[f])]}
+        if f in reseeds:
+            event.update(kind="reseed", reason="no continuous path of the planar wrist serves "
+                         "this frame within the joint limits; re-seeded on one that does")
+        else:
+            event.update(kind="s_axis", reason=f"the tool passes {min(rho[f - 1], rho[f]) * 1000:.0f}"
+                         " mm from the S axis; the planar wrist turns S with its azimuth")
+        out.append(event)
     return tuple(out)
 
 
@@ -284,8 +337,9 @@ def solve_free(platform, t, positions, start=None, bends: int = BENDS,
     n = len(points)
     grid = np.linspace(geom.lower[4], geom.upper[4], bends)
     start = None if start is None else np.asarray(start, dtype=float)
-    node, feasible, jump = _grid_costs(geom, points, grid, start)
-    states, jumps = cheapest_path(node, STEP_COST, jump)
+    node, feasible, jump, joints = _grid_costs(geom, points, grid, start)
+    crossing, cuts = _continuations(geom, points, joints)
+    states, jumps = cheapest_path(node, STEP_COST, jump, crossing, PARTNER, cuts)
     arm, index = states[:, 0], states[:, 1]
     grid_ok = feasible[np.arange(n), arm, index]
     segment = np.cumsum(np.isin(np.arange(n), jumps))
@@ -311,4 +365,4 @@ def solve_free(platform, t, positions, start=None, bends: int = BENDS,
     valid = ok & (error <= TOLERANCE)
     branch = 4 * (arm // 2) + 2 * (wrap(geom.gamma - q[:, 2]) < 0)
     return FreeSolution(q, error, reachable, valid, branch,
-                        _seeds(platform, points, branch, jumps, q))
+                        _events(platform, geom, points, branch, jumps, q))
