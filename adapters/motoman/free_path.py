@@ -180,10 +180,11 @@ def _grid_costs(geom: HP3JCGeometry, points, grid, start=None):
             u_l, u_u = _normalized(geom, 1, lu[down, 0]), _normalized(geom, 2, lu[down, 1])
             worst = np.maximum(np.maximum(np.maximum(u_l, u_u), u_b), u_s)
             cost = worst * worst + (u_l * u_l + u_u * u_u + u_b * u_b) / 12
-            if start is not None:
+            if start is not None:           # as strong as a jump: begin where the robot is
                 q = (s[0], lu[down, 0, 0], lu[down, 1, 0], grid)
-                cost[0] += 10 * sum(((v - start[j]) / (geom.upper[j] - geom.lower[j])) ** 2
-                                    for v, j in zip(q, ARM_JOINTS))
+                cost[0] += (2.0 * n + 10.0) * sum(
+                    ((v - start[j]) / (geom.upper[j] - geom.lower[j])) ** 2
+                    for v, j in zip(q, ARM_JOINTS))
             a = 2 * back + down
             joints[:, a, :, 0] = s[:, None]
             joints[:, a, :, 1:] = np.moveaxis(lu[down], 0, -1)
