@@ -64,6 +64,10 @@ RESCUE_BENDS = 721
 PARTNER = (2, 3, 0, 1)
 #: An S step above this (rad) while the tool is near the S axis is reported as an S turn.
 TURN_STEP = 0.5
+#: Frames with less margin than this (fraction of a joint's range) get their B refined.
+MARGIN_WATCH = 0.02
+#: ... within this many radians of the B they have.
+TIGHTEN_REACH = 0.35
 #: The joints the planar wrist moves (S, L, U, B); R and T stay at 0.
 ARM_JOINTS = (0, 1, 2, 4)
 
@@ -292,6 +296,50 @@ def _rescue(geom: HP3JCGeometry, points, arm, target, weight, grid_ok, fine: int
     grid_ok[frames[found]] = True
 
 
+def _follow(geom: HP3JCGeometry, points, arm, target, weight, mu, segment, grid_ok):
+    """Smooth B towards ``target`` and evaluate the joints; where the smoothed B leaves
+    the limits on a frame the target serves, hold it firmer and smooth again. Returns
+    q (n, 6), feasible (n,), B (n,); updates ``weight``."""
+    for _ in range(REPAIR_ROUNDS):
+        bend = np.clip(_smooth(target, weight, mu, segment), geom.lower[4], geom.upper[4])
+        q, ok = _joints(geom, points, bend, arm)
+        lost = grid_ok & ~ok
+        if not lost.any():
+            return q, ok, bend
+        weight[lost] *= 100.0
+    bend[lost] = target[lost]
+    q, ok = _joints(geom, points, bend, arm)
+    return q, ok, bend
+
+
+def _margin(geom: HP3JCGeometry, q) -> np.ndarray:
+    """Smallest joint-limit margin over S, L, U, B as a fraction of the range, (...)."""
+    j = list(ARM_JOINTS)
+    span = geom.upper[j] - geom.lower[j]
+    return (np.minimum(q[..., j] - geom.lower[j], geom.upper[j] - q[..., j]) / span).min(axis=-1)
+
+
+def _tighten(geom: HP3JCGeometry, points, arm, q, ok, target, weight) -> bool:
+    """Where a frame's margin is below :data:`MARGIN_WATCH`, the B within
+    :data:`TIGHTEN_REACH` rad of its own with the most margin (a fine grid) becomes the
+    target, held firmly: the grid and the smoothing cost no margin where little is
+    left. Returns whether any target changed."""
+    frames = np.nonzero(ok & (_margin(geom, q) < MARGIN_WATCH))[0]
+    if not frames.size:
+        return False
+    offsets = np.linspace(-TIGHTEN_REACH, TIGHTEN_REACH, 71)
+    m = len(frames)
+    bends = np.clip(q[frames, 4][:, None] + offsets, geom.lower[4], geom.upper[4])
+    cand, fine_ok = _joints(geom, np.repeat(points[frames], 71, axis=0), bends.ravel(),
+                            np.repeat(arm[frames], 71))
+    score = np.where(fine_ok, _margin(geom, cand), -np.inf).reshape(m, 71)
+    best = np.argmax(score, axis=1)
+    better = score[np.arange(m), best] > _margin(geom, q[frames]) + 1e-4
+    target[frames[better]] = bends[better, best[better]]
+    weight[frames[better]] = 1e6
+    return bool(better.any())
+
+
 def _events(platform, geom: HP3JCGeometry, points, branch, jumps, q) -> tuple:
     """The discontinuities, in frame order: re-seeds (``kind`` "reseed", every jump of
     the path search) and S turns (``kind`` "s_axis": S steps by more than
@@ -349,16 +397,9 @@ def solve_free(platform, t, positions, start=None, bends: int = BENDS,
     _rescue(geom, points, arm, target, weight, grid_ok)
     dt = float(np.median(np.diff(t))) if n > 1 else 1.0
     mu = (smoothing / dt) ** 4 if dt > 0 else 0.0
-    for _ in range(REPAIR_ROUNDS):
-        bend = np.clip(_smooth(target, weight, mu, segment), geom.lower[4], geom.upper[4])
-        q, ok = _joints(geom, points, bend, arm)
-        lost = grid_ok & ~ok
-        if not lost.any():
-            break
-        weight[lost] *= 100.0
-    else:
-        bend[lost] = target[lost]
-        q, ok = _joints(geom, points, bend, arm)
+    q, ok, bend = _follow(geom, points, arm, target, weight, mu, segment, grid_ok)
+    if _tighten(geom, points, arm, q, ok, target, weight):
+        q, ok, bend = _follow(geom, points, arm, target, weight, mu, segment, grid_ok)
     q = np.clip(q, geom.lower, geom.upper)
     error = np.linalg.norm(platform.tool_positions(q) - points, axis=1)
     shoulder = np.linalg.norm(points - [0.0, 0.0, geom.d1], axis=1)
