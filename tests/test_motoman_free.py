@@ -15,10 +15,11 @@ from scipy.interpolate import CubicSpline
 from stx.adapters.motoman import MotomanHP3JC
 from stx.adapters.motoman.closed_form import HP3JCGeometry, planar_wrist_solutions, within_limits
 from stx.adapters.motoman.controller import MotomanController
-from stx.adapters.motoman.free_path import _continuations, _smooth, planar_arm, solve_free
+from stx.adapters.motoman.bend_path import smooth_bend
+from stx.adapters.motoman.free_path import _continuations, solve_free
 from stx.adapters.motoman.grid_path import cheapest_path
+from stx.adapters.motoman.planar_wrist import planar_arm
 from stx.adapters.motoman.ik import solve_path
-from stx.core import CartesianPath
 
 ROBOT = MotomanHP3JC()
 GEOM = HP3JCGeometry(ROBOT)
@@ -249,7 +250,8 @@ def test_start_configuration_selects_the_branch():
     bends = np.linspace(LOWER[4], UPPER[4], 97)
     s, lu, gap = planar_arm(GEOM, points[:1], bends[None], True)
     configs = np.zeros((2, 97, 6))
-    configs[..., 0], configs[..., 1], configs[..., 2], configs[..., 4] = s[0], lu[:, 0, 0], lu[:, 1, 0], bends
+    configs[..., 0], configs[..., 4] = s[0], bends
+    configs[..., 1], configs[..., 2] = lu[:, 0, 0], lu[:, 1, 0]
     inside = ((configs >= LOWER) & (configs <= UPPER)).all(axis=-1) & (gap[0] <= 0)
     start = configs[inside][len(configs[inside]) // 2]          # a back configuration
     back = solve_free(ROBOT, t, points, start=start)
@@ -346,7 +348,7 @@ def test_smoothing_is_the_least_squares_solution():
             rows.append(d[None])
             rhs.append([0.0])
     expected = np.linalg.lstsq(np.vstack(rows), np.concatenate(rhs), rcond=None)[0]
-    np.testing.assert_allclose(_smooth(target, weight, mu, segment), expected, atol=1e-10)
+    np.testing.assert_allclose(smooth_bend(target, weight, mu, segment), expected, atol=1e-10)
 
 
 def test_margin_is_close_to_the_best_any_b_gives():
