@@ -6,9 +6,11 @@
     result = solve_path(robot, path, orientation="fixed")   # IKResult
     trajectory = result.to_trajectory()                      # at the path's time stamps
 
-Closed form for all 8 branches (:mod:`.closed_form`), one branch per frame
-continuous with the previous frame (:mod:`.branches`), tool orientation by
-policy (:mod:`.orientation`). Units: metres, radians, seconds.
+Poses (``source``, ``fixed``): closed form for all 8 branches
+(:mod:`.closed_form`), one branch per frame continuous with the previous
+frame (:mod:`.branches`). Position only (``free``): the redundancy resolved
+for the whole path at once (:mod:`.free_path`), whose re-seeds are listed
+in ``IKResult.jumps``. Units: metres, radians, seconds.
 """
 
 from __future__ import annotations
@@ -22,7 +24,11 @@ from stx.core.validation import check_finite_array, check_rotations
 
 from .branches import choose_branches
 from .closed_form import BRANCH_NAMES, HP3JCGeometry, all_branches, within_limits
+from .free_path import solve_free
 from .orientation import target_rotations
+
+#: A joint step larger than this (rad) between consecutive frames is counted in reports.
+LARGE_STEP = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,7 +47,8 @@ class IKResult:
     valid : ndarray, shape (n,), bool
         Target reached with every joint inside its limits.
     reachable : ndarray, shape (n,), bool
-        The wrist centre is within the arm's reach (joint limits aside).
+        The wrist centre (``free``: the tool point) is within the arm's reach
+        (joint limits aside).
     targets : ndarray, shape (n, 3)
         The tool points that were targeted, metres.
     rotations : ndarray, shape (n, 3, 3)
@@ -52,6 +59,12 @@ class IKResult:
         |FK(q) - target| of the tool point, metres.
     orientation_error : ndarray, shape (n,)
         Angle between FK(q)'s rotation and the target, radians.
+    limits : JointLimits
+    jumps : tuple of dict
+        ``free`` only: the re-seeds the solver had to make, in frame order,
+        ``{"frame" (the later frame), "joint", "size" (rad), "deviation" (m),
+        "from", "to" (branch names), "reason"}`` (:mod:`.free_path`). The pose
+        policies do not re-seed (their branch choice is in :mod:`.branches`).
     """
 
     t: np.ndarray
@@ -66,6 +79,7 @@ class IKResult:
     position_error: np.ndarray
     orientation_error: np.ndarray
     limits: object
+    jumps: tuple = ()
 
     @property
     def ok(self) -> bool:
@@ -91,10 +105,13 @@ class IKResult:
         return JointTrajectory(self.t, self.q, self.joint_names)
 
     def to_dict(self) -> dict:
-        """JSON-ready summary (metres, radians)."""
+        """JSON-ready summary (metres, radians). Margins are over the valid frames
+        (all frames when none is valid); ``reseeds`` counts ``jumps`` (``free``; None
+        for the pose policies)."""
         valid = self.valid
         span = self.limits.upper - self.limits.lower
-        margin = np.minimum(self.q - self.limits.lower, self.limits.upper - self.q)
+        q = self.q[valid] if valid.any() else self.q
+        margin = np.minimum(q - self.limits.lower, self.limits.upper - q)
         branches, counts = np.unique(self.branch, return_counts=True)
         return {
             "frames": int(len(self.t)), "valid": int(valid.sum()),
@@ -104,6 +121,9 @@ class IKResult:
             "max_position_error": float(self.position_error[valid].max()) if valid.any() else None,
             "max_orientation_error": float(self.orientation_error[valid].max()) if valid.any() else None,
             "largest_step": self.largest_step(),
+            "large_steps": int((self.steps.max(axis=1) > LARGE_STEP).sum()) if len(self.t) > 1 else 0,
+            "reseeds": len(self.jumps) if self.orientation == "free" else None,
+            "jumps": [dict(j) for j in self.jumps],
             "min_margin": {n: float(margin[:, k].min()) for k, n in enumerate(self.joint_names)},
             "min_margin_fraction": float((margin / span).min()),
             "branches": {BRANCH_NAMES[int(b)]: int(c) for b, c in zip(branches, counts)},
@@ -151,14 +171,24 @@ def solve_path(platform, path, orientation: str = "fixed", fixed_rotation=None,
     platform : MotomanHP3JC
     path : CartesianPath
     orientation : {"source", "fixed", "free"}
-        See :mod:`.orientation`. ``free`` solves for position only.
+        See :mod:`.orientation`. ``free`` solves for position only
+        (:mod:`.free_path`).
     fixed_rotation : array (3, 3), optional
         The rotation ``fixed`` holds (default: the path's first orientation,
         else tool pointing down).
     start : array (6,), optional
         Configuration to start nearest to (radians).
     """
-    geom = HP3JCGeometry(platform)
-    rotations = target_rotations(platform, path, orientation, fixed_rotation, geom)
+    if orientation == "free":
+        return _solve_free_path(platform, path, start)
+    rotations = target_rotations(platform, path, orientation, fixed_rotation)
     return solve_poses(platform, path.positions, rotations, t=path.t, start=start,
                        orientation=orientation)
+
+
+def _solve_free_path(platform, path, start) -> IKResult:
+    sol = solve_free(platform, path.t, path.positions, start=start)
+    rotations = platform.fk(sol.q)[:, :3, :3]
+    return IKResult(np.asarray(path.t, dtype=float), sol.q, tuple(platform.joint_names), sol.branch,
+                    sol.valid, sol.reachable, np.asarray(path.positions), rotations, "free",
+                    sol.position_error, np.zeros(len(path.t)), platform.limits, sol.jumps)
