@@ -229,10 +229,12 @@ class Transfer:
         except UnreachableError:
             if not fit_workspace:
                 raise
-            if not hasattr(controller, "fit_workspace"):
-                raise InputError(f"{dst_platform.name} cannot fit a path to its workspace; "
-                                 "drop --fit-workspace") from None
-            source2target, fit = controller.fit_workspace(path, source2target, orientation)
+            if hasattr(controller, "fit_workspace"):
+                source2target, fit = controller.fit_workspace(path, source2target, orientation)
+            else:
+                from .fit import fit_by_ik
+
+                source2target, fit = fit_by_ik(controller, registered, source2target, orientation)
             report["fit_workspace"] = {**fit.to_dict(), "message": fit.message()}
             target_path = registered(source2target)
             joints, ik = controller.ik(target_path, orientation=orientation)

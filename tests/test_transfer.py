@@ -173,3 +173,31 @@ def test_human_to_baxter_playback_csv_and_trajectory_json(home, tmp_path):
     back = transfer(home, out, "--from", "baxter", "--to", "motoman", "-o", job)
     assert back["path"] == ["baxter", "motoman"] and back["max_deviation"] < 2e-3
     assert run("verify", job, "--to", "motoman").exit_code == 0
+
+
+def test_fit_workspace_on_baxter_shrinks_and_shifts_until_the_ik_reaches_every_frame(home, tmp_path):
+    """Baxter has no workspace model of its own: the fit asks its IK (plugins/fit.py)."""
+    t = Transfer(store=home, dictionary_params={"n_trajectories": 1000})
+    demo = t.load().path
+    # every 6th frame (IK of out-of-reach frames is the slow case), 1.6 times as large
+    far = CartesianPath(demo.t[::6], demo.positions[::6] * 1.6, None, demo.frame)
+    rec = Recording("human", far, None, "far.amc", {})
+    with pytest.raises(UnreachableError):
+        t.run(rec, "baxter", tmp_path / "far.csv", direct=True, orientation="free")
+    result = t.run(rec, "baxter", tmp_path / "far.csv", direct=True, orientation="free",
+                   fit_workspace=True)
+    fit = result.report["fit_workspace"]
+    assert fit["before"]["unreachable"] > 0 and fit["after"]["unreachable"] == 0
+    assert 0 < fit["scale_factor"] <= 1.0
+    # only scale and translation changed: the rotation is the registration's
+    s2t, _ = t.chain(t.source_platform(rec), t.registry.platform("baxter"))
+    applied = result.transform
+    assert np.allclose(applied.rotation, s2t.rotation)
+    assert applied.scale == pytest.approx(s2t.scale * fit["scale_factor"])
+    # independently: the written program's tool path follows the fitted target path
+    q = t.registry.controller("baxter").read(tmp_path / "far.csv").positions
+    tool = result.platform.tool_positions(q)
+    target = applied.apply(far.positions)
+    from stx.core.deviation import path_deviation
+
+    assert path_deviation(target, tool).max() < 3e-3

@@ -98,7 +98,7 @@ def command(clip, source, target, output, asf, fps, raw, direct, goal, via, orie
     click.echo(f"  frames {report['frames']}, reachable {100 * report['reachable_fraction']:.1f} %"
                f" (worst {1000 * report['worst_distance']:.1f} mm outside)")
     if "fit_workspace" in report:
-        click.echo(f"  fitted to the workspace: {report['fit_workspace'].get('message', '')}")
+        click.echo(f"  {report['fit_workspace'].get('message', '')}")
     click.echo(f"  duration {report['duration']:.2f} s, time scale {report['time_scale']:.2f}")
     click.echo(f"  path deviation max {1000 * report['max_deviation']:.2f} mm, "
                f"rms {1000 * report['rms_deviation']:.2f} mm")
