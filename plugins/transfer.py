@@ -244,7 +244,11 @@ class Transfer:
                        "reachable_fraction": float(ik["reachable_fraction"]),
                        "worst_distance": float(ik["worst_distance"]),
                        "largest_joint_step": float(ik["max_joint_step"])})
-        trajectory, timing = retime_for(dst_platform, joints, speed_scale)
+        progress = None
+        if self.progress is not None:
+            def progress(fraction):
+                self.progress(int(1000 * fraction), 1000, f"retiming for {dst_platform.name}")
+        trajectory, timing = retime_for(dst_platform, joints, speed_scale, progress=progress)
         report.update(timing)
         report["time_scale"] = trajectory.duration / max(target_path.duration, 1e-9)
         outputs = [Path(p) for p in controller.write(trajectory, output, **write_options)]
@@ -260,15 +264,16 @@ class Transfer:
         return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform)
 
 
-def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True):
+def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, progress=None):
     """The IK's joint path retimed within ``platform``'s limits (scaled by
     ``speed_scale``), sampled at its controller rate: (JointTrajectory, notes).
     With ``pace`` the motion follows the frames' own timing where the limits
-    allow (see :mod:`stx.core.retiming.demonstration`)."""
+    allow (see :mod:`stx.core.retiming.demonstration`); ``progress(fraction)``
+    is told how far along the path the retimer is."""
     from stx.core.retiming.demonstration import retime_demonstration
 
     limits = platform.limits.scaled(speed_scale) if speed_scale != 1.0 else platform.limits
-    retimed, notes = retime_demonstration(joints, limits, pace=pace)
+    retimed, notes = retime_demonstration(joints, limits, pace=pace, progress=progress)
     trajectory = retimed.to_trajectory(platform.controller_rate)
     return trajectory, {"duration": float(retimed.duration), "waypoints": notes["waypoints"],
                         "retime_max_deviation": float(retimed.max_deviation)}
