@@ -249,6 +249,8 @@ class Transfer:
             def progress(fraction):
                 self.progress(int(1000 * fraction), 1000, f"retiming for {dst_platform.name}")
         trajectory, timing = retime_for(dst_platform, joints, speed_scale, progress=progress)
+        if progress is not None:
+            progress(1.0)
         report.update(timing)
         report["time_scale"] = trajectory.duration / max(target_path.duration, 1e-9)
         outputs = [Path(p) for p in controller.write(trajectory, output, **write_options)]
