@@ -31,16 +31,13 @@ GRID_POINTS = 1500
 MIN_PER_SEGMENT = 4
 #: Control cycle of the Ruckig stage, seconds.
 CYCLE = 3e-3
-#: When the check fails, the profile is slowed down around every violation
-#: (REPAIRS times, to REPAIR_FACTOR of its sdot^2 within REPAIR_TIME seconds
-#: of travel), then all margins are tightened in turn. A small first
-#: tightening (0.95) often passes where repairs keep finding new spots: on
-#: 13_17's IK path for the HP3JC it ends at 225 s instead of 245 s (margins
-#: 0.8) in the same compute; paths that pass at once are not affected.
-REPAIRS = 1
+#: When the check fails, the profile is first slowed down around the first
+#: violation (REPAIRS times, to REPAIR_FACTOR of its sdot^2 within
+#: REPAIR_TIME seconds of travel), then all margins are tightened in turn.
+REPAIRS = 2
 REPAIR_FACTOR = 0.8
 REPAIR_TIME = 0.3
-TIGHTENING = (1.0, 0.95, 0.8, 0.6)
+TIGHTENING = (1.0, 0.8, 0.6)
 #: The pace of the waypoints' timing (``times``) is kept above this fraction of its median.
 PACE_FLOOR = 0.05
 
