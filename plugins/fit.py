@@ -102,18 +102,19 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str):
     ``worst_distance``. Raises UnreachableError if even the smallest path
     at the workspace centre is out of reach.
     """
-    def reach(sim, every: int = 1) -> Reach:
-        path = registered(sim)
+    def reach(sim, every: int = 1, path=None) -> Reach:
+        path = registered(sim) if path is None else path
         if every > 1:
             path = every_kth(path, every)
         _, report = controller.ik(path, orientation=orientation, allow_unreachable=True)
         return Reach(len(path), int(report["unreachable_count"]), float(report["worst_distance"]))
 
-    before = reach(transform)
+    as_registered = registered(transform)
+    before = reach(transform, path=as_registered)
     # the search looks at a subsample (IK of out-of-reach frames is the slow
     # case); the result is checked on every frame and shrunk further if needed
-    every = max(1, len(registered(transform)) // SEARCH_FRAMES)
-    centroid = registered(transform).positions.mean(axis=0)
+    every = max(1, len(as_registered) // SEARCH_FRAMES)
+    centroid = as_registered.positions.mean(axis=0)
     cloud = controller.platform.potential_trajectories(CENTRE_TRAJECTORIES, 50, seed=0)
     towards = cloud.reshape(-1, 3).mean(axis=0) - centroid
     best = None

@@ -43,12 +43,7 @@ def standard_motions(arm) -> dict:
     raise_ = np.tile(straight, (len(phase), 1))
     raise_[:, S1] = s1_flat - (shared.RAISE_FROM + (shared.RAISE_TO - shared.RAISE_FROM) * phase)
 
-    end = arm.tool_positions(straight)
-    length = np.linalg.norm(end - shoulder)
-    ahead = (end - shoulder) / length
-    start = shoulder + length * (shared.REACH_START[0] * ahead
-                                 + shared.REACH_START[1] * np.array([0.0, 0.0, 1.0]))
-    targets = start + np.outer(phase, end - start)
+    targets = shared.reach_targets(shoulder, arm.tool_positions(straight), phase)
     # solved from the straight end backwards; e1 only bends one way, and
     # Baxter's link offsets make the tool's farthest point one with the
     # elbow bent (about 20 degrees), which is where the reach ends

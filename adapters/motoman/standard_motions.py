@@ -54,12 +54,7 @@ def standard_motions(robot) -> dict:
     raise_ = np.tile(straight, (len(phase), 1))
     raise_[:, L] = l_flat - (shared.RAISE_FROM + (shared.RAISE_TO - shared.RAISE_FROM) * phase)
 
-    end = robot.tool_positions(straight)
-    length = np.linalg.norm(end - shoulder)
-    ahead = (end - shoulder) / length
-    start = shoulder + length * (shared.REACH_START[0] * ahead
-                                 + shared.REACH_START[1] * np.array([0.0, 0.0, 1.0]))
-    targets = start + np.outer(phase, end - start)
+    targets = shared.reach_targets(shoulder, robot.tool_positions(straight), phase)
     # solved from the straight end backwards; the first guess (U lowered)
     # picks the branch with the elbow above the tool (the other leaves L's range)
     bent = straight.copy()

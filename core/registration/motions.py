@@ -62,6 +62,18 @@ def progress(samples: int = SAMPLES) -> np.ndarray:
     return u ** 3 * (10 - 15 * u + 6 * u ** 2)
 
 
+def reach_targets(shoulder, end, phase) -> np.ndarray:
+    """Tool targets (n, 3) of a robot's reach, metres: from REACH_START (shares of
+    the straight arm's length ahead of and above ``shoulder``) to the straight
+    arm's tool point ``end``, at each ``phase`` (n,) in [0, 1]."""
+    shoulder, end = np.asarray(shoulder, dtype=float), np.asarray(end, dtype=float)
+    length = np.linalg.norm(end - shoulder)
+    ahead = (end - shoulder) / length
+    start = shoulder + length * (REACH_START[0] * ahead
+                                 + REACH_START[1] * np.array([0.0, 0.0, 1.0]))
+    return start + np.outer(phase, end - start)
+
+
 def trajectory(positions, joint_names) -> JointTrajectory:
     """A standard motion from joint positions (SAMPLES, dof), radians."""
     positions = np.asarray(positions, dtype=float)
