@@ -117,38 +117,66 @@ class SpeedLookup:
 
 
 def braking_stays_under(profile: SpeedLookup, cursor: int, s, v, a, decel, jerk,
-                        samples: int) -> bool:
-    """Whether braking from (s, v, a) keeps under the profile.
+                        samples: int, unwind: float | None = None) -> bool:
+    """Whether a jerk-limited stop from (s, v, a) keeps under the profile.
 
-    The braking ramps the acceleration down at ``jerk`` to ``-decel`` and
-    holds it; the ramp and as long again are checked, at ``samples`` times
-    per ramp (denser near the start, where a profile that falls faster than
-    the acceleration can follow is crossed first).
+    The stop (:func:`stop_phases`) ramps the acceleration at ``jerk`` to
+    ``-decel`` (or keeps a harder deceleration), holds it, and ramps it back
+    to zero at ``unwind`` (default ``jerk``) as the speed reaches zero. A
+    state decelerating so hard that the speed would turn negative before the
+    acceleration is back at zero is not safe: the motion would move back
+    along the path. The ramp and the hold are checked at ``samples`` times
+    each (the ramp denser near its start, where a profile that falls faster
+    than the acceleration can follow is crossed first), the final ramp at a few.
     """
     if v > profile.speed(s, cursor):
         return False
-    ramp = (a + decel) / jerk
-    if ramp <= 0.0:
-        ramp = samples * 1e-3
-    v_r = v + a * ramp - jerk * ramp * ramp / 2
-    s_r = s + v * ramp + a * ramp * ramp / 2 - jerk * ramp ** 3 / 6
+    phases = stop_phases(v, a, decel, jerk, jerk if unwind is None else unwind)
+    if phases is None:
+        return False
     peak = v + a * a / (2 * jerk) if a > 0 else v
-    if peak <= profile.lowest_speed(s, s_r + max(v_r, 0.0) * ramp, cursor):
+    distance, sv, sa = 0.0, v, a
+    for duration, u in phases:
+        distance += (sv + (sa / 2 + u * duration / 6) * duration) * duration
+        sv, sa = sv + (sa + u * duration / 2) * duration, sa + u * duration
+    if peak <= profile.lowest_speed(s, s + distance, cursor):
         return True
-    for k in range(1, 2 * samples + 1):
-        if k <= samples:
-            t = ramp * (k / samples) ** 2
-            vt = v + a * t - jerk * t * t / 2
-            st = s + v * t + a * t * t / 2 - jerk * t ** 3 / 6
-        else:
-            r = ramp * (k - samples) / samples
-            vt = v_r - decel * r
-            st = s_r + v_r * r - decel * r * r / 2
-        if vt <= 0.0:
-            return True
-        if vt > profile.speed(st, cursor):
-            return False
+    for (duration, u), count, dense in zip(phases, (samples, samples, 3), (True, False, False)):
+        for k in range(1, count + 1):
+            t = duration * ((k / count) ** 2 if dense else k / count)
+            vt = v + a * t + u * t * t / 2
+            if vt <= 0.0:
+                return True
+            if vt > profile.speed(s + v * t + a * t * t / 2 + u * t ** 3 / 6, cursor):
+                return False
+        s += (v + (a / 2 + u * duration / 6) * duration) * duration
+        v += (a + u * duration / 2) * duration
+        a += u * duration
     return True
+
+
+def stop_phases(v, a, decel, jerk, unwind):
+    """A jerk-limited stop from (v rad/s, a rad/s^2): ``((t1, -jerk), (t2, 0), (t3, unwind))`` or None.
+
+    Phase 1 ramps the acceleration down to ``-d`` at ``jerk``, phase 2 holds
+    ``-d``, phase 3 ramps it back to zero at ``unwind`` as the speed reaches
+    zero. ``d`` is the larger of ``decel`` and the present deceleration,
+    less when the speed runs out first. None if no stop exists: the state
+    moves backwards, or decelerates so hard that unwinding the acceleration
+    alone takes more speed than it has (``a < 0`` and ``a^2 > 2 unwind v``).
+    """
+    if v < 0.0 or (a < 0.0 and a * a > 2.0 * unwind * v):
+        return None
+    d = max(decel, -a)
+    if a > -d:
+        spare = v + (a * a - d * d) / (2 * jerk) - d * d / (2 * unwind)
+        if spare < 0.0:  # the speed runs out before -d is reached
+            d = max(math.sqrt((v + a * a / (2 * jerk)) / (1 / (2 * jerk) + 1 / (2 * unwind))), -a)
+            spare = 0.0
+        ramp = (a + d) / jerk
+    else:
+        ramp, spare = 0.0, v - d * d / (2 * unwind)
+    return ((ramp, -jerk), (spare / d if d > 0.0 else 0.0, 0.0), (d / unwind, unwind))
 
 
 def stop_distance(v, a, decel, jerk) -> float:

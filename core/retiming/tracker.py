@@ -152,8 +152,12 @@ class _Loop:
             decel, jerk = self.min_decel(cursor, far), self.min_jerk(cursor, far)
         return decel, jerk
 
-    def safe(self, cursor, s, v, a, decel, jerk) -> bool:
-        """Whether braking from (s, v, a) stays under the profile and stops before the end."""
+    def safe(self, cursor, s, v, a, decel, jerk, unwind) -> bool:
+        """Whether braking from (s, v, a) stays under the profile and stops before the end.
+
+        ``unwind``: the jerk that brings the acceleration back to zero at the end of
+        the stop (the stage's jerk at this state).
+        """
         end, spacing = self.end, self.spacing
         if s >= end:
             return False
@@ -161,7 +165,7 @@ class _Loop:
                 self.brake_reach(s, v, a, decel, jerk) > end:
             return False
         samples = min(max(int(v * (a + decel) / jerk / spacing) + 1, 4), 12)
-        return braking_stays_under(self.profile, cursor, s, v, a, decel, jerk, samples)
+        return braking_stays_under(self.profile, cursor, s, v, a, decel, jerk, samples, unwind)
 
     def target(self, cursor, s, v) -> float:
         """The velocity the cycle steers for: the profile just ahead, or its best soon after."""
@@ -209,12 +213,12 @@ class _Loop:
             inp.max_jerk = [jerk_now]
             inp.target_velocity = [self.target(cursor, s, v)]
             s1, v1, a1, steps = step(jerk_now)
-            if not self.safe(cursor, s1, v1, a1, decel, jerk) and jerk < jerk_now:
+            if not self.safe(cursor, s1, v1, a1, decel, jerk, jerk_now) and jerk < jerk_now:
                 # gentler: no faster acceleration ramp than the braking ahead can undo
                 inp.max_jerk = [jerk]
                 s1, v1, a1, steps = step(jerk)
                 inp.max_jerk = [jerk_now]
-            if not self.safe(cursor, s1, v1, a1, decel, jerk):
+            if not self.safe(cursor, s1, v1, a1, decel, jerk, jerk_now):
                 inp.target_velocity = [0.0]
                 s1, v1, a1, steps = step(jerk_now)
             now = n * dt
