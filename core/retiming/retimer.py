@@ -203,13 +203,18 @@ def _retime_piece(path, first, last, limits, check, report_to, start, pace=None)
         margins = Margins().tightened(factor) if factor < 1 else Margins()
         scaled = ScaledLimits.of(limits.velocity, limits.acceleration, limits.jerk, margins)
         cap = None if pace is None else pace(s)
+        earlier = None
         for _ in range(REPAIRS + 1):
             profile, capability = speed_profile(path, s, scaled, cap)
+            arrays = (profile.x, *capability)
+            # a repair changes the profile only from some point on: the loop resumes before it
+            resume = None if earlier is None else (earlier[0], _first_change(s, earlier[1], arrays))
             try:
                 timing = track(path, s, profile.x, capability, scaled, CYCLE, report_to,
-                               None if pace is None else pace(s))
+                               None if pace is None else pace(s), resume)
             except LimitError:  # the control loop stalled: try tighter margins
                 break
+            earlier = (timing, arrays)
             if not check:
                 return timing
             report = check_motion(path, timing, limits, start)
@@ -222,6 +227,15 @@ def _retime_piece(path, first, last, limits, check, report_to, start, pace=None)
     if check and not report.ok:
         raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
     return timing
+
+
+def _first_change(s, before, after) -> float:
+    """Smallest grid parameter (rad) at which any of the arrays ``after`` differs
+    from ``before`` (each (N,)); infinity if none does."""
+    changed = np.zeros(len(s), dtype=bool)
+    for old, new in zip(before, after):
+        changed |= old != new
+    return float(s[np.argmax(changed)]) if changed.any() else np.inf
 
 
 def _validate_times(times, n) -> np.ndarray:

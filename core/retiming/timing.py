@@ -21,9 +21,12 @@ class PathTiming:
         states and jerks.
     duration : float
         End of the last piece, seconds.
+    checkpoints : list, optional
+        The control loop's states it may resume from (see :func:`.tracker.track`).
     """
 
-    def __init__(self, t0, s0, v0, a0, u, duration: float):
+    def __init__(self, t0, s0, v0, a0, u, duration: float, checkpoints=None):
+        self.checkpoints = checkpoints
         self.t0 = np.asarray(t0, dtype=float)
         self.s0 = np.asarray(s0, dtype=float)
         self.v0 = np.asarray(v0, dtype=float)

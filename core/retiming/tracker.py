@@ -51,6 +51,8 @@ STUCK_CYCLES = 10
 #: the retimer then tries tighter margins or its fallback.
 STALL_CYCLES = 20_000
 SLOWEST = 20.0
+#: Cycles between the checkpoints a later run may resume from.
+CHECKPOINT_CYCLES = 200
 
 
 def _step(otg, inp, out, s, v, a, lo, jerk, dt):
@@ -84,7 +86,7 @@ def _step(otg, inp, out, s, v, a, lo, jerk, dt):
 
 
 def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
-          cycle: float = 3e-3, progress=None, pace=None) -> PathTiming:
+          cycle: float = 3e-3, progress=None, pace=None, resume=None) -> PathTiming:
     """Jerk-limited s(t) from rest at ``grid_s[0]`` to rest at ``grid_s[-1]`` under the profile.
 
     Parameters
@@ -112,7 +114,7 @@ def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
         If the loop stops making progress or gets far slower than the
         profile (the retimer then tries again more conservatively).
     """
-    return _Loop(path, grid_s, grid_x, capability, limits, cycle, pace).run(progress)
+    return _Loop(path, grid_s, grid_x, capability, limits, cycle, pace).run(progress, resume)
 
 
 class _Loop:
@@ -177,21 +179,42 @@ class _Loop:
             return min(best, self.pace.speed(s + LEAD_SPACINGS * spacing, cursor))
         return best
 
-    def run(self, progress) -> PathTiming:
+    def resume_from(self, earlier: PathTiming, changed: float):
+        """The last checkpoint of ``earlier`` whose next moves do not depend on
+        the profile from ``changed`` (rad) on: ``(n, pieces, s, v, a)`` or None."""
+        for n, pieces, s, v, a in reversed(earlier.checkpoints or []):
+            cursor = self.profile.index(s)
+            decel, jerk = self.braking(cursor, s, v, a)
+            reach = 2.0 * stop_distance(v, a, decel, jerk) + v * (TARGET_TIME + 10 * self.dt)
+            if s + reach + 10 * self.spacing < changed:
+                return n, pieces, s, v, a
+        return None
+
+    def run(self, progress, resume=None) -> PathTiming:
         start, end, dt, inp = self.start, self.end, self.dt, self.inp
         bounds, profile, finisher = self.bounds, self.profile, self.finisher
         step = lambda jerk: _step(self.otg, inp, self.out, s, v, a, lo, jerk, dt)  # noqa: E731
 
-        # a straight or short piece: one trajectory from rest to rest may be as good
-        hi, lo, _, _ = bounds.at(start, 0.0, 0.0)
-        pieces = finisher.whole(hi, lo, bounds.brake_jerk(lo, 0.0))
-        if pieces is not None:
-            return PathTiming(*zip(*pieces[0]), pieces[1])
-
-        t0, s0, v0, a0, uu = [], [], [], [], []
-        s, v, a = start, 0.0, 0.0
+        restart = None if resume is None else self.resume_from(*resume)
+        if restart is None:
+            # a straight or short piece: one trajectory from rest to rest may be as good
+            hi, lo, _, _ = bounds.at(start, 0.0, 0.0)
+            pieces = finisher.whole(hi, lo, bounds.brake_jerk(lo, 0.0))
+            if pieces is not None:
+                return PathTiming(*zip(*pieces[0]), pieces[1])
+            first, kept, s, v, a = 0, 0, start, 0.0, 0.0
+            t0, s0, v0, a0, uu = [], [], [], [], []
+        else:
+            first, kept, s, v, a = restart
+            earlier = resume[0]
+            t0, s0, v0, a0, uu = (getattr(earlier, name)[:kept].tolist()
+                                  for name in ("t0", "s0", "v0", "a0", "u"))
+        checkpoints = [] if restart is None else \
+            [c for c in resume[0].checkpoints if c[0] <= first]
         cursor, last_s, resting = 0, -math.inf, 0
-        for n in range(int((SLOWEST * profile.t[-1] + 10.0) / dt)):
+        for n in range(first, int((SLOWEST * profile.t[-1] + 10.0) / dt)):
+            if n % CHECKPOINT_CYCLES == 0 and (not checkpoints or checkpoints[-1][0] < n):
+                checkpoints.append((n, len(t0), s, v, a))
             cursor = max(bisect.bisect_right(profile.s, s, cursor) - 1, 0)
             if progress is not None and n % 2000 == 0:
                 progress(s)
@@ -207,7 +230,7 @@ class _Loop:
                 if pieces is not None:
                     for col, values in zip((t0, s0, v0, a0, uu), zip(*pieces[0])):
                         col.extend(values)
-                    return PathTiming(t0, s0, v0, a0, uu, pieces[1])
+                    return PathTiming(t0, s0, v0, a0, uu, pieces[1], checkpoints)
             inp.current_position, inp.current_velocity, inp.current_acceleration = [s], [v], [a]
             inp.max_acceleration, inp.min_acceleration = [hi], [lo]
             inp.max_jerk = [jerk_now]
