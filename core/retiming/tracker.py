@@ -236,12 +236,14 @@ class _Loop:
             inp.max_jerk = [jerk_now]
             inp.target_velocity = [self.target(cursor, s, v)]
             s1, v1, a1, steps = step(jerk_now)
-            if not self.safe(cursor, s1, v1, a1, decel, jerk, jerk_now) and jerk < jerk_now:
+            safe = self.safe(cursor, s1, v1, a1, decel, jerk, jerk_now)
+            if not safe and jerk < jerk_now:
                 # gentler: no faster acceleration ramp than the braking ahead can undo
                 inp.max_jerk = [jerk]
                 s1, v1, a1, steps = step(jerk)
                 inp.max_jerk = [jerk_now]
-            if not self.safe(cursor, s1, v1, a1, decel, jerk, jerk_now):
+                safe = self.safe(cursor, s1, v1, a1, decel, jerk, jerk_now)
+            if not safe:
                 inp.target_velocity = [0.0]
                 s1, v1, a1, steps = step(jerk_now)
             now = n * dt
