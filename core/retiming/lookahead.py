@@ -134,24 +134,20 @@ def braking_stays_under(profile: SpeedLookup, cursor: int, s, v, a, decel, jerk,
     phases = stop_phases(v, a, decel, jerk, jerk if unwind is None else unwind)
     if phases is None:
         return False
-    peak = v + a * a / (2 * jerk) if a > 0 else v
-    distance, sv, sa = 0.0, v, a
-    for duration, u in phases:
-        distance += (sv + (sa / 2 + u * duration / 6) * duration) * duration
-        sv, sa = sv + (sa + u * duration / 2) * duration, sa + u * duration
-    if peak <= profile.lowest_speed(s, s + distance, cursor):
-        return True
     for (duration, u), count, dense in zip(phases, (samples, samples, 3), (True, False, False)):
-        for k in range(1, count + 1):
-            t = duration * ((k / count) ** 2 if dense else k / count)
-            vt = v + a * t + u * t * t / 2
-            if vt <= 0.0:
-                return True
-            if vt > profile.speed(s + v * t + a * t * t / 2 + u * t ** 3 / 6, cursor):
-                return False
-        s += (v + (a / 2 + u * duration / 6) * duration) * duration
-        v += (a + u * duration / 2) * duration
-        a += u * duration
+        s1 = s + (v + (a / 2 + u * duration / 6) * duration) * duration
+        v1 = v + (a + u * duration / 2) * duration
+        # the phase's fastest speed under the profile's slowest over its stretch: no need to sample
+        peak = v + a * a / (2 * jerk) if a > 0 and u < 0 and a < -u * duration else max(v, v1)
+        if peak > profile.lowest_speed(s, s1, cursor):
+            for k in range(1, count + 1):
+                t = duration * ((k / count) ** 2 if dense else k / count)
+                vt = v + a * t + u * t * t / 2
+                if vt <= 0.0:
+                    return True
+                if vt > profile.speed(s + v * t + a * t * t / 2 + u * t ** 3 / 6, cursor):
+                    return False
+        s, v, a = s1, v1, a + u * duration
     return True
 
 
