@@ -31,9 +31,13 @@ class StageBounds:
     path : WaypointPath
     limits : ScaledLimits
         Joint limits with the stage's margins applied.
+    cycle : float
+        Control cycle, seconds: the jerk bound leaves room for how much the
+        terms ``3 d2 v a + d3 v^3`` grow within one cycle.
     """
 
-    def __init__(self, path, limits: ScaledLimits):
+    def __init__(self, path, limits: ScaledLimits, cycle: float = 0.0):
+        self.cycle = float(cycle)
         c = path.coefficients  # (4, m - 1, dof), highest power first
         self.knots = path.knots.tolist()
         self.segments = [list(zip(*(c[p, k].tolist() for p in range(3)), (6.0 * c[0, k]).tolist()))
@@ -102,6 +106,9 @@ class StageBounds:
         hi, lo, vmax, jerk = math.inf, -math.inf, math.inf, math.inf
         turning = False
         sweep = SWEEP * reach
+        # within a cycle v grows by about |a| dt and s by v dt: 3 d2 v a + d3 v^3
+        # then grows by up to 3 |a| dt (|d2| |a| + 2 |d3| v^2)
+        growth = 3.0 * (a if a > 0 else -a) * self.cycle
         for (c0, c1, c2, c3x6), aa, jj, vl in zip(segment, self.acc, self.jerk, self.vel):
             d1 = (3.0 * c0 * tau + 2.0 * c1) * tau + c2
             d2 = c3x6 * tau + 2.0 * c1
@@ -127,10 +134,11 @@ class StageBounds:
                 # 3 d2 v a by 3 d2 v u dt: both act like a larger tangent
                 eff = ad + sweep * ad2
                 used = g * a + c
-                room = (jj - (used if used > 0 else -used)) / eff
+                budget = jj - growth * (ad2 * (a if a > 0 else -a) + 2.0 * abs(c3x6) * vv)
+                room = (budget - (used if used > 0 else -used)) / eff
                 if room < jerk:
                     jerk = room
-                rows.append((eff, g, c, jj))
+                rows.append((eff, g, c, budget))
             if g > 1e-12 or g < -1e-12:
                 budget = jj - ad * floor
                 if g > 0:

@@ -125,12 +125,12 @@ class _Loop:
         self.pace = None if pace is None else SpeedLookup(grid_s, pace)
         grid_x = eroded(grid_s, grid_x, ERODE_CYCLES * cycle * np.sqrt(np.maximum(grid_x, 0.0)))
         self.profile = SpeedLookup(grid_s, grid_x)
-        self.bounds = StageBounds(path, limits)
+        self.bounds = StageBounds(path, limits, cycle)
         margin = limits.margins.brake
         decel, accel, jerk = (np.maximum(c, 1e-9) * margin for c in capability)
         self.min_decel, self.min_jerk = RangeMin(decel), RangeMin(jerk)
         self.decel, self.jerk = decel.tolist(), jerk.tolist()
-        self.finisher = Finisher(self.profile, StageBounds(path, limits), self.end,
+        self.finisher = Finisher(self.profile, StageBounds(path, limits, cycle), self.end,
                                  decel, accel, jerk, margin, self.pace)
         self.last = len(grid_s) - 1
         self.spacing = float(np.median(np.diff(grid_s)))
