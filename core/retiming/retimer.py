@@ -174,21 +174,26 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
             done[0] = s / path.length
             progress(done[0])
 
-    parts = []
+    parts, reports = [], []
     for first, last in zip(path.stops[:-1], path.stops[1:]):
         start = sum(part.duration for part in parts)
-        parts.append(_retime_piece(path, first, last, limits, check, report_to, start, pace))
-    timing = PathTiming.concatenate(parts)
+        timing, report = _retime_piece(path, first, last, limits, check, report_to, start, pace)
+        parts.append(timing)
+        reports.append(report)
     if not check:
-        return Retimed(path, timing, limits)
+        return Retimed(path, PathTiming.concatenate(parts), limits)
+    if len(parts) == 1:  # its own check was the check of the whole
+        return Retimed(path, parts[0], limits, reports[0])
+    timing = PathTiming.concatenate(parts)
     report = check_motion(path, timing, limits)
     if not report.ok:  # each piece passed on its own: this would be a bug
         raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
     return Retimed(path, timing, limits, report)
 
 
-def _retime_piece(path, first, last, limits, check, report_to, start, pace=None) -> PathTiming:
-    """s(t) over points first..last, checked (unless ``check`` is False) before it is returned.
+def _retime_piece(path, first, last, limits, check, report_to, start, pace=None):
+    """``(PathTiming, CheckReport)``: s(t) over points first..last and its check
+    (None when ``check`` is False; a failing motion is never returned).
 
     ``start`` (s) is when the piece begins in the whole motion: it is checked
     at the same 1 kHz instants as the whole. ``pace`` (a :class:`PaceCap`),
@@ -216,17 +221,17 @@ def _retime_piece(path, first, last, limits, check, report_to, start, pace=None)
                 break
             earlier = (timing, arrays)
             if not check:
-                return timing
+                return timing, None
             report = check_motion(path, timing, limits, start)
             if report.ok:
-                return timing
+                return timing, report
             # slow the profile down around every violation
             cap = _repair_cap(s, profile.x, cap, report.violation_s)
     timing = stop_at_knots(path, first, last, limits)
     report = check_motion(path, timing, limits, start)
     if check and not report.ok:
         raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
-    return timing
+    return timing, report
 
 
 def _first_change(s, before, after) -> float:
