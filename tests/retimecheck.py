@@ -84,6 +84,7 @@ def sample(result):
 def assert_within_limits(result, limits, waypoints, stops=None):
     """Every property requirement 2 names, checked independently; returns the samples."""
     t, q, v, a = sample(result)
+    assert np.all(np.diff(result.timing.state(t)[0]) >= -1e-12), "the motion moves back along the path"
     lo, hi = np.asarray(limits.lower), np.asarray(limits.upper)
     assert np.all(q >= lo - 1e-9) and np.all(q <= hi + 1e-9), "position outside the limits"
     for name, values, limit, tol in (("velocity", v, limits.velocity, 1e-6),

@@ -143,3 +143,36 @@ def test_a_repair_slows_the_profile_near_every_violation_and_nowhere_else():
     near = (np.abs(s - 2.0037) <= width) | (np.abs(s - 2.0137) <= width) | (np.abs(s - 7.0051) <= width)
     assert np.allclose(cap[near], retimer.REPAIR_FACTOR * 4.0)
     assert np.isinf(cap[~near]).all() and (~near).sum() > 500
+
+
+# -- a long, fast demonstration: the boxer of 13_17 on the HP3JC ---------------------------
+@pytest.fixture(scope="module")
+def boxer_joints(shared_data, tmp_path_factory):
+    """13_17's hand path (direct, no dictionary) registered to the HP3JC, fitted into
+    its workspace (61 frames are a little beyond its reach) and solved with the free
+    orientation policy: a JointTrajectory (4,840 frames at 120 Hz)."""
+    from stx.plugins.transfer import Transfer
+
+    transfer = Transfer(store=tmp_path_factory.mktemp("stx_home"))
+    cmu = shared_data / "cmu"
+    rec = transfer.load(cmu / "13_17.amc", asf=cmu / "13.asf")
+    human, motoman = transfer.registry.platform("human"), transfer.registry.platform("motoman")
+    source2robot, _ = transfer.chain(human, motoman)
+    controller = transfer.registry.controller(motoman)
+    source2robot, _ = controller.fit_workspace(rec.path, source2robot, "free")
+    joints, _ = controller.ik(rec.path.transformed(source2robot, "motoman"), orientation="free")
+    return joints, motoman.limits
+
+
+def test_a_fast_demonstration_is_slowed_without_ever_moving_back_along_the_path(boxer_joints):
+    joints, limits = boxer_joints
+    retimed, notes = retime_demonstration(joints, limits)
+    t = np.arange(0.0, retimed.duration, 1e-3)
+    s = retimed.timing.state(t)[0]
+    assert np.all(np.diff(s) >= -1e-12), "the motion retraces its path"
+    assert retimed.timing.v0.min() >= 0.0
+    assert retimed.report.ok
+    # the punches need 20-50 times the HP3JC's acceleration: the job is several times
+    # slower than the boxer (5.90 times); a retimer that braked into stops it could not
+    # unwind (moving back along the path) and was then repaired by slowing down took 6.66
+    assert 2.0 < notes["time_scale"] < 6.2

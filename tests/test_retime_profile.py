@@ -78,3 +78,70 @@ def test_narrow_dips_are_widened_but_ends_and_braking_curves_are_not():
     assert np.all(out[494:507] == 0.01) and out[493] == out[507] == 1.0
     np.testing.assert_array_equal(out[:490], x[:490])
     np.testing.assert_array_equal(out[510:], x[510:])
+
+
+# -- the control loop's braking model and per-cycle bounds --------------------------------
+def _run_phases(v, a, phases):
+    """Speed and acceleration after each phase, and the lowest speed within any."""
+    lowest = v
+    for duration, u in phases:
+        for t in np.linspace(0.0, duration, 50):
+            lowest = min(lowest, v + a * t + u * t * t / 2)
+        v, a = v + a * duration + u * duration ** 2 / 2, a + u * duration
+    return v, a, lowest
+
+
+@pytest.mark.parametrize("v, a", [(1.0, 0.0), (1.0, 2.0), (0.3, -1.5), (2.0, -4.0), (0.05, 0.5),
+                                  (0.5, -3.0)])
+def test_a_jerk_limited_stop_ends_at_rest_without_moving_back(v, a):
+    from stx.core.retiming.lookahead import stop_phases
+
+    decel, jerk, unwind = 3.0, 20.0, 30.0
+    phases = stop_phases(v, a, decel, jerk, unwind)
+    assert phases is not None
+    v_end, a_end, lowest = _run_phases(v, a, phases)
+    assert v_end == pytest.approx(0.0, abs=1e-9) and a_end == pytest.approx(0.0, abs=1e-9)
+    assert lowest >= -1e-9
+    ramp, u = phases[0]
+    assert -(a + u * ramp) <= max(decel, -a) + 1e-9  # never harder than asked (or than now)
+
+
+def test_a_stop_that_cannot_unwind_in_time_does_not_exist():
+    from stx.core.retiming.lookahead import stop_phases
+
+    # a^2 / (2 unwind) = 0.6 rad/s of speed is lost just bringing a back to 0
+    assert stop_phases(0.5, -6.0, 3.0, 20.0, 30.0) is None
+    assert stop_phases(0.61, -6.0, 3.0, 20.0, 30.0) is not None
+    assert stop_phases(-0.01, 0.0, 3.0, 20.0, 30.0) is None
+
+
+def test_one_cycle_at_the_stage_jerk_bound_keeps_every_joint_within_its_jerk_limit():
+    """The stage's jerk bound holds (nearly) through the whole cycle, not only at its
+    start: the terms 3 d2 v a + d3 v^3 grow while v and s move on."""
+    from stx.core.retiming.constraints import Margins, ScaledLimits
+    from stx.core.retiming.path import WaypointPath
+    from stx.core.retiming.stage_bounds import StageBounds
+
+    rng = np.random.default_rng(4)
+    q = np.cumsum(rng.normal(scale=0.15, size=(40, 3)), axis=0)
+    jerk_limit = np.array([30.0, 40.0, 50.0])
+    limits = ScaledLimits.of([2.0, 2.0, 2.0], [8.0, 8.0, 8.0], jerk_limit, Margins())
+    path = WaypointPath(q)
+    dt = 3e-3
+    bounds = StageBounds(path, limits, dt)
+    worst = 0.0
+    for s in rng.uniform(0.05 * path.length, 0.95 * path.length, 400):
+        v, a = rng.uniform(0.2, 1.5), rng.uniform(-6.0, 6.0)
+        hi, lo, jerk, _ = bounds.at(s, v, a, (v + abs(a) * dt) * dt * 1.5)
+        if not lo <= a <= hi or jerk <= bounds._floor * (1 + 1e-9):
+            continue  # outside the stage's bounds, or only the floor left: not this claim
+        for u in (jerk, -jerk):
+            t = np.linspace(0.0, dt, 7)
+            st = s + v * t + a * t * t / 2 + u * t ** 3 / 6
+            vt, at = v + a * t + u * t * t / 2, a + u * t
+            d1, d2, d3 = path(st, 1), path(st, 2), path(st, 3)
+            joint_jerk = d1 * u + 3 * d2 * (vt * at)[:, None] + d3 * (vt ** 3)[:, None]
+            worst = max(worst, float((np.abs(joint_jerk) / limits.jerk).max()))
+    # within 0.5 % of the stage's bound (itself 95 % of the joint limit, which absorbs
+    # the rest); leaving out the growth within the cycle, it is 4.4 % over
+    assert 0.5 < worst <= 1.005
