@@ -29,8 +29,10 @@ from .tracker import track
 #: Grid points of the speed profile per piece of path (at least MIN_PER_SEGMENT per segment).
 GRID_POINTS = 1500
 MIN_PER_SEGMENT = 4
-#: Control cycle of the Ruckig stage, seconds.
-CYCLE = 3e-3
+#: Control cycle of the Ruckig stage, seconds. On bench_retime's paths 3 ms and
+#: 6 ms give the same durations (1.06 times toppra's); on 13_17's HP3JC job 6 ms is
+#: 2 % slower (212 s instead of 208 s) and takes 40 % less compute; 9 ms fails there.
+CYCLE = 6e-3
 #: When the check fails, the profile is first slowed down around the first
 #: violation (REPAIRS times, to REPAIR_FACTOR of its sdot^2 within
 #: REPAIR_TIME seconds of travel), then all margins are tightened in turn.

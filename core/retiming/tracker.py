@@ -86,7 +86,7 @@ def _step(otg, inp, out, s, v, a, lo, jerk, dt):
 
 
 def track(path, grid_s, grid_x, capability, limits: ScaledLimits,
-          cycle: float = 3e-3, progress=None, pace=None, resume=None) -> PathTiming:
+          cycle: float = 6e-3, progress=None, pace=None, resume=None) -> PathTiming:
     """Jerk-limited s(t) from rest at ``grid_s[0]`` to rest at ``grid_s[-1]`` under the profile.
 
     Parameters
