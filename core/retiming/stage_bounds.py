@@ -39,6 +39,9 @@ class StageBounds:
     def __init__(self, path, limits: ScaledLimits, cycle: float = 0.0):
         self.cycle = float(cycle)
         c = path.coefficients  # (4, m - 1, dof), highest power first
+        # a joint that does not move along the path (all its derivatives zero) bounds nothing
+        moving = np.flatnonzero(np.any(c[:3] != 0.0, axis=(0, 1)))
+        c = c[:, :, moving]
         self.knots = path.knots.tolist()
         self.segments = [list(zip(*(c[p, k].tolist() for p in range(3)), (6.0 * c[0, k]).tolist()))
                          for k in range(c.shape[1])]
@@ -46,9 +49,9 @@ class StageBounds:
         s = (path.knots[:-1, None] + np.diff(path.knots)[:, None] * u).ravel()
         floors = jerk_floor(path(s, 1), limits.jerk, limits.margins.jerk_floor)
         self.floor = floors.reshape(-1, FLOOR_SAMPLES).min(axis=1).tolist()
-        self.vel = limits.velocity.tolist()
-        self.acc = limits.acceleration.tolist()
-        self.jerk = limits.jerk.tolist()
+        self.vel = limits.velocity[moving].tolist()
+        self.acc = limits.acceleration[moving].tolist()
+        self.jerk = limits.jerk[moving].tolist()
         self.segment = 0
         self._rows = []
         self._floor = 0.0
