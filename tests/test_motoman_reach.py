@@ -51,6 +51,27 @@ def test_report_counts_the_ik_verdict_and_the_worst_distance():
     assert set(report.to_dict()) >= {"frames", "unreachable", "reachable_fraction", "worst_distance"}
 
 
+
+def test_report_measures_only_the_frames_the_ik_cannot_serve(monkeypatch):
+    from stx.adapters.motoman import workspace
+
+    t = np.linspace(0, 1, 101)
+    x = np.linspace(0.3, 0.9, 101)
+    path = CartesianPath(t, np.column_stack([x, np.zeros(101), np.full(101, GEOM.d1 - GEOM.l6)]))
+    result = solve_path(ROBOT, path, "fixed")
+    report = reach_report(ROBOT, result)
+    # the same worst distance as measuring every frame and zeroing the reachable ones
+    outside = np.maximum(signed_distance(GEOM, GEOM.wrist_centres(result.targets,
+                                                                  result.rotations), False), 0)
+    outside[result.valid] = 0.0
+    assert report.worst_frame == int(np.argmax(outside))
+    assert report.worst_distance == float(outside.max())
+    # a path the arm reaches everywhere never builds a distance field
+    monkeypatch.setattr(workspace, "_CACHE", {})
+    inside = solve_path(ROBOT, CartesianPath(t[:50], path.positions[:50]), "free")
+    assert inside.valid.all()
+    assert reach_report(ROBOT, inside).worst_distance == 0.0 and not workspace._CACHE
+
 def big_circle(n=1500):
     t = np.linspace(0, 10, n)
     return CartesianPath(t, np.column_stack([0.5 * np.cos(t), 0.5 * np.sin(t), 0.3 * np.sin(2 * t)]))

@@ -92,9 +92,13 @@ def reach_report(platform, result: IKResult) -> ReachReport:
     """Reachability of the path an :class:`IKResult` solved."""
     geom = HP3JCGeometry(platform)
     free = result.orientation == "free"
-    points = _field_points(geom, result.targets, result.rotations, free)
-    outside = np.maximum(signed_distance(geom, points, free), 0.0)
-    outside[result.valid] = 0.0
+    # only the frames the IK could not serve are measured against the distance field (the
+    # others count as inside), so a path the arm reaches never builds the field
+    bad = np.flatnonzero(~np.asarray(result.valid, dtype=bool))
+    outside = np.zeros(len(result.t))
+    if bad.size:
+        points = _field_points(geom, result.targets[bad], result.rotations[bad], free)
+        outside[bad] = np.maximum(signed_distance(geom, points, free), 0.0)
     worst = int(np.argmax(outside)) if len(outside) else 0
     beyond = int(((~result.valid) & (outside <= 0.0)).sum())
     return ReachReport(len(result.t), int((~result.valid).sum()), float(outside[worst]),
