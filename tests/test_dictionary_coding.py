@@ -64,6 +64,41 @@ def test_an_unreachable_tolerance_gives_the_least_squares_fit_on_every_atom():
     np.testing.assert_allclose(codes, np.linalg.lstsq(ATOMS.T, x, rcond=None)[0], rtol=1e-8)
 
 
+
+def test_the_lasso_path_is_skipped_only_when_every_atom_misses_the_tolerance(monkeypatch):
+    import sklearn.linear_model
+
+    noise = np.linspace(0.005, 0.1, 12)[:, None]
+    windows = RNG.normal(size=(12, 20)) @ ATOMS * 0.3 + RNG.normal(size=(12, 48)) * noise
+    along_path = SparseCoder(ATOMS)
+    along_path.well_posed = False        # always follows the path (the shortcut's reference)
+    coder = SparseCoder(ATOMS)
+    assert coder.well_posed
+    calls = []
+    real = sklearn.linear_model.lars_path_gram
+    monkeypatch.setattr(sklearn.linear_model, "lars_path_gram",
+                        lambda *a, **k: calls.append(1) or real(*a, **k))
+    seen = set()
+    for tol in (1e-6, 0.02, 0.05, 0.2, 2.0):
+        for x in windows:
+            reference = along_path.code(x, tol=tol)
+            before = len(calls)
+            codes = coder.code(x, tol=tol)
+            np.testing.assert_array_equal(codes, reference)
+            every = np.linalg.lstsq(ATOMS.T, x, rcond=None)[0]
+            fits = np.sqrt(np.sum((x - every @ ATOMS) ** 2) / 16) <= tol
+            needs_codes = np.sqrt(np.sum(x ** 2) / 16) > tol
+            # the path is followed iff the window needs codes and some fit can meet the tolerance
+            assert (len(calls) > before) == (fits and needs_codes)
+            seen.add((bool(fits), bool(needs_codes)))
+    assert {(True, True), (False, True), (True, False)} <= seen
+
+
+def test_an_ill_conditioned_dictionary_always_follows_the_path():
+    atoms = ATOMS.copy()
+    atoms[1] = atoms[0] + 1e-5 * atoms[1]
+    assert not SparseCoder(atoms).well_posed
+
 def test_a_window_within_tolerance_needs_no_weights():
     x = np.full(48, 1e-4)
     assert not sparse_code(x[None], ATOMS, tol=1e-3).any()

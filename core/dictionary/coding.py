@@ -10,6 +10,9 @@ removes its shrinkage). The budget picks the breakpoint:
 * ``tol=e``: the first breakpoint whose window error is at most ``e``
   (RMS over the window's samples of the 3-D distance, metres). When no
   breakpoint is that good, the least-squares fit on every atom is used.
+  Every support on the path is a subset of all atoms, so no refit is
+  better than the fit on every atom: when that fit misses the tolerance
+  (by more than rounding), the path is not followed at all.
 
 Codes are returned in units of the given atoms (not of the normalised ones).
 """
@@ -19,6 +22,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
+
+#: condition number of the atoms' Gram matrix below which the shortcut of :meth:`SparseCoder.code`
+#: is taken (least squares then never drops a direction; learned dictionaries are near 1.4)
+WELL_POSED_CONDITION = 1e6
+#: relative rounding error of a squared residual ``x.x - 2 w.b + w.G.w`` (a bound, generously)
+ROUNDING = 1e-9
 
 
 def _check(X, atoms):
@@ -55,6 +64,9 @@ class SparseCoder:
         self.unit = atoms / norms[:, None]
         self.gram = self.unit @ self.unit.T
         self.samples = atoms.shape[1] // 3
+        # least squares on any subset of the atoms is then solved without truncating a
+        # singular value, so a subset's residual is never below the residual on all atoms
+        self.well_posed = bool(np.linalg.cond(self.gram) < WELL_POSED_CONDITION)
 
     def code(self, x, nnz: int | None = None, tol: float | None = None) -> np.ndarray:
         """Code one window ``x`` (n_features,); returns weights (n_atoms,) of ``atoms``."""
@@ -70,6 +82,12 @@ class SparseCoder:
         if xx <= allowed or nnz == 0 or xx == 0.0:
             return codes
         xy = self.unit @ x
+        if tol is not None and self.well_posed:
+            every = np.arange(K)
+            weights, err2 = self._refit(every, xy, xx)
+            if err2 > allowed + ROUNDING * xx:   # no breakpoint can meet the tolerance
+                codes[every] = weights
+                return codes / self.norms
         _, _, path = lars_path_gram(xy, self.gram, n_samples=x.size, method="lasso",
                                     max_iter=4 * K)
         best = (np.zeros(0, dtype=int), np.zeros(0))
