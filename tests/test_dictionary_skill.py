@@ -208,3 +208,21 @@ def test_dictionary_bases_and_their_dmps_agree():
     relative = np.linalg.norm(d.atoms - d.components, axis=1) / np.linalg.norm(d.components, axis=1)
     assert np.median(relative) < 1e-3 and relative.max() < 0.1
     assert isinstance(d, MotionDictionary) and d.atoms.shape == d.components.shape
+
+
+def test_plain_rollouts_are_integrated_once_per_window_duration(monkeypatch):
+    from stx.core.dictionary.dmp import DMP
+
+    d = MotionDictionary(small_dictionary().components, dmp=small_dictionary().dmp_settings)
+    calls = []
+    real = DMP.rollout_function
+    monkeypatch.setattr(DMP, "rollout_function",
+                        lambda self, *a, **k: calls.append(a) or real(self, *a, **k))
+    u = np.linspace(0.0, 1.0, 7)
+    first = d.rollouts(u, duration=0.3)
+    np.testing.assert_array_equal(d.rollouts(u, duration=0.3), first)
+    assert len(calls) == 1
+    d.rollouts(u, duration=0.5)
+    turned = d.rollouts(u, transform=np.diag([1.0, -1.0, 1.0]), duration=0.3)
+    assert len(calls) == 3           # another duration and a transform are integrated anew
+    np.testing.assert_allclose(turned[:, :, 1], -first[:, :, 1], atol=1e-12)

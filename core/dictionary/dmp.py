@@ -281,23 +281,28 @@ class DMP:
         """Runge-Kutta 4 on ``grid_t``; returns positions and scaled velocities v = tau x'."""
         K, D = self.spring, self.alpha_z
         drive = M * self.amplitude_[None, :]            # A_new = M A_demo
+        h = grid_t[1] - grid_t[0] if grid_t.size > 1 else 0.0
+        # the forcing term depends on time alone: A_new f(s(t)) at the start, middle and
+        # end of every step, all at once, shape (steps, d) each
+        first = grid_t[:-1]
+        push = [self.forcing(self.phase(time, tau)) @ drive.T
+                for time in (first, first + h / 2, first + h)]
 
-        def derivative(time, x, v):
-            f = self.forcing(self.phase(time, tau))
-            return v / tau, (K * (goal - x) - D * v + drive @ f) / tau
+        def derivative(drive_f, x, v):
+            return v / tau, (K * (goal - x) - D * v + drive_f) / tau
 
         x = np.empty((grid_t.size, start.size))
         v = np.empty_like(x)
         x[0] = start
         # v = tau x' is the velocity per unit of phase time: the same for any duration
         v[0] = self.duration_ * (M @ self.start_velocity_)
-        h = grid_t[1] - grid_t[0] if grid_t.size > 1 else 0.0
         for k in range(grid_t.size - 1):
-            tk, xk, vk = grid_t[k], x[k], v[k]
-            a1, b1 = derivative(tk, xk, vk)
-            a2, b2 = derivative(tk + h / 2, xk + h / 2 * a1, vk + h / 2 * b1)
-            a3, b3 = derivative(tk + h / 2, xk + h / 2 * a2, vk + h / 2 * b2)
-            a4, b4 = derivative(tk + h, xk + h * a3, vk + h * b3)
+            xk, vk = x[k], v[k]
+            f0, f_half, f1 = push[0][k], push[1][k], push[2][k]
+            a1, b1 = derivative(f0, xk, vk)
+            a2, b2 = derivative(f_half, xk + h / 2 * a1, vk + h / 2 * b1)
+            a3, b3 = derivative(f_half, xk + h / 2 * a2, vk + h / 2 * b2)
+            a4, b4 = derivative(f1, xk + h * a3, vk + h * b3)
             x[k + 1] = xk + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
             v[k + 1] = vk + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
         return x, v

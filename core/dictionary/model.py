@@ -82,6 +82,7 @@ class MotionDictionary:
         self.dmp_settings = {**DEFAULT_DMP, **(dmp or {})}
         self.arrays = {k: np.asarray(v) for k, v in (arrays or {}).items()}
         self.stats = dict(stats or {})
+        self._plain_rollouts: dict = {}     # duration (s) -> the untransformed rollout spline
 
     # -- identity -------------------------------------------------------------------
     @property
@@ -131,10 +132,17 @@ class MotionDictionary:
         in seconds (DMP time scaling; the shapes do not depend on it).
         """
         K = self.n_bases
-        M = None if transform is None else np.kron(np.eye(K), np.asarray(transform, float))
-        start = self.dmp.start_ if M is None else M @ self.dmp.start_
-        goal = self.dmp.goal_ if M is None else M @ self.dmp.goal_
-        spline = self.dmp.rollout_function(start, goal, duration, M)
+        if transform is None:
+            # the plain rollouts are integrated once per duration (decoding and coding each
+            # window length ask for the same ones)
+            key = float(duration)
+            if key not in self._plain_rollouts:
+                self._plain_rollouts[key] = self.dmp.rollout_function(None, None, duration)
+            spline = self._plain_rollouts[key]
+        else:
+            M = np.kron(np.eye(K), np.asarray(transform, float))
+            spline = self.dmp.rollout_function(M @ self.dmp.start_, M @ self.dmp.goal_,
+                                               duration, M)
 
         def bases_at(u):
             u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
