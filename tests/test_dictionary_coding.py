@@ -71,7 +71,7 @@ def test_the_lasso_path_is_skipped_only_when_every_atom_misses_the_tolerance(mon
     noise = np.linspace(0.005, 0.1, 12)[:, None]
     windows = RNG.normal(size=(12, 20)) @ ATOMS * 0.3 + RNG.normal(size=(12, 48)) * noise
     along_path = SparseCoder(ATOMS)
-    along_path.well_posed = False        # always follows the path (the shortcut's reference)
+    along_path.well_posed = False   # always follows the path, refits one by one (the reference)
     coder = SparseCoder(ATOMS)
     assert coder.well_posed
     calls = []
@@ -84,7 +84,8 @@ def test_the_lasso_path_is_skipped_only_when_every_atom_misses_the_tolerance(mon
             reference = along_path.code(x, tol=tol)
             before = len(calls)
             codes = coder.code(x, tol=tol)
-            np.testing.assert_array_equal(codes, reference)
+            assert np.array_equal(codes != 0, reference != 0)
+            np.testing.assert_allclose(codes, reference, rtol=1e-10, atol=1e-12)
             every = np.linalg.lstsq(ATOMS.T, x, rcond=None)[0]
             fits = np.sqrt(np.sum((x - every @ ATOMS) ** 2) / 16) <= tol
             needs_codes = np.sqrt(np.sum(x ** 2) / 16) > tol
@@ -93,6 +94,18 @@ def test_the_lasso_path_is_skipped_only_when_every_atom_misses_the_tolerance(mon
             seen.add((bool(fits), bool(needs_codes)))
     assert {(True, True), (False, True), (True, False)} <= seen
 
+
+
+def test_batched_refits_match_refitting_each_breakpoint_by_least_squares():
+    one_by_one = SparseCoder(ATOMS)
+    one_by_one.well_posed = False
+    coder = SparseCoder(ATOMS)
+    for x in RNG.normal(size=(6, 48)):
+        for k in (1, 3, 7, 20):
+            reference = one_by_one.code(x, nnz=k)
+            codes = coder.code(x, nnz=k)
+            assert np.array_equal(codes != 0, reference != 0) and np.count_nonzero(codes) <= k
+            np.testing.assert_allclose(codes, reference, rtol=1e-10, atol=1e-12)
 
 def test_an_ill_conditioned_dictionary_always_follows_the_path():
     atoms = ATOMS.copy()

@@ -90,21 +90,41 @@ class SparseCoder:
                 return codes / self.norms
         _, _, path = lars_path_gram(xy, self.gram, n_samples=x.size, method="lasso",
                                     max_iter=4 * K)
-        best = (np.zeros(0, dtype=int), np.zeros(0))
-        for j in range(1, path.shape[1]):
-            support = np.flatnonzero(path[:, j])
-            if nnz is not None and support.size > nnz:
+        supports = path[:, 1:].T != 0                       # (breakpoints, K)
+        weights, err2 = self._refits(supports, xy, xx)
+        best = np.zeros(K)
+        for j, support in enumerate(supports):
+            if nnz is not None and support.sum() > nnz:
                 break
-            weights, err2 = self._refit(support, xy, xx)
-            best = (support, weights)
-            if err2 <= allowed:
+            best = weights[j]
+            if err2[j] <= allowed:
                 break
         else:
             if tol is not None:  # the path never met the tolerance: fit every atom
-                support = np.arange(K)
-                best = (support, self._refit(support, xy, xx)[0])
-        codes[best[0]] = best[1]
-        return codes / self.norms
+                best = self._refit(np.arange(K), xy, xx)[0]
+        return best / self.norms
+
+    def _refits(self, supports, xy, xx):
+        """Least squares on the unit atoms of each support (m, K) bool at once:
+        weights (m, K), zero off the support, and squared residuals (m,)."""
+        if not self.well_posed:
+            weights = np.zeros(supports.shape)
+            err2 = np.zeros(len(supports))
+            for j, support in enumerate(supports):
+                index = np.flatnonzero(support)
+                weights[j, index], err2[j] = self._refit(index, xy, xx)
+            return weights, err2
+        # each support's Gram block, padded to K x K with the identity off the support
+        # (whose right-hand side is 0): one batched solve, the same solution on the support
+        both = supports[:, :, None] & supports[:, None, :]
+        G = np.where(both, self.gram, 0.0)
+        diagonal = np.arange(supports.shape[1])
+        G[:, diagonal, diagonal] = np.where(supports, self.gram[diagonal, diagonal], 1.0)
+        b = np.where(supports, xy, 0.0)
+        weights = np.linalg.solve(G, b[:, :, None])[:, :, 0]
+        err2 = xx - 2 * np.sum(weights * b, axis=1) + np.einsum("mi,mij,mj->m", weights, G,
+                                                                  weights)
+        return weights, np.maximum(err2, 0.0)
 
     def _refit(self, support, xy, xx):
         """Least squares on the unit atoms in ``support``: (weights, squared residual)."""
