@@ -7,6 +7,15 @@ import numpy as np
 from .errors import ValidationError
 
 
+def segment_fractions(pieces) -> np.ndarray:
+    """``0/k, 1/k, ..., (k-1)/k`` for every ``k`` of ``pieces`` (ints >= 1), one after
+    the other: shape (sum(pieces),), where each segment's new points lie along it."""
+    pieces = np.asarray(pieces, dtype=int)
+    of_point = np.repeat(pieces, pieces)
+    first = np.repeat(np.cumsum(pieces) - pieces, pieces)
+    return (np.arange(of_point.size) - first) / of_point
+
+
 def densify(points, spacing: float) -> np.ndarray:
     """Points (m, 3) of a polyline with extra points so no gap exceeds ``spacing`` metres."""
     points = np.asarray(points, dtype=float)
@@ -14,7 +23,7 @@ def densify(points, spacing: float) -> np.ndarray:
         return points
     gaps = np.linalg.norm(np.diff(points, axis=0), axis=1)
     pieces = np.maximum(np.ceil(gaps / spacing).astype(int), 1)
-    u = np.concatenate([np.arange(k) / k for k in pieces])
+    u = segment_fractions(pieces)
     start = np.repeat(points[:-1], pieces, axis=0)
     step = np.repeat(np.diff(points, axis=0), pieces, axis=0)
     return np.vstack([start + u[:, None] * step, points[-1:]])

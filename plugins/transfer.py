@@ -285,13 +285,13 @@ def written_deviation(controller, platform, program: Path, target_path: Cartesia
     """Distance (n,) metres from each target point to the tool path of the program
     as written: read back, joints interpolated linearly between its points (joint
     moves), forward kinematics."""
-    from stx.core.deviation import path_deviation
+    from stx.core.deviation import path_deviation, segment_fractions
 
     written = controller.read(program)
     q = written.positions
     steps = np.abs(np.diff(q, axis=0)).max(axis=1) if len(q) > 1 else np.zeros(0)
     pieces = np.maximum(np.ceil(steps / 0.002).astype(int), 1)  # joint steps <= 2 mrad
-    u = np.concatenate([np.arange(k) / k for k in pieces]) if len(pieces) else np.zeros(0)
+    u = segment_fractions(pieces)
     dense = np.vstack([np.repeat(q[:-1], pieces, axis=0)
                        + u[:, None] * np.repeat(np.diff(q, axis=0), pieces, axis=0), q[-1:]])
     return path_deviation(target_path.positions, platform.tool_positions(dense))
