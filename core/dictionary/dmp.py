@@ -146,7 +146,10 @@ class DMP:
         s = np.asarray(s, dtype=float)
         psi = self.kernels(s)                                    # (..., N)
         offset = s[..., None] - self.centers                     # (..., N)
-        local = psi @ self.weights_ + (psi * offset) @ self.slopes_
+        # einsum, not a BLAS product: a multi-threaded BLAS call leaves its threads spinning,
+        # and on a busy machine they slow the Runge-Kutta loop that follows several times over
+        local = np.einsum("...n,nd->...d", psi, self.weights_) \
+            + np.einsum("...n,nd->...d", psi * offset, self.slopes_)
         return local / np.maximum(psi.sum(axis=-1, keepdims=True), 1e-300) * s[..., None]
 
     def _amplitude(self, displacement, extent):
@@ -285,7 +288,7 @@ class DMP:
         # the forcing term depends on time alone: A_new f(s(t)) at the start, middle and
         # end of every step, all at once, shape (steps, d) each
         first = grid_t[:-1]
-        push = [self.forcing(self.phase(time, tau)) @ drive.T
+        push = [np.einsum("md,ed->me", self.forcing(self.phase(time, tau)), drive)
                 for time in (first, first + h / 2, first + h)]
 
         def derivative(drive_f, x, v):
