@@ -101,13 +101,14 @@ def select_job_points(t, q, tolerance: float = DEFAULT_TOLERANCE) -> np.ndarray:
         while i + 2 * step < n and fits(i, i + 2 * step):   # gallop, then bisect
             step *= 2
         lo, hi = i + step, min(i + 2 * step, n - 1)
+        hi_fails = i + 2 * step < n     # the gallop stopped because hi does not fit
         while hi - lo > 1:
             mid = (lo + hi) // 2
             if fits(i, mid):
                 lo = mid
             else:
-                hi = mid
-        j = hi if fits(i, hi) else lo
+                hi, hi_fails = mid, True
+        j = lo if hi_fails or not fits(i, hi) else hi
         kept.append(j)
         i = j
     return np.asarray(kept)
