@@ -67,6 +67,8 @@ class SparseCoder:
         # least squares on any subset of the atoms is then solved without truncating a
         # singular value, so a subset's residual is never below the residual on all atoms
         self.well_posed = bool(np.linalg.cond(self.gram) < WELL_POSED_CONDITION)
+        # the least-squares fit on every atom, the same for every window: x -> weights
+        self._every_inverse = np.linalg.inv(self.gram) if self.well_posed else None
 
     def code(self, x, nnz: int | None = None, tol: float | None = None) -> np.ndarray:
         """Code one window ``x`` (n_features,); returns weights (n_atoms,) of ``atoms``."""
@@ -83,11 +85,10 @@ class SparseCoder:
             return codes
         xy = self.unit @ x
         if tol is not None and self.well_posed:
-            every = np.arange(K)
-            weights, err2 = self._refit(every, xy, xx)
+            weights = self._every_inverse @ xy
+            err2 = xx - 2 * weights @ xy + weights @ self.gram @ weights
             if err2 > allowed + ROUNDING * xx:   # no breakpoint can meet the tolerance
-                codes[every] = weights
-                return codes / self.norms
+                return weights / self.norms
         _, _, path = lars_path_gram(xy, self.gram, n_samples=x.size, method="lasso",
                                     max_iter=4 * K)
         supports = path[:, 1:].T != 0                       # (breakpoints, K)
@@ -101,7 +102,8 @@ class SparseCoder:
                 break
         else:
             if tol is not None:  # the path never met the tolerance: fit every atom
-                best = self._refit(np.arange(K), xy, xx)[0]
+                best = self._every_inverse @ xy if self.well_posed else \
+                    self._refit(np.arange(K), xy, xx)[0]
         return best / self.norms
 
     def _refits(self, supports, xy, xx):
