@@ -81,7 +81,7 @@ def arm_recording(platform, q, t, source, notes) -> Recording:
     """A Recording of the arm at joint vectors ``q`` (n, 9) rad and times ``t`` (n,) s."""
     frames = platform.fk_all(q)
     hand = frames[:, -1]
-    marks = platform.landmark_positions(q)
+    marks = platform.landmarks_of(frames)
     path = CartesianPath(t, hand[:, :3, 3], hand[:, :3, :3], frame="human", landmarks=marks)
     joints = JointTrajectory(t, q, platform.joint_names)
     notes = {**notes, "platform_parameters": dict(platform.parameters)}

@@ -132,7 +132,11 @@ class HumanArm(ChainPlatform):
         rwrist (CMU's rwrist bone is the distal forearm; its end is where the
         hand's dofs act, the point a Kinect reports as WRIST).
         """
-        frames = self.fk_all(q)
+        return self.landmarks_of(self.fk_all(q))
+
+    def landmarks_of(self, frames) -> dict:
+        """Shoulder, elbow and wrist (see :meth:`landmark_positions`) from frames
+        (..., dof + 1, 4, 4) that :meth:`fk_all` computed: dict of (..., 3), metres."""
         names = self.joint_names
         return {"shoulder": frames[..., names.index("rhumerus_rx"), :3, 3],
                 "elbow": frames[..., names.index("rradius_rx"), :3, 3],
