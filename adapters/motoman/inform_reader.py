@@ -32,6 +32,7 @@ from stx.core.errors import InputError
 from stx.core.trajectory import JointTrajectory
 
 POINT_LINE = re.compile(r"^(C|BC|EC|P|BP|EX)(\d+)=(.*)$")
+TARGET = re.compile(r"C\d+")
 MOTIONS = ("MOVJ", "MOVL", "MOVC", "MOVS")
 MAX_CALL_DEPTH = 16
 
@@ -230,6 +231,7 @@ class _Runner:
         self.vmax = platform.limits.velocity
         self.t, self.q, self.sources, self.jobs, self.kept = [], [], [], [], []
         self.library = {}     # job name -> InformJob (other jobs of files already read)
+        self._angles = {}     # job name -> {point index: joint angles (6,), rad}
 
     def _add(self, dt, q, where):
         if not self.q:
@@ -263,7 +265,7 @@ class _Runner:
                 self.kept.append(ins.text)
 
     def _move(self, job, ins, where):
-        target = next((a for a in ins.args if re.fullmatch(r"C\d+", a)), None)
+        target = next((a for a in ins.args if TARGET.fullmatch(a)), None)
         if target is None:
             raise InputError(f"{ins.keyword} needs a C point (position variables and other "
                              f"groups are not supported): {ins.text!r}", source=job.source,
@@ -272,7 +274,7 @@ class _Runner:
         if index not in job.points:
             raise InputError(f"{ins.keyword} to {target}, which the job does not define",
                              source=job.source, line=ins.line)
-        q = self.platform.pulses_to_angles(np.asarray(job.points[index]))
+        q = self._job_angles(job)[index]
         if not self.q:
             self._add(0.0, q, where)
             return
@@ -289,6 +291,14 @@ class _Runner:
                                    self.platform.tool_positions(self.q[-1]))
             dt = float(chord * 1000.0 / v)
         self._add(dt, q, where)
+
+    def _job_angles(self, job):
+        """Every robot point of ``job`` in radians, converted at once on first use."""
+        if job.name not in self._angles:
+            indices = list(job.points)
+            pulses = np.array([job.points[i] for i in indices], dtype=float).reshape(-1, 6)
+            self._angles[job.name] = dict(zip(indices, self.platform.pulses_to_angles(pulses)))
+        return self._angles[job.name]
 
     def _call(self, job, ins, stack):
         arg = ins.args[0] if ins.args else ""
