@@ -210,7 +210,7 @@ def test_dictionary_bases_and_their_dmps_agree():
     assert isinstance(d, MotionDictionary) and d.atoms.shape == d.components.shape
 
 
-def test_plain_rollouts_are_integrated_once_for_every_window_duration(monkeypatch):
+def test_plain_rollouts_are_integrated_once_per_window_duration(monkeypatch):
     from stx.core.dictionary.dmp import DMP
 
     d = MotionDictionary(small_dictionary().components, dmp=small_dictionary().dmp_settings)
@@ -220,13 +220,13 @@ def test_plain_rollouts_are_integrated_once_for_every_window_duration(monkeypatc
                         lambda self, *a, **k: calls.append(a) or real(self, *a, **k))
     u = np.linspace(0.0, 1.0, d.samples)
     short = d.rollouts(u, duration=0.3)
-    # the coder's atoms are exactly what a window of any length decodes to
-    np.testing.assert_array_equal(short.reshape(d.n_bases, -1), d.atoms)
-    np.testing.assert_array_equal(d.rollouts(u, duration=0.5), short)
+    np.testing.assert_array_equal(d.rollouts(u, duration=0.3), short)
     assert len(calls) == 1
-    # DMP time scaling: integrating for another duration gives the same shapes
-    integrated = real(d.dmp, None, None, 0.3)(u * 0.3).reshape(u.size, d.n_bases, 3)
-    np.testing.assert_allclose(integrated.transpose(1, 0, 2), short, rtol=0, atol=1e-12)
+    # kept, not changed: the same as integrating again
+    again = real(d.dmp, None, None, 0.3)(u * 0.3).reshape(u.size, d.n_bases, 3)
+    np.testing.assert_array_equal(again.transpose(1, 0, 2), short)
+    # DMP time scaling: another duration has the same shapes (to rounding)
+    np.testing.assert_allclose(d.rollouts(u, duration=0.5), short, rtol=0, atol=1e-12)
     turned = d.rollouts(u, transform=np.diag([1.0, -1.0, 1.0]), duration=0.3)
-    assert len(calls) == 2           # a transform is integrated anew
+    assert len(calls) == 3           # another duration and a transform are integrated anew
     np.testing.assert_allclose(turned[:, :, 1], -short[:, :, 1], atol=1e-12)

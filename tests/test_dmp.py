@@ -130,3 +130,17 @@ def test_bad_demonstrations_are_refused():
         DMP(5).rollout()
     with pytest.raises(InputError, match="scaling"):
         DMP(5, scaling="bogus")
+
+
+def test_forcing_of_many_phases_is_that_of_each_phase_alone():
+    t, y = reach()
+    dmp = DMP(30).fit(t, y)
+    s = dmp.phase(np.linspace(0.0, 2.0, 257), 2.0)
+    one_by_one = np.array([dmp.forcing(np.array([v]))[0] for v in s])
+    # the same products sample by sample (on numpy's stacked matmul: bit for bit)
+    np.testing.assert_allclose(dmp.forcing(s), one_by_one, rtol=1e-14, atol=0)
+    # eq. 3.37 with the local models, written out
+    psi = np.exp(-((s[:, None] - dmp.centers) ** 2) / (2 * dmp.sigmas ** 2))
+    local = psi @ dmp.weights_ + (psi * (s[:, None] - dmp.centers)) @ dmp.slopes_
+    np.testing.assert_allclose(dmp.forcing(s), local / psi.sum(1, keepdims=True) * s[:, None],
+                               rtol=1e-10)

@@ -146,10 +146,11 @@ class DMP:
         s = np.asarray(s, dtype=float)
         psi = self.kernels(s)                                    # (..., N)
         offset = s[..., None] - self.centers                     # (..., N)
-        # einsum, not a BLAS product: a multi-threaded BLAS call leaves its threads spinning,
-        # and on a busy machine they slow the Runge-Kutta loop that follows several times over
-        local = np.einsum("...n,nd->...d", psi, self.weights_) \
-            + np.einsum("...n,nd->...d", psi * offset, self.slopes_)
+        # one vector-matrix product per sample (stacked): the same arithmetic, bit for bit,
+        # as one sample at a time; and no multi-threaded BLAS call, whose spinning threads
+        # slow the Runge-Kutta loop after it several times over on a busy machine
+        local = np.matmul(psi[..., None, :], self.weights_)[..., 0, :] \
+            + np.matmul((psi * offset)[..., None, :], self.slopes_)[..., 0, :]
         return local / np.maximum(psi.sum(axis=-1, keepdims=True), 1e-300) * s[..., None]
 
     def _amplitude(self, displacement, extent):
@@ -288,7 +289,7 @@ class DMP:
         # the forcing term depends on time alone: A_new f(s(t)) at the start, middle and
         # end of every step, all at once, shape (steps, d) each
         first = grid_t[:-1]
-        push = [np.einsum("md,ed->me", self.forcing(self.phase(time, tau)), drive)
+        push = [np.matmul(drive, self.forcing(self.phase(time, tau))[:, :, None])[:, :, 0]
                 for time in (first, first + h / 2, first + h)]
 
         def derivative(drive_f, x, v):

@@ -82,6 +82,7 @@ class MotionDictionary:
         self.dmp_settings = {**DEFAULT_DMP, **(dmp or {})}
         self.arrays = {k: np.asarray(v) for k, v in (arrays or {}).items()}
         self.stats = dict(stats or {})
+        self._plain_rollouts: dict = {}     # duration (s) -> the untransformed rollout spline
 
     # -- identity -------------------------------------------------------------------
     @property
@@ -130,29 +131,25 @@ class MotionDictionary:
         map (a new goal's similarity); ``duration`` is the window's length
         in seconds (DMP time scaling; the shapes do not depend on it).
 
-        Without a transform every duration gets the same rollout, integrated
-        once in normalised time (duration 1): the one :attr:`atoms` samples,
-        so what a window is coded against is exactly what it decodes to.
+        Without a transform the rollout of each duration is integrated once
+        and kept (coding and decoding ask for the same ones).
         """
         K = self.n_bases
         if transform is None:
-            spline, scale = self._plain_rollout, 1.0
+            key = float(duration)
+            if key not in self._plain_rollouts:
+                self._plain_rollouts[key] = self.dmp.rollout_function(None, None, duration)
+            spline = self._plain_rollouts[key]
         else:
             M = np.kron(np.eye(K), np.asarray(transform, float))
             spline = self.dmp.rollout_function(M @ self.dmp.start_, M @ self.dmp.goal_,
                                                duration, M)
-            scale = float(duration)
 
         def bases_at(u):
             u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
-            return spline(u * scale).reshape(u.size, K, 3).transpose(1, 0, 2)
+            return spline(u * duration).reshape(u.size, K, 3).transpose(1, 0, 2)
 
         return bases_at
-
-    @cached_property
-    def _plain_rollout(self):
-        """The untransformed rollout of every basis DMP on [0, 1] (a spline of 3K values)."""
-        return self.dmp.rollout_function(None, None, 1.0)
 
     def rollouts(self, fractions, transform=None, duration=1.0) -> np.ndarray:
         """The bases' DMP rollouts at ``fractions`` (m,) of the window, shape (K, m, 3)."""
