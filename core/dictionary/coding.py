@@ -10,6 +10,9 @@ removes its shrinkage). The budget picks the breakpoint:
 * ``tol=e``: the first breakpoint whose window error is at most ``e``
   (RMS over the window's samples of the 3-D distance, metres). When no
   breakpoint is that good, the least-squares fit on every atom is used.
+  Every support on the path is a subset of all atoms, so no refit is
+  better than the fit on every atom: when that fit misses the tolerance
+  (by more than rounding), the path is not followed at all.
 
 Codes are returned in units of the given atoms (not of the normalised ones).
 """
@@ -19,6 +22,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
+
+#: condition number of the atoms' Gram matrix below which the shortcut of :meth:`SparseCoder.code`
+#: is taken (least squares then never drops a direction; learned dictionaries are near 1.4)
+WELL_POSED_CONDITION = 1e6
+#: relative rounding error of a squared residual ``x.x - 2 w.b + w.G.w`` (a bound, generously)
+ROUNDING = 1e-9
 
 
 def _check(X, atoms):
@@ -55,6 +64,11 @@ class SparseCoder:
         self.unit = atoms / norms[:, None]
         self.gram = self.unit @ self.unit.T
         self.samples = atoms.shape[1] // 3
+        # least squares on any subset of the atoms is then solved without truncating a
+        # singular value, so a subset's residual is never below the residual on all atoms
+        self.well_posed = bool(np.linalg.cond(self.gram) < WELL_POSED_CONDITION)
+        # the least-squares fit on every atom, the same for every window: x -> weights
+        self._every_inverse = np.linalg.inv(self.gram) if self.well_posed else None
 
     def code(self, x, nnz: int | None = None, tol: float | None = None) -> np.ndarray:
         """Code one window ``x`` (n_features,); returns weights (n_atoms,) of ``atoms``."""
@@ -70,23 +84,49 @@ class SparseCoder:
         if xx <= allowed or nnz == 0 or xx == 0.0:
             return codes
         xy = self.unit @ x
+        if tol is not None and self.well_posed:
+            weights = self._every_inverse @ xy
+            err2 = xx - 2 * weights @ xy + weights @ self.gram @ weights
+            if err2 > allowed + ROUNDING * xx:   # no breakpoint can meet the tolerance
+                return weights / self.norms
         _, _, path = lars_path_gram(xy, self.gram, n_samples=x.size, method="lasso",
                                     max_iter=4 * K)
-        best = (np.zeros(0, dtype=int), np.zeros(0))
-        for j in range(1, path.shape[1]):
-            support = np.flatnonzero(path[:, j])
-            if nnz is not None and support.size > nnz:
+        supports = path[:, 1:].T != 0                       # (breakpoints, K)
+        weights, err2 = self._refits(supports, xy, xx)
+        best = np.zeros(K)
+        for j, support in enumerate(supports):
+            if nnz is not None and support.sum() > nnz:
                 break
-            weights, err2 = self._refit(support, xy, xx)
-            best = (support, weights)
-            if err2 <= allowed:
+            best = weights[j]
+            if err2[j] <= allowed:
                 break
         else:
             if tol is not None:  # the path never met the tolerance: fit every atom
-                support = np.arange(K)
-                best = (support, self._refit(support, xy, xx)[0])
-        codes[best[0]] = best[1]
-        return codes / self.norms
+                best = self._every_inverse @ xy if self.well_posed else \
+                    self._refit(np.arange(K), xy, xx)[0]
+        return best / self.norms
+
+    def _refits(self, supports, xy, xx):
+        """Least squares on the unit atoms of each support (m, K) bool at once:
+        weights (m, K), zero off the support, and squared residuals (m,)."""
+        if not self.well_posed:
+            weights = np.zeros(supports.shape)
+            err2 = np.zeros(len(supports))
+            for j, support in enumerate(supports):
+                index = np.flatnonzero(support)
+                weights[j, index], err2[j] = self._refit(index, xy, xx)
+            return weights, err2
+        # each support's Gram block, padded to K x K with the identity off the support
+        # (whose right-hand side is 0): one batched solve, the same solution on the support
+        both = supports[:, :, None] & supports[:, None, :]
+        G = np.where(both, self.gram, 0.0)
+        diagonal = np.arange(supports.shape[1])
+        G[:, diagonal, diagonal] = np.where(supports, self.gram[diagonal, diagonal], 1.0)
+        b = np.where(supports, xy, 0.0)
+        weights = np.linalg.solve(G, b[:, :, None])[:, :, 0]
+        err2 = xx - 2 * np.sum(weights * b, axis=1) + np.einsum("mi,mij,mj->m", weights, G,
+                                                                  weights)
+        return weights, np.maximum(err2, 0.0)
 
     def _refit(self, support, xy, xx):
         """Least squares on the unit atoms in ``support``: (weights, squared residual)."""
