@@ -10,14 +10,20 @@ is exactly Ruckig's plan within each cycle (its phases are kept).
 Before a cycle's step is taken, a look-ahead checks that from the new state
 the hardest jerk-limited braking the path ahead allows (deceleration and
 jerk that :func:`.constraints.stage_capability` guarantees under the
-profile) stays under the profile and can stop before the end; otherwise the
-cycle steers with no more jerk than that braking assumes, and if that is not
-safe either, it brakes. Once the profile's deceleration is reached, braking at
+profile) stays under the profile and can stop before the end; the stop it
+models ends at rest with the acceleration back at zero (unwound at the jerk
+the stage has now), so the loop never decelerates so hard that the path
+speed would turn negative. Otherwise the cycle steers with no more jerk than
+that braking assumes, and if that is not safe either, it brakes. Once the profile's deceleration is reached, braking at
 least that hard keeps the motion under the profile, because the profile was
 computed with a fraction (``Margins.profile``) of the deceleration the stage
 may use. Near the end of a piece (or when it is stuck at rest) one Ruckig
 position-control trajectory to the end at rest finishes the piece once it
 fits (:mod:`.finish`); a straight or short piece may be one such trajectory.
+
+The loop keeps a checkpoint of its state every CHECKPOINT_CYCLES cycles: when
+the retimer slows the profile down after a failed check, the loop resumes
+from the last checkpoint whose next moves cannot see the change.
 """
 
 from __future__ import annotations
