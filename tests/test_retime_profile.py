@@ -145,3 +145,60 @@ def test_one_cycle_at_the_stage_jerk_bound_keeps_every_joint_within_its_jerk_lim
     # within 0.5 % of the stage's bound (itself 95 % of the joint limit, which absorbs
     # the rest); leaving out the growth within the cycle, it is 4.4 % over
     assert 0.5 < worst <= 1.005
+
+
+def test_a_repaired_profile_resumes_the_loop_before_the_change_and_keeps_what_came_first(
+        monkeypatch):
+    """After the profile is slowed from some point on, the loop restarts from a
+    checkpoint before it: the motion up to there is the earlier one, piece for
+    piece; the rest is what a run from rest would do, within 1 %, and passes the check."""
+    from stx.core import JointLimits
+    from stx.core.retiming import retimer
+    from stx.core.retiming.check import check_motion
+    from stx.core.retiming.constraints import Margins, ScaledLimits
+    from stx.core.retiming.path import WaypointPath
+    from stx.core.retiming import tracker
+    from stx.core.retiming.tracker import track
+
+    rng = np.random.default_rng(7)
+    q = np.cumsum(rng.normal(scale=0.2, size=(60, 3)), axis=0)
+    q = q / np.abs(q).max(axis=0) * 1.5
+    limits = JointLimits(["a", "b", "c"], [-2] * 3, [2] * 3, [1.0, 1.5, 2.0], [3.0, 4.0, 5.0],
+                         [30.0, 40.0, 50.0])
+    path = WaypointPath(q, limits.lower, limits.upper)
+    assert len(path.stops) == 2  # one piece
+    s = retimer.piece_grid(path, 0, len(path.knots) - 1)
+    scaled = ScaledLimits.of(limits.velocity, limits.acceleration, limits.jerk, Margins())
+    profile, capability = retimer.speed_profile(path, s, scaled)
+    earlier = track(path, s, profile.x, capability, scaled, retimer.CYCLE)
+    assert len(earlier.checkpoints) > 3
+
+    changed = 0.6 * path.length
+    cap = np.where(s >= changed, 0.5 * profile.x, np.inf)
+    slower, slower_capability = retimer.speed_profile(path, s, scaled, cap)
+    first = retimer._first_change(s, (profile.x, *capability), (slower.x, *slower_capability))
+    assert 0.3 * path.length < first <= changed
+    steps = []
+
+    def counted(*args):
+        steps[-1] += 1
+        return original(*args)
+
+    original = tracker._step
+    monkeypatch.setattr(tracker, "_step", counted)
+    steps.append(0)
+    resumed = track(path, s, slower.x, slower_capability, scaled, retimer.CYCLE,
+                    resume=(earlier, first))
+    steps.append(0)
+    fresh = track(path, s, slower.x, slower_capability, scaled, retimer.CYCLE)
+    assert steps[0] < 0.7 * steps[1]               # the kept part is not computed again
+
+    m = min(len(resumed.t0), len(earlier.t0))
+    same = np.logical_and.reduce([getattr(resumed, name)[:m] == getattr(earlier, name)[:m]
+                                  for name in ("t0", "s0", "v0", "a0", "u")])
+    kept = int(np.argmin(same)) if not same.all() else m
+    assert kept > 0.3 * len(earlier.t0)            # a good part of the motion is kept ...
+    assert resumed.s0[kept - 1] < first            # ... and all of it before the change
+    assert resumed.duration > earlier.duration
+    assert resumed.duration == pytest.approx(fresh.duration, rel=0.01)
+    assert check_motion(path, resumed, limits).ok
