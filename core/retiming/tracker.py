@@ -14,10 +14,10 @@ profile) stays under the profile and can stop before the end; the stop it
 models ends at rest with the acceleration back at zero (unwound at the jerk
 the stage has now), so the loop never decelerates so hard that the path
 speed would turn negative. Otherwise the cycle steers with no more jerk than
-that braking assumes, and if that is not safe either, it brakes. Once the profile's deceleration is reached, braking at
-least that hard keeps the motion under the profile, because the profile was
-computed with a fraction (``Margins.profile``) of the deceleration the stage
-may use. Near the end of a piece (or when it is stuck at rest) one Ruckig
+that braking assumes, and if that is not safe either, it brakes. Once the
+profile's deceleration is reached, braking at least that hard keeps the
+motion under the profile, because the profile was computed with a fraction
+(``Margins.profile``) of the deceleration the stage may use. Near the end of a piece (or when it is stuck at rest) one Ruckig
 position-control trajectory to the end at rest finishes the piece once it
 fits (:mod:`.finish`); a straight or short piece may be one such trajectory.
 
@@ -208,15 +208,15 @@ class _Loop:
             pieces = finisher.whole(hi, lo, bounds.brake_jerk(lo, 0.0))
             if pieces is not None:
                 return PathTiming(*zip(*pieces[0]), pieces[1])
-            first, kept, s, v, a = 0, 0, start, 0.0, 0.0
+            first, s, v, a = 0, start, 0.0, 0.0
             t0, s0, v0, a0, uu = [], [], [], [], []
-        else:
+            checkpoints = []
+        else:  # the earlier motion up to the checkpoint, then on from its state
             first, kept, s, v, a = restart
             earlier = resume[0]
             t0, s0, v0, a0, uu = (getattr(earlier, name)[:kept].tolist()
                                   for name in ("t0", "s0", "v0", "a0", "u"))
-        checkpoints = [] if restart is None else \
-            [c for c in resume[0].checkpoints if c[0] <= first]
+            checkpoints = [c for c in earlier.checkpoints if c[0] <= first]
         cursor, last_s, resting = 0, -math.inf, 0
         for n in range(first, int((SLOWEST * profile.t[-1] + 10.0) / dt)):
             if n % CHECKPOINT_CYCLES == 0 and (not checkpoints or checkpoints[-1][0] < n):
