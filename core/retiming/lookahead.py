@@ -152,7 +152,10 @@ def braking_stays_under(profile: SpeedLookup, cursor: int, s, v, a, decel, jerk,
 
 
 def stop_phases(v, a, decel, jerk, unwind):
-    """A jerk-limited stop from (v rad/s, a rad/s^2): ``((t1, -jerk), (t2, 0), (t3, unwind))`` or None.
+    """A jerk-limited stop from (v rad/s, a rad/s^2) of the path parameter.
+
+    Returns ``((t1, -jerk), (t2, 0.0), (t3, unwind))`` (durations in s, jerks in
+    rad/s^3), or None.
 
     Phase 1 ramps the acceleration down to ``-d`` at ``jerk``, phase 2 holds
     ``-d``, phase 3 ramps it back to zero at ``unwind`` as the speed reaches
