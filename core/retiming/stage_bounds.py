@@ -137,11 +137,11 @@ class StageBounds:
                 # 3 d2 v a by 3 d2 v u dt: both act like a larger tangent
                 eff = ad + sweep * ad2
                 used = g * a + c
-                budget = jj - growth * (ad2 * (a if a > 0 else -a) + 2.0 * abs(c3x6) * vv)
-                room = (budget - (used if used > 0 else -used)) / eff
+                cycle_jerk = jj - growth * (ad2 * (a if a > 0 else -a) + 2.0 * abs(c3x6) * vv)
+                room = (cycle_jerk - (used if used > 0 else -used)) / eff
                 if room < jerk:
                     jerk = room
-                rows.append((eff, g, c, budget))
+                rows.append((eff, g, c, cycle_jerk))
             if g > 1e-12 or g < -1e-12:
                 budget = jj - ad * floor
                 if g > 0:
