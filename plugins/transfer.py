@@ -215,13 +215,13 @@ class Transfer:
         elif goal is not None:
             raise InputError("--goal needs the dictionary path (it moves the skill with DMPs); "
                              "drop --direct")
-        offset = chain_report.chain.tool_offset
+        # the source's hand frame as the target's tool frame (R T(R_i) offset = T(R_i offset)),
+        # so the fit below and the IK see the same orientations
+        if path.orientations is not None:
+            path = path.replace(orientations=path.orientations @ chain_report.chain.tool_offset)
 
         def registered(transform: Sim3) -> CartesianPath:
-            moved = path.transformed(transform, dst_platform.name)
-            if moved.orientations is None:
-                return moved
-            return moved.replace(orientations=moved.orientations @ offset)
+            return path.transformed(transform, dst_platform.name)
 
         target_path = registered(source2target)
         try:

@@ -123,3 +123,29 @@ def test_fit_workspace_leaves_a_fitting_path_alone():
 def test_fit_workspace_reports_an_impossible_margin():
     with pytest.raises(UnreachableError, match="no scale and shift"):
         fit_workspace(ROBOT, big_circle(200), Sim3(1.0, np.eye(3), [2.0, 0, 0]), margin=0.5)
+
+
+def test_fit_workspace_asks_the_ik_where_the_field_cannot_see_the_wrist_limits():
+    # A semicircle 0.5 m up, close to the S axis: every wrist centre lies inside the
+    # workspace, but holding the tool straight down there bends B past its limit.
+    t = np.linspace(0, 2, 101)
+    high = CartesianPath(t, np.column_stack([0.15 + 0.05 * np.cos(np.pi * t),
+                                             0.05 * np.sin(np.pi * t), np.full(101, 0.5)]))
+    registration = Sim3(1.0, np.eye(3), np.zeros(3))
+    first = reach_report(ROBOT, solve_path(ROBOT, high, "fixed"))
+    assert first.unreachable == first.beyond_limits == 101
+    down = np.broadcast_to(tool_down_rotation(ROBOT), (101, 3, 3))
+    pts = GEOM.wrist_centres(high.positions, down)
+    assert signed_distance(GEOM, pts, False).max() < -0.01            # the field sees no problem
+    # one round of the field's fit (no margin growth) leaves them beyond the limits;
+    # the IK's own verdict finishes the fit
+    adjusted, fit = fit_workspace(ROBOT, high, registration, orientation="fixed", rounds=1)
+    moved = high.transformed(adjusted, "motoman")
+    assert solve_path(ROBOT, moved, "fixed").ok and fit.after.unreachable == 0
+    assert fit.before.beyond_limits == 101
+    # the report still describes the applied similarity exactly
+    np.testing.assert_allclose(adjusted.rotation, np.eye(3))
+    assert 0 < fit.scale_factor <= 1 and adjusted.scale == pytest.approx(fit.scale_factor)
+    expected = fit.scale_factor * (high.positions - fit.centroid) + fit.centroid + fit.shift
+    np.testing.assert_allclose(moved.positions, expected, atol=1e-12)
+    assert "beyond" in fit.message()

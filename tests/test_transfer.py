@@ -201,3 +201,14 @@ def test_fit_workspace_on_baxter_shrinks_and_shifts_until_the_ik_reaches_every_f
     from stx.core.deviation import path_deviation
 
     assert path_deviation(target, tool).max() < 3e-3
+
+
+def test_fit_workspace_sees_the_tool_orientations_the_ik_is_asked_for(home, tmp_path, shared_data):
+    """07_05 (walking, its hand frame as the tool's): the fit checked the hand frame
+    without the chain's tool offset, and the IK that followed, with it, still found
+    a frame 1.7 mm out of reach."""
+    clip = shared_data / "cmu" / "07_05.amc"
+    out = tmp_path / "WALK.JBI"
+    report = transfer(home, clip, "--to", "motoman", "--direct", "--fit-workspace", "-o", out)
+    assert report["orientation"] == "source" and report["fit_workspace"]["after"]["unreachable"] == 0
+    assert run("verify", out, "--to", "motoman").exit_code == 0

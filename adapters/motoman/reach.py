@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from stx.core.errors import UnreachableError
+from stx.core.fitting import Reach, fit_by_ik, workspace_centre
 from stx.core.path import CartesianPath
 from stx.core.sim3 import Sim3
 
@@ -134,8 +135,16 @@ class FitReport:
         dx, dy, dz = self.shift * 1000
         return (f"fitted the path into the workspace: scaled by {self.scale_factor:.4f} about its "
                 f"centroid and shifted by ({dx:.1f}, {dy:.1f}, {dz:.1f}) mm "
-                f"({self.before.unreachable} points were out of reach, worst "
-                f"{self.before.worst_distance * 1000:.1f} mm; margin {self.margin * 1000:.0f} mm)")
+                f"({self._before()}; margin {self.margin * 1000:.0f} mm)")
+
+    def _before(self) -> str:
+        outside = self.before.unreachable - self.before.beyond_limits
+        parts = [f"{outside} points were out of reach, worst "
+                 f"{self.before.worst_distance * 1000:.1f} mm"] if outside else []
+        if self.before.beyond_limits:
+            parts.append(f"{self.before.beyond_limits} needed a joint beyond its limits for the "
+                         f"{self.before.orientation} orientation")
+        return ", ".join(parts)
 
     def to_dict(self) -> dict:
         return {"scale_factor": self.scale_factor, "shift": self.shift.tolist(),
@@ -240,6 +249,7 @@ def fit_workspace(platform, path, transform: Sim3, orientation: str = "free",
     else:
         rotations = target_rotations(platform, registered, orientation, fixed_rotation)
         offsets = geom.l6 * np.asarray(rotations)[:, :, 2]
+    attempts = []
     for _ in range(rounds):
         alpha, delta, centroid = _fit(geom, base, offsets, free, margin)
         adjusted = Sim3(alpha * transform.scale, transform.rotation,
@@ -249,7 +259,43 @@ def fit_workspace(platform, path, transform: Sim3, orientation: str = "free",
         if result.ok:
             return adjusted, FitReport(alpha, delta, centroid, margin, adjusted, before,
                                        reach_report(platform, result))
+        attempts.append((adjusted, margin))
         margin = margin * 1.5 + 0.005
-    after = reach_report(platform, result)
-    raise UnreachableError(f"--fit-workspace: after scaling by {alpha:.4f} and shifting, "
-                           f"{after.unreachable} of {after.frames} points are still out of reach")
+    # the field knows where the wrist centre reaches, not whether the orientation asked
+    # for there is within the wrist's limits: the IK's verdict decides from each attempt
+    fitted = _refine_by_ik(platform, path, attempts, orientation, fixed_rotation)
+    if fitted is None:
+        after = reach_report(platform, result)
+        raise UnreachableError(f"--fit-workspace: no scale and shift found that the arm reaches; "
+                               f"after scaling by {alpha:.4f} and shifting, {after.message()}")
+    adjusted, margin, result = fitted
+    alpha = adjusted.scale / transform.scale
+    centroid = base.mean(axis=0)
+    # adjusted(x) = alpha (T(x) - centroid) + centroid + shift, as every FitReport
+    shift = adjusted.translation - alpha * transform.translation - (1 - alpha) * centroid
+    return adjusted, FitReport(alpha, shift, centroid, margin, adjusted, before,
+                               reach_report(platform, result))
+
+
+def _refine_by_ik(platform, path, attempts, orientation, fixed_rotation):
+    """The largest of the field's fits (``attempts``: (Sim3, margin) pairs) shrunk and
+    shifted further until the IK serves every frame (:func:`stx.core.fitting.fit_by_ik`):
+    ``(Sim3, margin, IKResult)``, or None if none can be."""
+    def solve(moved) -> Reach:
+        result = solve_path(platform, moved, orientation, fixed_rotation)
+        return Reach(len(moved), int((~result.valid).sum()), 0.0)
+
+    registered = lambda sim: path.transformed(sim, platform.name)  # noqa: E731
+    centre = workspace_centre(platform)
+    best = None
+    for start, margin in attempts:
+        try:
+            sim, _ = fit_by_ik(solve, registered, start, centre, platform.name)
+        except UnreachableError:
+            continue
+        if best is None or sim.scale > best[0].scale:
+            best = (sim, margin)
+    if best is None:
+        return None
+    result = solve_path(platform, registered(best[0]), orientation, fixed_rotation)
+    return best[0], best[1], result

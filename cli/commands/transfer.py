@@ -95,8 +95,11 @@ def command(clip, source, target, output, asf, fps, raw, direct, goal, via, orie
     click.echo(f"{report['source'] or 'demonstration'}: {report['from']} -> {report['to']} via "
                f"{' -> '.join(report['path'])} ({report['method']}, orientation "
                f"{report['orientation']})")
-    click.echo(f"  frames {report['frames']}, reachable {100 * report['reachable_fraction']:.1f} %"
-               f" (worst {1000 * report['worst_distance']:.1f} mm outside)")
+    # after --fit-workspace the job reaches every frame; the figures are the registered path's
+    registered = " as registered" if "fit_workspace" in report else ""
+    click.echo(f"  frames {report['frames']}, reachable{registered} "
+               f"{100 * report['reachable_fraction']:.1f} % (worst "
+               f"{1000 * report['worst_distance']:.1f} mm outside)")
     if "fit_workspace" in report:
         click.echo(f"  {report['fit_workspace'].get('message', '')}")
     click.echo(f"  duration {report['duration']:.2f} s, time scale {report['time_scale']:.2f}")

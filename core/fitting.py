@@ -1,0 +1,173 @@
+"""Shrink and shift a registered path until a robot's IK reaches every frame of it.
+
+The search behind ``--fit-workspace`` that needs nothing but the IK's
+verdict, which is exact about what the arm reaches with the orientation
+asked for: the registered path is shrunk about its centroid by
+``alpha <= 1`` and its centroid moved a fraction ``lam`` of the way towards
+a ``centre`` of the workspace; for each ``lam`` in :data:`SHIFTS` a
+bisection finds the largest ``alpha`` at which the IK reaches every frame,
+and the largest ``alpha`` wins (then the smallest shift). Only the
+registration's scale and translation change, never its rotation.
+
+Used by :mod:`stx.plugins.fit` for any controller, and by an adapter whose
+own fit (the HP3JC's distance field) cannot see every limit.
+
+Units: metres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .errors import UnreachableError
+from .path import CartesianPath
+from .sim3 import Sim3
+
+#: Fractions of the way from the path's centroid to the workspace centre tried.
+SHIFTS = (0.0, 0.25, 0.5, 0.75, 1.0)
+#: Bisection steps on the shrink factor (its resolution is 2**-STEPS).
+STEPS = 8
+#: The search runs the IK on about this many frames of the path.
+SEARCH_FRAMES = 120
+#: Potential trajectories (x 50 samples) that locate the workspace centre.
+CENTRE_TRAJECTORIES = 500
+
+
+@dataclass(frozen=True)
+class Reach:
+    """How much of a path the IK reached: ``frames``, ``unreachable``, ``worst_distance`` (m)."""
+
+    frames: int
+    unreachable: int
+    worst_distance: float
+
+    @property
+    def reachable_fraction(self) -> float:
+        return 1.0 - self.unreachable / self.frames if self.frames else 1.0
+
+    @property
+    def ok(self) -> bool:
+        return self.unreachable == 0
+
+    def to_dict(self) -> dict:
+        return {"frames": self.frames, "unreachable": self.unreachable,
+                "reachable_fraction": self.reachable_fraction,
+                "worst_distance": self.worst_distance}
+
+
+@dataclass(frozen=True, eq=False)
+class IKFit:
+    """What :func:`fit_by_ik` did: the path was scaled by ``scale_factor`` about
+    ``centroid`` and moved by ``shift`` (m); ``transform`` is the adjusted
+    source-to-robot similarity."""
+
+    scale_factor: float
+    shift: np.ndarray
+    centroid: np.ndarray
+    transform: Sim3
+    before: Reach
+    after: Reach
+
+    def message(self) -> str:
+        dx, dy, dz = self.shift * 1000
+        return (f"fitted the path into the workspace: scaled by {self.scale_factor:.4f} about its "
+                f"centroid and shifted by ({dx:.1f}, {dy:.1f}, {dz:.1f}) mm "
+                f"({self.before.unreachable} points were out of reach, worst "
+                f"{self.before.worst_distance * 1000:.1f} mm)")
+
+    def to_dict(self) -> dict:
+        return {"scale_factor": self.scale_factor, "shift": self.shift.tolist(),
+                "centroid": self.centroid.tolist(), "transform": self.transform.to_dict(),
+                "before": self.before.to_dict(), "after": self.after.to_dict(),
+                "method": "ik bisection"}
+
+
+def every_kth(path: CartesianPath, k: int) -> CartesianPath:
+    """Every ``k``-th frame of ``path`` (orientations and landmarks kept)."""
+    return CartesianPath(path.t[::k], path.positions[::k],
+                         None if path.orientations is None else path.orientations[::k],
+                         path.frame, {name: v[::k] for name, v in path.landmarks.items()})
+
+
+def adjusted(transform: Sim3, alpha: float, centroid, shift) -> Sim3:
+    """``x -> alpha (T(x) - centroid) + centroid + shift`` as one similarity."""
+    centroid = np.asarray(centroid, dtype=float)
+    return Sim3(alpha * transform.scale, transform.rotation,
+                alpha * transform.translation + (1 - alpha) * centroid + np.asarray(shift))
+
+
+def workspace_centre(platform) -> np.ndarray:
+    """Mean tool point (3,) metres of ``platform``'s potential trajectories (seeded)."""
+    cloud = platform.potential_trajectories(CENTRE_TRAJECTORIES, 50, seed=0)
+    return cloud.reshape(-1, 3).mean(axis=0)
+
+
+def fit_by_ik(solve: Callable[[CartesianPath], Reach],
+              registered: Callable[[Sim3], CartesianPath], transform: Sim3, centre,
+              name: str = "the robot") -> tuple[Sim3, IKFit]:
+    """``(adjusted Sim3, IKFit)`` such that ``solve`` reaches every frame of ``registered(T)``.
+
+    Parameters
+    ----------
+    solve : callable
+        ``solve(path)`` runs the IK on a CartesianPath (metres, robot base
+        frame) and returns a :class:`Reach`.
+    registered : callable
+        Maps a source-to-robot Sim3 to the path in the robot's frame.
+    transform : Sim3
+        The registration to adjust.
+    centre : array (3,)
+        A point deep in the workspace (metres) the path may be moved towards.
+    name : str
+        The robot, for the error message.
+
+    Raises UnreachableError if even the smallest path at ``centre`` is out of reach.
+    """
+    def reach(sim, every: int = 1, path=None) -> Reach:
+        path = registered(sim) if path is None else path
+        return solve(every_kth(path, every) if every > 1 else path)
+
+    as_registered = registered(transform)
+    before = reach(transform, path=as_registered)
+    # the search looks at a subsample (IK of out-of-reach frames is the slow
+    # case); the result is checked on every frame and shrunk further if needed
+    every = max(1, len(as_registered) // SEARCH_FRAMES)
+    centroid = as_registered.positions.mean(axis=0)
+    towards = np.asarray(centre, dtype=float) - centroid
+    candidates = []  # (alpha, lam, shift): the largest alpha each shift allows on the subsample
+    for lam in SHIFTS:
+        shift = lam * towards
+        lo, hi = 0.0, 1.0
+        if reach(adjusted(transform, hi, centroid, shift), every).ok:
+            lo = hi
+        else:
+            if not reach(adjusted(transform, 2.0 ** -STEPS, centroid, shift), every).ok:
+                continue
+            lo = 2.0 ** -STEPS
+            for _ in range(STEPS):
+                mid = 0.5 * (lo + hi)
+                if reach(adjusted(transform, mid, centroid, shift), every).ok:
+                    lo = mid
+                else:
+                    hi = mid
+        candidates.append((lo, lam, shift))
+        if lo == 1.0:
+            break
+    if not candidates:
+        raise UnreachableError(f"the path does not fit {name}'s workspace even shrunk "
+                               f"{2 ** STEPS} times at its centre")
+    # largest alpha first, then the smallest shift; each is checked on every frame and
+    # shrunk a little further while frames between the subsample's stay out of reach
+    for alpha, _, shift in sorted(candidates, key=lambda c: (-c[0], c[1])):
+        for _ in range(STEPS):
+            sim = adjusted(transform, alpha, centroid, shift)
+            after = reach(sim)
+            if after.ok:
+                return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim, before,
+                                  after)
+            alpha *= 1.0 - 2.0 ** -STEPS * 4
+    raise UnreachableError(f"the path does not fit {name}'s workspace: "
+                           f"{after.unreachable} of {after.frames} points stay out of reach")
