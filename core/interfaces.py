@@ -189,6 +189,10 @@ class Controller(Protocol):
 
         Returns the files written. Refuses (LimitError) a trajectory that
         breaks the platform's limits: such a program is never written.
+        Optionally a controller also offers ``check_destination(destination,
+        **options)``, raising InputError at once for a destination ``write``
+        would refuse (a bad suffix or program name), so that a transfer fails
+        before its long work rather than after it.
         """
 
     def read(self, file: Path) -> JointTrajectory:

@@ -192,6 +192,8 @@ class Transfer:
         src_platform = self.source_platform(recording)
         dst_platform = self.registry.platform(target) if isinstance(target, str) else target
         controller = self.registry.controller(dst_platform)
+        if hasattr(controller, "check_destination"):  # a bad name fails now, not after the work
+            controller.check_destination(output, **write_options)
         source2target, chain_report = self.chain(src_platform, dst_platform, via)
         path = recording.path
         if orientation is None:

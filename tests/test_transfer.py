@@ -212,3 +212,14 @@ def test_fit_workspace_sees_the_tool_orientations_the_ik_is_asked_for(home, tmp_
     report = transfer(home, clip, "--to", "motoman", "--direct", "--fit-workspace", "-o", out)
     assert report["orientation"] == "source" and report["fit_workspace"]["after"]["unreachable"] == 0
     assert run("verify", out, "--to", "motoman").exit_code == 0
+
+
+@pytest.mark.parametrize("target, output, message", [
+    ("motoman", "0705.JBI", "job name '0705' is not valid on an NX100"),
+    ("baxter", "walk.txt", "Baxter writes .csv or .json files, not '.txt'")])
+def test_a_program_name_the_robot_refuses_fails_before_the_work(tmp_path, target, output, message):
+    empty = tmp_path / "store"       # nothing cached: learning or registering would fill it
+    result = run("transfer", "--to", target, "-o", tmp_path / output,
+                 env={"STX_HOME": str(empty)})
+    assert_one_line_error(result, contains=message)
+    assert not any(empty.rglob("*")) and not any(tmp_path.glob(output.split(".")[0] + "*"))

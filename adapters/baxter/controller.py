@@ -80,13 +80,17 @@ class BaxterController:
         ROS JointTrajectory (option ``indent``). LimitError beyond the limits.
         """
         destination = Path(destination)
-        suffix = destination.suffix.lower()
-        if suffix == ".csv":
+        self.check_destination(destination)
+        if destination.suffix.lower() == ".csv":
             return [write_playback(trajectory, destination, self.platform, **options)]
-        if suffix == ".json":
-            return [write_ros_json(trajectory, destination, self.platform, **options)]
-        raise InputError(f"Baxter writes {' or '.join(self.formats)} files, not {suffix or 'no suffix'!r}",
-                         source=destination)
+        return [write_ros_json(trajectory, destination, self.platform, **options)]
+
+    def check_destination(self, destination, **options) -> None:
+        """InputError now if :meth:`write` would refuse ``destination`` (its suffix)."""
+        suffix = Path(destination).suffix.lower()
+        if suffix not in self.formats:
+            raise InputError(f"Baxter writes {' or '.join(self.formats)} files, not "
+                             f"{suffix or 'no suffix'!r}", source=destination)
 
     def read(self, file) -> JointTrajectory:
         """The right arm's trajectory from a playback CSV or a trajectory JSON

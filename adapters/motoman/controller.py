@@ -21,7 +21,7 @@ from stx.core.path import CartesianPath
 from stx.core.recording import Recording
 
 from .ik import solve_path
-from .inform import write_jobs
+from .inform import job_folder_and_name, write_jobs
 from .inform_reader import InformProgram, read_program
 from .reach import fit_workspace, reach_report
 
@@ -59,6 +59,10 @@ class MotomanController:
     def fit_workspace(self, path, transform, orientation: str = "fixed", **options):
         """``(adjusted Sim3, FitReport)``: see :func:`.reach.fit_workspace`."""
         return fit_workspace(self.platform, path, transform, orientation, **options)
+
+    def check_destination(self, destination, name=None, **options) -> None:
+        """InputError now if :meth:`write` would refuse ``destination`` (its job name)."""
+        job_folder_and_name(destination, name)
 
     def write(self, trajectory, destination, name=None, **options) -> list:
         """Write ``trajectory`` as INFORM job(s); see :func:`.inform.write_jobs` for

@@ -74,6 +74,19 @@ def check_job_name(name: str) -> str:
     return name
 
 
+def job_folder_and_name(destination, name: str | None = None) -> tuple:
+    """``(folder, job name)`` of a destination ``OUT.JBI`` (the name defaults to its stem
+    in upper case) or a folder (``name`` required); InputError if the name breaks the rules."""
+    destination = Path(destination)
+    if destination.suffix.lower() == ".jbi":
+        folder, name = destination.parent, name or destination.stem.upper()
+    elif name is None:
+        raise InputError("give a job name or a destination ending in .JBI", source=destination)
+    else:
+        folder = destination
+    return folder, check_job_name(name)
+
+
 def select_job_points(t, q, tolerance: float = DEFAULT_TOLERANCE) -> np.ndarray:
     """Indices of the samples kept as job points (first and last always).
 
@@ -234,14 +247,7 @@ def write_jobs(platform, trajectory, destination, name: str | None = None, *,
     is written when a position is outside the joint limits or a segment
     needs more than 100 % speed (LimitError).
     """
-    destination = Path(destination)
-    if destination.suffix.lower() == ".jbi":
-        folder, name = destination.parent, name or destination.stem.upper()
-    elif name is None:
-        raise InputError("give a job name or a destination ending in .JBI", source=destination)
-    else:
-        folder = destination
-    check_job_name(name)
+    folder, name = job_folder_and_name(destination, name)
     if not 2 <= max_points <= 99999:
         raise InputError(f"max_points must be in 2..99999, got {max_points}")
     if not 0 <= pl <= 8:
