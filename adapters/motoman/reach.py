@@ -38,7 +38,7 @@ from .workspace import signed_distance
 
 
 @dataclass(frozen=True)
-class ReachReport:
+class ReachReport(Reach):
     """How much of a path the arm reaches.
 
     Attributes: ``frames``; ``unreachable`` frames the IK cannot serve
@@ -47,22 +47,11 @@ class ReachReport:
     ``worst_frame`` its index; ``orientation`` the policy.
     """
 
-    frames: int
-    unreachable: int
-    worst_distance: float
     worst_frame: int
     orientation: str
     #: unreachable frames whose point lies inside the workspace: the tool
     #: orientation asked for needs a joint beyond its limits
     beyond_limits: int = 0
-
-    @property
-    def reachable_fraction(self) -> float:
-        return 1.0 - self.unreachable / self.frames if self.frames else 1.0
-
-    @property
-    def ok(self) -> bool:
-        return self.unreachable == 0
 
     def message(self) -> str:
         outside = self.unreachable - self.beyond_limits
