@@ -107,7 +107,7 @@ def workspace_centre(platform) -> np.ndarray:
 
 def fit_by_ik(solve: Callable[[CartesianPath], Reach],
               registered: Callable[[Sim3], CartesianPath], transform: Sim3, centre,
-              name: str = "the robot") -> tuple[Sim3, IKFit]:
+              name: str = "the robot", hint: str = "") -> tuple[Sim3, IKFit]:
     """``(adjusted Sim3, IKFit)`` such that ``solve`` reaches every frame of ``registered(T)``.
 
     Parameters
@@ -123,6 +123,8 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         A point deep in the workspace (metres) the path may be moved towards.
     name : str
         The robot, for the error message.
+    hint : str
+        Appended to the error message (what else the user might change).
 
     Raises UnreachableError if even the smallest path at ``centre`` is out of reach.
     """
@@ -158,7 +160,7 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
             break
     if not candidates:
         raise UnreachableError(f"the path does not fit {name}'s workspace even shrunk "
-                               f"{2 ** STEPS} times at its centre")
+                               f"{2 ** STEPS} times at its centre{hint}")
     # largest alpha first, then the smallest shift; each is checked on every frame and
     # shrunk a little further while frames between the subsample's stay out of reach
     for alpha, _, shift in sorted(candidates, key=lambda c: (-c[0], c[1])):
@@ -170,4 +172,4 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
                                   after)
             alpha *= 1.0 - 2.0 ** -STEPS * 4
     raise UnreachableError(f"the path does not fit {name}'s workspace: "
-                           f"{after.unreachable} of {after.frames} points stay out of reach")
+                           f"{after.unreachable} of {after.frames} points stay out of reach{hint}")

@@ -29,5 +29,7 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str) -> tupl
         _, report = controller.ik(path, orientation=orientation, allow_unreachable=True)
         return Reach(len(path), int(report["unreachable_count"]), float(report["worst_distance"]))
 
+    hint = "" if orientation == "free" else (
+        f" with the {orientation} tool orientation; --orientation free leaves it open")
     return search(solve, registered, transform, workspace_centre(controller.platform),
-                  controller.platform.name)
+                  controller.platform.name, hint)

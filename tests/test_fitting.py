@@ -1,0 +1,58 @@
+"""The IK-verdict search behind --fit-workspace (core/fitting.py), against a ball-shaped
+workspace whose best fit is known in closed form."""
+
+import numpy as np
+import pytest
+
+from stx.core import CartesianPath, Sim3, UnreachableError
+from stx.core.fitting import STEPS, Reach, adjusted, fit_by_ik
+
+CENTRE, RADIUS = np.array([0.5, 0.0, 0.3]), 0.2
+
+
+def ball(path) -> Reach:
+    """The 'IK' of a robot that reaches exactly the ball of RADIUS about CENTRE."""
+    outside = np.linalg.norm(path.positions - CENTRE, axis=1) - RADIUS
+    return Reach(len(path), int((outside > 0).sum()), float(max(outside.max(), 0.0)))
+
+
+def ellipse(n=100):
+    t = np.linspace(0, 2 * np.pi, n)
+    return CartesianPath(t, np.column_stack([0.4 * np.cos(t), 0.1 * np.sin(t), np.zeros(n)]))
+
+
+def test_the_largest_scale_at_the_workspace_centre_by_hand():
+    path = ellipse()
+    registration = Sim3(1.0, np.eye(3), [0.2, 0.1, 0.0])      # centroid 0.32 m from CENTRE
+    registered = lambda sim: path.transformed(sim, "robot")    # noqa: E731
+    assert not ball(registered(registration)).ok
+    sim, fit = fit_by_ik(ball, registered, registration, CENTRE)
+    # moved all the way to the centre, it fits once its farthest point from its centroid
+    # is RADIUS away (0.4 m half-axis, the centroid 4 mm off the middle: t = 0 and 2 pi)
+    points = registration.apply(path.positions)
+    best = RADIUS / np.linalg.norm(points - points.mean(axis=0), axis=1).max()
+    assert best - 2.0 ** -STEPS <= fit.scale_factor <= best
+    assert ball(registered(sim)).ok and fit.after.ok and fit.before.unreachable > 0
+    np.testing.assert_allclose(fit.centroid + fit.shift, CENTRE, atol=1e-12)
+    # the report is the similarity applied: x -> alpha (T(x) - centroid) + centroid + shift
+    expected = fit.scale_factor * (registration.apply(path.positions) - fit.centroid) \
+        + fit.centroid + fit.shift
+    np.testing.assert_allclose(registered(sim).positions, expected, atol=1e-12)
+    assert sim.allclose(adjusted(registration, fit.scale_factor, fit.centroid, fit.shift))
+    np.testing.assert_allclose(sim.rotation, registration.rotation)
+
+
+def test_a_path_that_fits_is_left_alone():
+    path = ellipse()
+    registration = Sim3(0.4, np.eye(3), CENTRE)
+    sim, fit = fit_by_ik(ball, lambda s: path.transformed(s, "robot"), registration, CENTRE)
+    assert fit.scale_factor == 1.0 and not np.any(fit.shift) and sim.allclose(registration)
+
+
+def test_no_fit_names_the_robot_and_the_hint():
+    path = ellipse()
+    nowhere = lambda p: Reach(len(p), len(p), 1.0)            # noqa: E731
+    with pytest.raises(UnreachableError, match="does not fit arm's workspace even shrunk 256 "
+                                               "times at its centre; try this"):
+        fit_by_ik(nowhere, lambda s: path.transformed(s, "robot"), Sim3.identity(), CENTRE,
+                  "arm", "; try this")
