@@ -48,6 +48,8 @@ def test_report_counts_the_ik_verdict_and_the_worst_distance():
     assert report.worst_distance == pytest.approx(0.9 - (GEOM.a2 + GEOM.c), abs=CELL_TOL)
     assert report.reachable_fraction == pytest.approx(result.valid.mean())
     assert "out of the arm's reach" in report.message()
+    assert "--fit-workspace" in report.message()                  # the way out, unless it failed
+    assert "--fit-workspace" not in report.message(suggest_fit=False)
     assert set(report.to_dict()) >= {"frames", "unreachable", "reachable_fraction", "worst_distance"}
 
 

@@ -17,7 +17,11 @@ inside the workspace by ``margin``; it keeps the largest ``alpha`` for
 which some shift works (bisection) and, for that ``alpha``, the shift found
 from no shift by minimizing the squared violations (L-BFGS on the distance
 field). The IK then checks the result; if it still finds frames out of
-reach the margin grows and the fit runs again.
+reach the margin grows and the fit runs again. The field cannot see whether
+the orientation asked for at a point is within the wrist's limits: if the
+rounds end with frames the IK still refuses, the IK-verdict search of
+:mod:`stx.core.fitting` starts from each round's fit and the largest scale
+that the IK serves everywhere wins.
 """
 
 from __future__ import annotations
@@ -53,14 +57,15 @@ class ReachReport(Reach):
     #: orientation asked for needs a joint beyond its limits
     beyond_limits: int = 0
 
-    def message(self) -> str:
+    def message(self, suggest_fit: bool = True) -> str:
+        """What is out of reach and why, with the options that may help."""
         outside = self.unreachable - self.beyond_limits
         parts = []
         if outside:
             parts.append(f"{outside} of {self.frames} points are out of the arm's reach "
                          f"(worst {self.worst_distance * 1000:.1f} mm outside the workspace at "
-                         f"frame {self.worst_frame}); --fit-workspace scales and shifts the "
-                         "path to fit")
+                         f"frame {self.worst_frame})" + ("; --fit-workspace scales and shifts "
+                                                         "the path to fit" if suggest_fit else ""))
         if self.beyond_limits:
             parts.append(f"{self.beyond_limits} of {self.frames} points are inside the workspace "
                          f"but the {self.orientation} tool orientation there needs a joint "
@@ -256,7 +261,8 @@ def fit_workspace(platform, path, transform: Sim3, orientation: str = "free",
     if fitted is None:
         after = reach_report(platform, result)
         raise UnreachableError(f"--fit-workspace: no scale and shift found that the arm reaches; "
-                               f"after scaling by {alpha:.4f} and shifting, {after.message()}")
+                               f"after scaling by {alpha:.4f} and shifting, "
+                               f"{after.message(suggest_fit=False)}")
     adjusted, margin, result = fitted
     alpha = adjusted.scale / transform.scale
     centroid = base.mean(axis=0)
