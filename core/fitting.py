@@ -107,7 +107,9 @@ def workspace_centre(platform) -> np.ndarray:
 
 def fit_by_ik(solve: Callable[[CartesianPath], Reach],
               registered: Callable[[Sim3], CartesianPath], transform: Sim3, centre,
-              name: str = "the robot", hint: str = "") -> tuple[Sim3, IKFit]:
+              name: str = "the robot", hint: str = "",
+              reaches: Callable[[CartesianPath], bool] | None = None,
+              before: Reach | None = None) -> tuple[Sim3, IKFit]:
     """``(adjusted Sim3, IKFit)`` such that ``solve`` reaches every frame of ``registered(T)``.
 
     Parameters
@@ -125,15 +127,26 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         The robot, for the error message.
     hint : str
         Appended to the error message (what else the user might change).
+    reaches : callable, optional
+        ``reaches(path)``: whether ``solve(path)`` would reach every frame, for
+        the search's many yes-or-no questions (an IK may stop at the first
+        frame it cannot reach); by default ``solve(path).ok``.
+    before : Reach, optional
+        ``solve(registered(transform))`` when the caller has it already.
 
     Raises UnreachableError if even the smallest path at ``centre`` is out of reach.
     """
-    def reach(sim, every: int = 1, path=None) -> Reach:
-        path = registered(sim) if path is None else path
-        return solve(every_kth(path, every) if every > 1 else path)
+    if reaches is None:
+        def reaches(path) -> bool:
+            return solve(path).ok
+
+    def fits(sim, every: int) -> bool:
+        path = registered(sim)
+        return reaches(every_kth(path, every) if every > 1 else path)
 
     as_registered = registered(transform)
-    before = reach(transform, path=as_registered)
+    if before is None:
+        before = solve(as_registered)
     # the search looks at a subsample (IK of out-of-reach frames is the slow
     # case); the result is checked on every frame and shrunk further if needed
     every = max(1, len(as_registered) // SEARCH_FRAMES)
@@ -143,15 +156,15 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
     for lam in SHIFTS:
         shift = lam * towards
         lo, hi = 0.0, 1.0
-        if reach(adjusted(transform, hi, centroid, shift), every).ok:
+        if fits(adjusted(transform, hi, centroid, shift), every):
             lo = hi
         else:
-            if not reach(adjusted(transform, 2.0 ** -STEPS, centroid, shift), every).ok:
+            if not fits(adjusted(transform, 2.0 ** -STEPS, centroid, shift), every):
                 continue
             lo = 2.0 ** -STEPS
             for _ in range(STEPS):
                 mid = 0.5 * (lo + hi)
-                if reach(adjusted(transform, mid, centroid, shift), every).ok:
+                if fits(adjusted(transform, mid, centroid, shift), every):
                     lo = mid
                 else:
                     hi = mid
@@ -166,10 +179,11 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
     for alpha, _, shift in sorted(candidates, key=lambda c: (-c[0], c[1])):
         for _ in range(STEPS):
             sim = adjusted(transform, alpha, centroid, shift)
-            after = reach(sim)
-            if after.ok:
+            if fits(sim, 1):
+                after = Reach(len(as_registered), 0, 0.0)
                 return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim, before,
                                   after)
             alpha *= 1.0 - 2.0 ** -STEPS * 4
+    after = solve(registered(sim))
     raise UnreachableError(f"the path does not fit {name}'s workspace: "
                            f"{after.unreachable} of {after.frames} points stay out of reach{hint}")

@@ -16,20 +16,34 @@ from stx.core.fitting import fit_by_ik as search
 from stx.core.sim3 import Sim3
 
 
-def fit_by_ik(controller, registered, transform: Sim3, orientation: str) -> tuple[Sim3, IKFit]:
+def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
+              before: dict | None = None) -> tuple[Sim3, IKFit]:
     """``(adjusted Sim3, IKFit)`` such that the IK reaches every frame of ``registered(T)``.
 
     ``registered`` maps a source-to-robot Sim3 to the path in the robot's
     frame (CartesianPath); ``controller.ik(path, orientation=...,
     allow_unreachable=True)`` must report ``unreachable_count`` and
-    ``worst_distance``. Raises UnreachableError if even the smallest path
-    at the workspace centre is out of reach.
+    ``worst_distance``, and ``controller.reaches(path, orientation=...)``,
+    if the controller has it, answers whether it reaches every frame
+    (faster: it may stop at the first it cannot). ``before``: the IK's report
+    on ``registered(transform)``, if the caller has it. Raises
+    UnreachableError if even the smallest path at the workspace centre is
+    out of reach.
     """
-    def solve(path) -> Reach:
-        _, report = controller.ik(path, orientation=orientation, allow_unreachable=True)
+    def reach(path, report) -> Reach:
         return Reach(len(path), int(report["unreachable_count"]), float(report["worst_distance"]))
+
+    def solve(path) -> Reach:
+        return reach(path, controller.ik(path, orientation=orientation, allow_unreachable=True)[1])
+
+    reaches = None
+    if hasattr(controller, "reaches"):
+        def reaches(path) -> bool:
+            return controller.reaches(path, orientation=orientation)
 
     hint = "" if orientation == "free" else (
         f" with the {orientation} tool orientation; --orientation free leaves it open")
+    usable = isinstance(before, dict) and {"unreachable_count", "worst_distance"} <= set(before)
+    known = reach(registered(transform), before) if usable else None
     return search(solve, registered, transform, workspace_centre(controller.platform),
-                  controller.platform.name, hint)
+                  controller.platform.name, hint, reaches, known)

@@ -228,7 +228,7 @@ class Transfer:
         target_path = registered(source2target)
         try:
             joints, ik = controller.ik(target_path, orientation=orientation)
-        except UnreachableError:
+        except UnreachableError as exc:
             if not fit_workspace:
                 raise
             if hasattr(controller, "fit_workspace"):
@@ -236,7 +236,8 @@ class Transfer:
             else:
                 from .fit import fit_by_ik
 
-                source2target, fit = fit_by_ik(controller, registered, source2target, orientation)
+                source2target, fit = fit_by_ik(controller, registered, source2target, orientation,
+                                               getattr(exc, "report", None))
             report["fit_workspace"] = {**fit.to_dict(), "message": fit.message()}
             target_path = registered(source2target)
             joints, ik = controller.ik(target_path, orientation=orientation)

@@ -225,6 +225,27 @@ def test_unreachable_points_are_counted_and_fail(arm, ik):
     assert (got[beyond < -0.05] <= 1e-5).all()  # the near part is still followed
 
 
+def test_reaches_gives_the_verdict_of_solve_and_stops_at_the_first_miss(arm, ik, motion,
+                                                                         monkeypatch):
+    t = np.linspace(0, 3, 300)
+    p0 = arm.tool_positions(arm.home)
+    out = CartesianPath(t, p0 + np.outer(np.linspace(0, 1, 300), [0.6, -0.6, 0.0]), frame="baxter")
+    near = tool_path(arm, motion[0][:300], motion[1][:300], orientations=True)
+    rescues = []
+    real = BaxterIK._rescue
+    monkeypatch.setattr(BaxterIK, "_rescue",
+                        lambda self, *a, **k: rescues.append(1) or real(self, *a, **k))
+    _, report = ik.solve(out, allow_unreachable=True)
+    solved = len(rescues)
+    assert report["unreachable_count"] > 50 and solved >= report["unreachable_count"]
+    rescues.clear()
+    assert ik.reaches(out) is False
+    assert len(rescues) <= solved - report["unreachable_count"] + 1    # one miss, then it stops
+    for orientation in ("free", "source"):
+        _, report = ik.solve(near, orientation=orientation, allow_unreachable=True)
+        assert report["unreachable_count"] == 0 and ik.reaches(near, orientation=orientation)
+
+
 @pytest.mark.parametrize("kwargs, message", [
     ({"orientation": "source"}, "needs a path with orientations"),
     ({"orientation": "sideways"}, "orientation must be one of"),

@@ -56,3 +56,25 @@ def test_no_fit_names_the_robot_and_the_hint():
                                                "times at its centre; try this"):
         fit_by_ik(nowhere, lambda s: path.transformed(s, "robot"), Sim3.identity(), CENTRE,
                   "arm", "; try this")
+
+
+def test_the_search_asks_reaches_and_takes_the_report_it_is_given():
+    path = ellipse()
+    registration = Sim3(1.0, np.eye(3), [0.2, 0.1, 0.0])
+    registered = lambda sim: path.transformed(sim, "robot")    # noqa: E731
+    asked, solved = [], []
+
+    def reaches(p):
+        asked.append(1)
+        return ball(p).ok
+
+    def solve(p):
+        solved.append(1)
+        return ball(p)
+
+    known = ball(registered(registration))
+    sim, fit = fit_by_ik(solve, registered, registration, CENTRE, reaches=reaches, before=known)
+    assert not solved and len(asked) > STEPS             # every question went to reaches
+    assert fit.before is known and fit.after.ok
+    plain, plain_fit = fit_by_ik(ball, registered, registration, CENTRE)
+    assert sim.allclose(plain) and plain_fit.scale_factor == fit.scale_factor

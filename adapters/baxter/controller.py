@@ -55,6 +55,13 @@ class BaxterController:
                                     fixed_rotation=fixed_rotation, start=start,
                                     allow_unreachable=allow_unreachable)
 
+    def reaches(self, path: CartesianPath, orientation: str = "free", elbow="auto",
+                fixed_rotation=None, start=None) -> bool:
+        """Whether :meth:`ik` reaches every frame of ``path``; stops at the first it cannot
+        (:meth:`BaxterIK.reaches`), which is what ``--fit-workspace``'s search asks."""
+        return self.ik_solver.reaches(path, orientation=orientation, elbow=elbow,
+                                      fixed_rotation=fixed_rotation, start=start)
+
     def retime(self, waypoints: JointTrajectory, limits=None, rate_hz: float | None = None,
                pace: bool = True):
         """The waypoints retimed within ``limits`` (the platform's by default),

@@ -232,9 +232,10 @@ class BaxterIK:
         q_opt = np.clip(np.asarray(sol["x"]).ravel(), self.model.lower, self.model.upper)
         return (q_opt if self._ok(q_opt, col, oriented) else q), 1
 
-    def _run(self, cols, q_first, oriented):
+    def _run(self, cols, q_first, oriented, stop: bool = False):
         """Solve every frame after the first; returns (Q (n, 7), status (n,)):
-        0 fast pass, 2 refined, 1 IPOPT, -1 unreachable."""
+        0 fast pass, 2 refined, 1 IPOPT, -1 unreachable. With ``stop`` it returns
+        at the first unreachable frame, both arrays cut after it."""
         n = cols.shape[1]
         refine = self._functions(oriented)[0]
         q_all = np.empty((n, self.model.dof))
@@ -262,6 +263,8 @@ class BaxterIK:
                     q_all[i], status[i] = q, 2
                 else:
                     q_all[i], status[i] = self._rescue(cols[:, i], anchor, oriented, start=anchor)
+                    if stop and status[i] < 0:
+                        return q_all[:i + 1], status[:i + 1]
                 pos += 1
                 size = 1  # after a failure, grow the block again: 1, 2, 4, ...
             else:
@@ -269,6 +272,32 @@ class BaxterIK:
             previous = q_all[pos - 2] if pos >= 2 else q_all[pos - 1]
             state = np.concatenate([q_all[pos - 1], previous])
         return q_all, status
+
+    def reaches(self, path: CartesianPath, orientation: str = "free", elbow="auto",
+                start=None, fixed_rotation=None) -> bool:
+        """Whether :meth:`solve` would reach every frame of ``path`` (same arguments).
+
+        The same computation, stopped at the first frame it cannot reach (the
+        frames before it are solved exactly as :meth:`solve` does), so a path
+        far out of reach costs one IPOPT rescue instead of one per frame.
+        """
+        cols, oriented, _ = self.targets(path, orientation, elbow, fixed_rotation)
+        q_first, status0 = self._first(cols, start, oriented)
+        if status0 < 0:
+            return False
+        _, status = self._run(cols, q_first, oriented, stop=True)
+        return len(status) == cols.shape[1] and bool((status[1:] >= 0).all())
+
+    def _first(self, cols, start, oriented):
+        """``(q (7,), status)`` of the first frame, from ``start`` or the neutral pose."""
+        if start is not None:
+            start = np.asarray(start, dtype=float)
+            if start.shape != (self.model.dof,) or not np.isfinite(start).all():
+                raise InputError(f"start must be {self.model.dof} finite joint angles (rad)")
+            self.platform.limits.check_positions(start, what="starting configuration")
+        seed = self.platform.home if start is None else start
+        return self._start(cols[:, 0], np.asarray(seed, dtype=float), oriented,
+                           moving_anchor=start is None)
 
     def solve(self, path: CartesianPath, orientation: str = "free", elbow="auto",
               start=None, fixed_rotation=None, allow_unreachable: bool = False) -> IKResult:
@@ -299,14 +328,7 @@ class BaxterIK:
         started = time.perf_counter()
         cols, oriented, source = self.targets(path, orientation, elbow, fixed_rotation)
         limits = self.platform.limits
-        if start is not None:
-            start = np.asarray(start, dtype=float)
-            if start.shape != (self.model.dof,) or not np.isfinite(start).all():
-                raise InputError(f"start must be {self.model.dof} finite joint angles (rad)")
-            limits.check_positions(start, what="starting configuration")
-        seed = self.platform.home if start is None else start
-        q_first, status0 = self._start(cols[:, 0], np.asarray(seed, dtype=float), oriented,
-                                       moving_anchor=start is None)
+        q_first, status0 = self._first(cols, start, oriented)
         q_all, status = self._run(cols, q_first, oriented)
         status[0] = status0
         limits.check_positions(q_all, tol=1e-12, what="IK frame")  # clipping guarantees it
