@@ -207,6 +207,37 @@ def test_path_stops_where_the_spline_would_leave_the_limits():
     assert dense.max() <= 1 + 1e-9 and dense.min() >= -1 - 1e-9
 
 
+def test_splitting_looks_at_each_piece_once_and_stops_where_splitting_from_scratch_does(
+        monkeypatch):
+    import stx.core.retiming.path as path_module
+
+    # a zigzag of joint 0 with its apexes on both limits (each overshoots unless the
+    # motion stops there), its slopes a little uneven: many stops
+    rng = np.random.default_rng(3)
+    u = np.linspace(0, 1, 401)
+    tri = 2 * np.abs(((20 * u) % 2) - 1) - 1
+    q = np.stack([tri * (1 - 0.05 * rng.random(401) * (np.abs(tri) < 1)), u], axis=1)
+    lower, upper = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
+    calls = []
+    real = path_module._split_point
+    monkeypatch.setattr(path_module, "_split_point",
+                        lambda *args: calls.append(args[4:]) or real(*args))
+    path = WaypointPath(q, lower, upper)
+    assert len(path.stops) > 15
+    # every piece looked at once: the k - 1 final pieces and the splits' parents
+    assert len(calls) == len(set(calls)) <= 2 * len(path.stops)
+    # the reference: split the first piece that needs it, then start over
+    stops = [0, len(path.points) - 1]
+    while True:
+        pieces = [(a, b) for a, b in zip(stops[:-1], stops[1:]) if b - a >= 2]
+        split = next((x for a, b in pieces if (x := real(path.points, path.knots, lower, upper,
+                                                           a, b)) is not None), None)
+        if split is None:
+            break
+        stops = sorted(stops + [split])
+    assert stops == path.stops.tolist()
+
+
 def test_distance_to_path_is_the_perpendicular_distance():
     path = WaypointPath(np.array([[0.0, 0.0], [2.0, 0.0]]))
     q = np.array([[0.5, 0.3], [1.5, -0.2]])

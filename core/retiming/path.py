@@ -164,19 +164,20 @@ def _distinct(q) -> np.ndarray:
 def _split(points, knots, lower, upper, stops):
     """Stop indices such that every piece's spline stays inside [lower, upper]
     (when given) and bends no tighter than CURVATURE_SPLIT."""
+    # each piece's spline depends on its own points only: a piece found fine stays fine,
+    # and only the two halves of a split one need looking at again
     stops = sorted(stops)
-    changed = True
-    while changed:
-        changed = False
-        for a, b in zip(stops[:-1], stops[1:]):
-            if b - a < 2:
-                continue
-            split = _split_point(points, knots, lower, upper, a, b)
-            if split is not None:
-                stops = sorted(stops + [split])
-                changed = True
-                break
-    return stops
+    result = set(stops)
+    pieces = list(zip(stops[:-1], stops[1:]))
+    while pieces:
+        a, b = pieces.pop()
+        if b - a < 2:
+            continue
+        split = _split_point(points, knots, lower, upper, a, b)
+        if split is not None:
+            result.add(split)
+            pieces += [(a, split), (split, b)]
+    return sorted(result)
 
 
 def _split_point(points, knots, lower, upper, a, b):
