@@ -246,6 +246,26 @@ def test_reaches_gives_the_verdict_of_solve_and_stops_at_the_first_miss(arm, ik,
         assert report["unreachable_count"] == 0 and ik.reaches(near, orientation=orientation)
 
 
+def test_a_frame_out_of_reach_costs_one_ipopt_solve(arm, monkeypatch):
+    ik = BaxterIK(arm)
+    t = np.linspace(0, 1, 100)
+    p0 = arm.tool_positions(arm.home)
+    out = CartesianPath(t, p0 + np.outer(np.linspace(0, 1, 100), [0.6, -0.6, 0.0]), frame="baxter")
+    solves = []
+    real = ik._nlp
+
+    def counted(oriented, objective):
+        solver = real(oriented, objective)
+        return lambda **kw: solves.append(objective) or solver(**kw)
+
+    monkeypatch.setattr(ik, "_nlp", counted)
+    _, report = ik.solve(out, allow_unreachable=True)
+    assert report["unreachable_count"] > 20
+    # one least-squares solve per frame the fast pass missed (the rescued ones add one more)
+    assert solves.count("distance") == report["unreachable_count"] + report["ipopt_frames"]
+    assert solves.count("secondary") == report["ipopt_frames"]
+
+
 @pytest.mark.parametrize("kwargs, message", [
     ({"orientation": "source"}, "needs a path with orientations"),
     ({"orientation": "sideways"}, "orientation must be one of"),

@@ -205,25 +205,18 @@ class BaxterIK:
             return q, 0
         return self._rescue(col, seed, oriented)
 
-    def _rescue(self, col, anchor, oriented, start=None):
+    def _rescue(self, col, anchor, oriented):
         """IPOPT on one frame: (q, 1) when the task can be met, else (closest q, -1).
 
         First the closest pose within the limits (least squares on the task
-        error), from ``start`` and from ``anchor``; when it meets the task, the
-        secondary objective is then optimized from there with the task as a
-        constraint (the problem the fast pass solves).
+        error) from ``anchor``; when it meets the task, the secondary objective
+        is then optimized from there with the task as a constraint (the
+        problem the fast pass solves).
         """
         par = np.concatenate([col, anchor])
         bounds = dict(lbx=self.model.lower, ubx=self.model.upper)
-        best = None
-        for x0 in ([anchor] if start is None else [start, anchor]):
-            sol = self._nlp(oriented, "distance")(x0=x0, p=par, **bounds)
-            q = np.clip(np.asarray(sol["x"]).ravel(), self.model.lower, self.model.upper)
-            if best is None or float(sol["f"]) < best[1]:
-                best = (q, float(sol["f"]))
-            if self._ok(q, col, oriented):
-                break
-        q = best[0]
+        sol = self._nlp(oriented, "distance")(x0=anchor, p=par, **bounds)
+        q = np.clip(np.asarray(sol["x"]).ravel(), self.model.lower, self.model.upper)
         if not self._ok(q, col, oriented):
             return q, -1
         m = 6 if oriented else 3
@@ -262,7 +255,7 @@ class BaxterIK:
                 if self._ok(q, cols[:, i], oriented):
                     q_all[i], status[i] = q, 2
                 else:
-                    q_all[i], status[i] = self._rescue(cols[:, i], anchor, oriented, start=anchor)
+                    q_all[i], status[i] = self._rescue(cols[:, i], anchor, oriented)
                     if stop and status[i] < 0:
                         return q_all[:i + 1], status[:i + 1]
                 pos += 1
