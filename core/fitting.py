@@ -109,7 +109,7 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
               registered: Callable[[Sim3], CartesianPath], transform: Sim3, centre,
               name: str = "the robot", hint: str = "",
               reaches: Callable[[CartesianPath], bool] | None = None,
-              before: Reach | None = None) -> tuple[Sim3, IKFit]:
+              before: Reach | None = None, progress=None) -> tuple[Sim3, IKFit]:
     """``(adjusted Sim3, IKFit)`` such that ``solve`` reaches every frame of ``registered(T)``.
 
     Parameters
@@ -133,6 +133,8 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         frame it cannot reach); by default ``solve(path).ok``.
     before : Reach, optional
         ``solve(registered(transform))`` when the caller has it already.
+    progress : callable, optional
+        Called with the fraction of the search done, in [0, 1].
 
     Raises UnreachableError if even the smallest path at ``centre`` is out of reach.
     """
@@ -153,7 +155,9 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
     centroid = as_registered.positions.mean(axis=0)
     towards = np.asarray(centre, dtype=float) - centroid
     candidates = []  # (alpha, lam, shift): the largest alpha each shift allows on the subsample
-    for lam in SHIFTS:
+    for done, lam in enumerate(SHIFTS):
+        if progress is not None:
+            progress(done / len(SHIFTS))
         shift = lam * towards
         lo, hi = 0.0, 1.0
         if fits(adjusted(transform, hi, centroid, shift), every):
@@ -180,6 +184,8 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         for _ in range(STEPS):
             sim = adjusted(transform, alpha, centroid, shift)
             if fits(sim, 1):
+                if progress is not None:
+                    progress(1.0)
                 after = Reach(len(as_registered), 0, 0.0)
                 return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim, before,
                                   after)

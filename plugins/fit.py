@@ -17,7 +17,7 @@ from stx.core.sim3 import Sim3
 
 
 def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
-              before: dict | None = None) -> tuple[Sim3, IKFit]:
+              before: dict | None = None, progress=None) -> tuple[Sim3, IKFit]:
     """``(adjusted Sim3, IKFit)`` such that the IK reaches every frame of ``registered(T)``.
 
     ``registered`` maps a source-to-robot Sim3 to the path in the robot's
@@ -26,7 +26,8 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
     ``worst_distance``, and ``controller.reaches(path, orientation=...)``,
     if the controller has it, answers whether it reaches every frame
     (faster: it may stop at the first it cannot). ``before``: the IK's report
-    on ``registered(transform)``, if the caller has it. Raises
+    on ``registered(transform)``, if the caller has it; ``progress(fraction)``
+    is told how far the search is. Raises
     UnreachableError if even the smallest path at the workspace centre is
     out of reach.
     """
@@ -46,4 +47,4 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
     usable = isinstance(before, dict) and {"unreachable_count", "worst_distance"} <= set(before)
     known = reach(registered(transform), before) if usable else None
     return search(solve, registered, transform, workspace_centre(controller.platform),
-                  controller.platform.name, hint, reaches, known)
+                  controller.platform.name, hint, reaches, known, progress)

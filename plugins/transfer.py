@@ -117,6 +117,12 @@ class Transfer:
         return self.registry.platform(recording.platform, **params)
 
     # -- registration -------------------------------------------------------------
+    def _fraction_progress(self, label: str):
+        """``progress(fraction)`` reporting to ``self.progress`` under ``label``, or None."""
+        if self.progress is None:
+            return None
+        return lambda fraction: self.progress(int(1000 * fraction), 1000, label)
+
     def chain(self, source, target, via: Sequence[str] = ()):
         """``(source2target Sim3, ChainReport)`` along the best chain of registrations."""
         from .chains import transform_between
@@ -237,7 +243,10 @@ class Transfer:
                 from .fit import fit_by_ik
 
                 source2target, fit = fit_by_ik(controller, registered, source2target, orientation,
-                                               getattr(exc, "report", None))
+                                               getattr(exc, "report", None),
+                                               self._fraction_progress(
+                                                   f"fitting the path into {dst_platform.name}'s "
+                                                   "workspace"))
             report["fit_workspace"] = {**fit.to_dict(), "message": fit.message()}
             target_path = registered(source2target)
             joints, ik = controller.ik(target_path, orientation=orientation)
@@ -247,10 +256,7 @@ class Transfer:
                        "reachable_fraction": float(ik["reachable_fraction"]),
                        "worst_distance": float(ik["worst_distance"]),
                        "largest_joint_step": float(ik["max_joint_step"])})
-        progress = None
-        if self.progress is not None:
-            def progress(fraction):
-                self.progress(int(1000 * fraction), 1000, f"retiming for {dst_platform.name}")
+        progress = self._fraction_progress(f"retiming for {dst_platform.name}")
         trajectory, timing = retime_for(dst_platform, joints, speed_scale, progress=progress)
         if progress is not None:
             progress(1.0)

@@ -73,7 +73,10 @@ def test_the_search_asks_reaches_and_takes_the_report_it_is_given():
         return ball(p)
 
     known = ball(registered(registration))
-    sim, fit = fit_by_ik(solve, registered, registration, CENTRE, reaches=reaches, before=known)
+    done = []
+    sim, fit = fit_by_ik(solve, registered, registration, CENTRE, reaches=reaches, before=known,
+                         progress=done.append)
+    assert done[0] == 0.0 and done[-1] == 1.0 and done == sorted(done)
     assert not solved and len(asked) > STEPS             # every question went to reaches
     assert fit.before is known and fit.after.ok
     plain, plain_fit = fit_by_ik(ball, registered, registration, CENTRE)

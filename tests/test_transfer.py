@@ -177,7 +177,9 @@ def test_human_to_baxter_playback_csv_and_trajectory_json(home, tmp_path):
 
 def test_fit_workspace_on_baxter_shrinks_and_shifts_until_the_ik_reaches_every_frame(home, tmp_path):
     """Baxter has no workspace model of its own: the fit asks its IK (plugins/fit.py)."""
-    t = Transfer(store=home, dictionary_params={"n_trajectories": 1000})
+    reported = []
+    t = Transfer(store=home, dictionary_params={"n_trajectories": 1000},
+                 progress=lambda done, total, label: reported.append((label, done / total)))
     demo = t.load().path
     # every 6th frame (IK of out-of-reach frames is the slow case), 1.6 times as large
     far = CartesianPath(demo.t[::6], demo.positions[::6] * 1.6, None, demo.frame)
@@ -188,6 +190,10 @@ def test_fit_workspace_on_baxter_shrinks_and_shifts_until_the_ik_reaches_every_f
                    fit_workspace=True)
     fit = result.report["fit_workspace"]
     assert fit["before"]["unreachable"] > 0 and fit["after"]["unreachable"] == 0
+    # the search shows how far it is, then the retimer
+    fitting = [f for label, f in reported if label == "fitting the path into baxter's workspace"]
+    assert fitting[0] == 0.0 and fitting[-1] == 1.0 and fitting == sorted(fitting)
+    assert [label for label, _ in reported][-1] == "retiming for baxter"
     assert 0 < fit["scale_factor"] <= 1.0
     # only scale and translation changed: the rotation is the registration's
     s2t, _ = t.chain(t.source_platform(rec), t.registry.platform("baxter"))
