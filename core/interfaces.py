@@ -172,8 +172,9 @@ class Controller(Protocol):
         (metres outside the workspace) and ``max_joint_step`` (rad). Raises
         UnreachableError naming the count and worst distance unless
         ``allow_unreachable``. Optionally a controller also offers
-        ``fit_workspace(source_path, source2target, orientation)`` returning an
-        adjusted Sim3 and a report, for ``--fit-workspace``.
+        ``fit_workspace(source_path, source2target, orientation, progress=None)``
+        returning an adjusted Sim3 and a report, for ``--fit-workspace``
+        (``progress(fraction)`` is told how far it is).
         """
 
     def solve(self, path: CartesianPath, **options) -> JointTrajectory:

@@ -237,16 +237,16 @@ class Transfer:
         except UnreachableError as exc:
             if not fit_workspace:
                 raise
+            progress = self._fraction_progress(f"fitting the path into {dst_platform.name}'s "
+                                               "workspace")
             if hasattr(controller, "fit_workspace"):
-                source2target, fit = controller.fit_workspace(path, source2target, orientation)
+                source2target, fit = controller.fit_workspace(path, source2target, orientation,
+                                                              progress=progress)
             else:
                 from .fit import fit_by_ik
 
                 source2target, fit = fit_by_ik(controller, registered, source2target, orientation,
-                                               getattr(exc, "report", None),
-                                               self._fraction_progress(
-                                                   f"fitting the path into {dst_platform.name}'s "
-                                                   "workspace"))
+                                               getattr(exc, "report", None), progress)
             report["fit_workspace"] = {**fit.to_dict(), "message": fit.message()}
             target_path = registered(source2target)
             joints, ik = controller.ik(target_path, orientation=orientation)

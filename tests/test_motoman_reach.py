@@ -141,7 +141,10 @@ def test_fit_workspace_asks_the_ik_where_the_field_cannot_see_the_wrist_limits()
     assert signed_distance(GEOM, pts, False).max() < -0.01            # the field sees no problem
     # one round of the field's fit (no margin growth) leaves them beyond the limits;
     # the IK's own verdict finishes the fit
-    adjusted, fit = fit_workspace(ROBOT, high, registration, orientation="fixed", rounds=1)
+    done = []
+    adjusted, fit = fit_workspace(ROBOT, high, registration, orientation="fixed", rounds=1,
+                                  progress=done.append)
+    assert done[0] == 0.0 and done[-1] == 1.0 and done == sorted(done)
     moved = high.transformed(adjusted, "motoman")
     assert solve_path(ROBOT, moved, "fixed").ok and fit.after.unreachable == 0
     assert fit.before.beyond_limits == 101

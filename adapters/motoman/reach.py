@@ -207,7 +207,7 @@ def _fit(geom, base, offsets, free, margin):
 
 
 def fit_workspace(platform, path, transform: Sim3, orientation: str = "free",
-                  fixed_rotation=None, margin: float = 0.02, rounds: int = 4):
+                  fixed_rotation=None, margin: float = 0.02, rounds: int = 4, progress=None):
     """Adjust ``transform``'s scale and translation until the path fits the workspace.
 
     Parameters
@@ -222,6 +222,8 @@ def fit_workspace(platform, path, transform: Sim3, orientation: str = "free",
     margin : float
         Metres every point is kept inside the workspace; it grows (x1.5 + 5 mm)
         for up to ``rounds`` rounds while the IK still finds unreachable frames.
+    progress : callable, optional
+        Called with the fraction of the fit done, in [0, 1].
 
     Returns ``(adjusted Sim3, FitReport)``; raises UnreachableError when no
     fit exists.
@@ -243,20 +245,27 @@ def fit_workspace(platform, path, transform: Sim3, orientation: str = "free",
     else:
         rotations = target_rotations(platform, registered, orientation, fixed_rotation)
         offsets = geom.l6 * np.asarray(rotations)[:, :, 2]
+    def report(fraction):
+        if progress is not None:
+            progress(fraction)
+
     attempts = []
-    for _ in range(rounds):
+    for done in range(rounds):
+        report(done / (rounds + 1))
         alpha, delta, centroid = _fit(geom, base, offsets, free, margin)
         adjusted = Sim3(alpha * transform.scale, transform.rotation,
                         alpha * (transform.translation - centroid) + centroid + delta)
         result = solve_path(platform, path.transformed(adjusted, platform.name), orientation,
                             fixed_rotation)
         if result.ok:
+            report(1.0)
             return adjusted, FitReport(alpha, delta, centroid, margin, adjusted, before,
                                        reach_report(platform, result))
         attempts.append((adjusted, margin))
         margin = margin * 1.5 + 0.005
     # the field knows where the wrist centre reaches, not whether the orientation asked
     # for there is within the wrist's limits: the IK's verdict decides from each attempt
+    report(rounds / (rounds + 1))
     fitted = _refine_by_ik(platform, path, attempts, orientation, fixed_rotation)
     if fitted is None:
         after = reach_report(platform, result)
@@ -268,6 +277,7 @@ def fit_workspace(platform, path, transform: Sim3, orientation: str = "free",
     centroid = base.mean(axis=0)
     # adjusted(x) = alpha (T(x) - centroid) + centroid + shift, as every FitReport
     shift = adjusted.translation - alpha * transform.translation - (1 - alpha) * centroid
+    report(1.0)
     return adjusted, FitReport(alpha, shift, centroid, margin, adjusted, before,
                                reach_report(platform, result))
 
