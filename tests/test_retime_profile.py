@@ -202,3 +202,27 @@ def test_a_repaired_profile_resumes_the_loop_before_the_change_and_keeps_what_ca
     assert resumed.duration > earlier.duration
     assert resumed.duration == pytest.approx(fresh.duration, rel=0.01)
     assert check_motion(path, resumed, limits).ok
+
+
+def test_the_stage_tables_of_a_path_are_built_once_and_give_the_bounds_of_fresh_ones():
+    """Every piece of a path with many stops (13_17 to Baxter: 212) and every margin
+    shares one table of the path's spline coefficients."""
+    from stx.core.retiming import stage_bounds
+    from stx.core.retiming.constraints import Margins, ScaledLimits
+    from stx.core.retiming.path import WaypointPath
+
+    rng = np.random.default_rng(5)
+    path = WaypointPath(np.cumsum(rng.normal(scale=0.15, size=(40, 3)), axis=0))
+    limits = [ScaledLimits.of([2.0] * 3, [8.0] * 3, [40.0] * 3,
+                              Margins().tightened(f) if f < 1 else Margins()) for f in (1.0, 0.6)]
+    stage_bounds._segment_table.cache_clear()
+    shared = [stage_bounds.StageBounds(path, lim, 6e-3) for lim in limits for _ in range(3)]
+    info = stage_bounds._segment_table.cache_info()
+    assert (info.misses, info.hits) == (1, 5) and shared[0].segments is shared[-1].segments
+    states = [(s, rng.uniform(0.2, 1.5), rng.uniform(-6.0, 6.0))
+              for s in rng.uniform(0.0, path.length, 50)]
+    for k, lim in ((0, limits[0]), (-1, limits[1])):
+        stage_bounds._segment_table.cache_clear()
+        fresh = stage_bounds.StageBounds(path, lim, 6e-3)
+        for s, v, a in states:
+            assert shared[k].at(s, v, a, 0.01) == fresh.at(s, v, a, 0.01)

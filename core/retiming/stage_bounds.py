@@ -8,6 +8,7 @@ overhead would dominate.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -21,6 +22,20 @@ TURNING = 20.0
 #: Over a reach ds = 1.5 v dt, the jerk's factor on sdddot grows by up to
 #: |q''| (v + 3 v) dt = SWEEP |q''| ds.
 SWEEP = 2.7
+
+
+@functools.lru_cache(maxsize=2)
+def _segment_table(path):
+    """``(moving joints, knots, coefficient rows per segment)`` of ``path`` in plain
+    Python floats (read only). Built once per path: the retimer runs the stage on every
+    piece between the path's stops, and again with tighter margins, on the same tables."""
+    c = path.coefficients  # (4, m - 1, dof), highest power first
+    # a joint that does not move along the path (all its derivatives zero) bounds nothing
+    moving = np.flatnonzero(np.any(c[:3] != 0.0, axis=(0, 1)))
+    c = c[:, :, moving]
+    segments = [list(zip(*(c[p, k].tolist() for p in range(3)), (6.0 * c[0, k]).tolist()))
+                for k in range(c.shape[1])]
+    return moving, path.knots.tolist(), segments
 
 
 class StageBounds:
@@ -38,13 +53,7 @@ class StageBounds:
 
     def __init__(self, path, limits: ScaledLimits, cycle: float = 0.0):
         self.cycle = float(cycle)
-        c = path.coefficients  # (4, m - 1, dof), highest power first
-        # a joint that does not move along the path (all its derivatives zero) bounds nothing
-        moving = np.flatnonzero(np.any(c[:3] != 0.0, axis=(0, 1)))
-        c = c[:, :, moving]
-        self.knots = path.knots.tolist()
-        self.segments = [list(zip(*(c[p, k].tolist() for p in range(3)), (6.0 * c[0, k]).tolist()))
-                         for k in range(c.shape[1])]
+        moving, self.knots, self.segments = _segment_table(path)
         u = np.linspace(0.0, 1.0, FLOOR_SAMPLES)
         s = (path.knots[:-1, None] + np.diff(path.knots)[:, None] * u).ravel()
         floors = jerk_floor(path(s, 1), limits.jerk, limits.margins.jerk_floor)
