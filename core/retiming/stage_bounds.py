@@ -26,16 +26,20 @@ SWEEP = 2.7
 
 @functools.lru_cache(maxsize=2)
 def _segment_table(path):
-    """``(moving joints, knots, coefficient rows per segment)`` of ``path`` in plain
-    Python floats (read only). Built once per path: the retimer runs the stage on every
-    piece between the path's stops, and again with tighter margins, on the same tables."""
+    """``(moving joints, knots, coefficient rows per segment, tangents)`` of ``path``
+    (read only; ``tangents`` (m - 1, dof): the largest ``max(|q'|, TANGENT_EPS)`` of
+    each segment's FLOOR_SAMPLES points). Built once per path: the retimer runs the
+    stage on every piece between the path's stops, and again with tighter margins."""
     c = path.coefficients  # (4, m - 1, dof), highest power first
     # a joint that does not move along the path (all its derivatives zero) bounds nothing
     moving = np.flatnonzero(np.any(c[:3] != 0.0, axis=(0, 1)))
+    u = np.linspace(0.0, 1.0, FLOOR_SAMPLES)
+    s = (path.knots[:-1, None] + np.diff(path.knots)[:, None] * u).ravel()
+    tangents = np.maximum(np.abs(path(s, 1)), TANGENT_EPS).reshape(-1, FLOOR_SAMPLES, c.shape[2])
     c = c[:, :, moving]
     segments = [list(zip(*(c[p, k].tolist() for p in range(3)), (6.0 * c[0, k]).tolist()))
                 for k in range(c.shape[1])]
-    return moving, path.knots.tolist(), segments
+    return moving, path.knots.tolist(), segments, tangents.max(axis=1)
 
 
 class StageBounds:
@@ -53,11 +57,9 @@ class StageBounds:
 
     def __init__(self, path, limits: ScaledLimits, cycle: float = 0.0):
         self.cycle = float(cycle)
-        moving, self.knots, self.segments = _segment_table(path)
-        u = np.linspace(0.0, 1.0, FLOOR_SAMPLES)
-        s = (path.knots[:-1, None] + np.diff(path.knots)[:, None] * u).ravel()
-        floors = jerk_floor(path(s, 1), limits.jerk, limits.margins.jerk_floor)
-        self.floor = floors.reshape(-1, FLOOR_SAMPLES).min(axis=1).tolist()
+        moving, self.knots, self.segments, tangents = _segment_table(path)
+        # jerk_floor at every sample, least per segment: J / |q'| is least where |q'| is most
+        self.floor = jerk_floor(tangents, limits.jerk, limits.margins.jerk_floor).tolist()
         self.vel = limits.velocity[moving].tolist()
         self.acc = limits.acceleration[moving].tolist()
         self.jerk = limits.jerk[moving].tolist()
