@@ -319,3 +319,28 @@ def test_random_paths_and_limits(n, dof, seed, step, v, a_over_v, j_over_a):
                          np.full(dof, v * a_over_v), np.full(dof, v * a_over_v * j_over_a))
     result = retime(q, limits)
     assert_within_limits(result, limits, q, result.path.stops)
+
+
+def test_a_path_with_many_stops_is_gridded_as_finely_as_one_without():
+    """GRID_POINTS over the whole path, each piece its share by length (at least
+    MIN_PER_SEGMENT per spline segment), and the motion still within the limits."""
+    rng = np.random.default_rng(0)
+    u = np.linspace(0, 1, 150)
+    q = np.clip(np.stack([np.sin(2 * np.pi * rng.uniform(1, 6) * u + rng.uniform(0, 6))
+                          * rng.uniform(0.5, 1.3) for _ in range(3)], axis=1), -1, 1)
+    limits = JointLimits(["a", "b", "c"], np.full(3, -1.0), np.full(3, 1.0), np.full(3, 2.0),
+                         np.full(3, 8.0), np.full(3, 60.0))
+    path = WaypointPath(q, limits.lower, limits.upper)
+    pieces = list(zip(path.stops[:-1], path.stops[1:]))
+    assert len(pieces) > 20
+    grids = [retimer_module.piece_grid(path, a, b) for a, b in pieces]
+    segments = len(path.knots) - 1
+    total = sum(len(g) - 1 for g in grids)
+    assert total <= retimer_module.GRID_POINTS + retimer_module.MIN_PER_SEGMENT * segments
+    step = path.length / retimer_module.GRID_POINTS
+    for (a, b), g in zip(pieces, grids):
+        assert np.isin(path.knots[a:b + 1], g).all()        # every knot is a grid point
+        widest = np.diff(path.knots[a:b + 1]).max() / retimer_module.MIN_PER_SEGMENT
+        assert np.diff(g).max() <= max(step, widest) * (1 + 1e-9)
+    result = retime(q, limits)
+    assert_within_limits(result, limits, q, path.stops)

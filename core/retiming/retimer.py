@@ -26,7 +26,9 @@ from .timing import PathTiming
 from .topp import time_optimal_profile
 from .tracker import track
 
-#: Grid points of the speed profile per piece of path (at least MIN_PER_SEGMENT per segment).
+#: Grid points of the speed profile over the whole path, each piece its share by length
+#: (at least MIN_PER_SEGMENT per segment). Per piece, a path with many stops (13_17 to
+#: Baxter: 212) was gridded 30 times finer than one without, for no shorter motion.
 GRID_POINTS = 1500
 MIN_PER_SEGMENT = 4
 #: Control cycle of the Ruckig stage, seconds. On bench_retime's paths 3 ms and
@@ -90,7 +92,7 @@ def piece_grid(path: WaypointPath, first: int, last: int) -> np.ndarray:
     """Grid of the path parameter over points first..last: every knot, subdivided."""
     knots = path.knots[first:last + 1]
     lengths = np.diff(knots)
-    step = (knots[-1] - knots[0]) / GRID_POINTS
+    step = path.length / GRID_POINTS
     counts = np.maximum(MIN_PER_SEGMENT, np.ceil(lengths / step)).astype(int)
     parts = [np.linspace(a, b, c, endpoint=False) for a, b, c in zip(knots[:-1], knots[1:], counts)]
     return np.append(np.concatenate(parts), knots[-1])
