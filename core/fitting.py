@@ -178,18 +178,34 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
     if not candidates:
         raise UnreachableError(f"the path does not fit {name}'s workspace even shrunk "
                                f"{2 ** STEPS} times at its centre{hint}")
-    # largest alpha first, then the smallest shift; each is checked on every frame and
-    # shrunk a little further while frames between the subsample's stay out of reach
+    # largest alpha first, then the smallest shift: each is checked on every frame; where
+    # frames between the subsample's stay out of reach, a bisection on the whole path
+    # below it finds how far that shift must shrink, and the best of them wins
+    best = None
     for alpha, _, shift in sorted(candidates, key=lambda c: (-c[0], c[1])):
-        for _ in range(STEPS):
-            sim = adjusted(transform, alpha, centroid, shift)
-            if fits(sim, 1):
-                if progress is not None:
-                    progress(1.0)
-                after = Reach(len(as_registered), 0, 0.0)
-                return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim, before,
-                                  after)
-            alpha *= 1.0 - 2.0 ** -STEPS * 4
-    after = solve(registered(sim))
+        if best is not None and alpha <= best[0]:
+            break
+        if not fits(adjusted(transform, alpha, centroid, shift), 1):
+            lo, hi = 0.0, alpha
+            for _ in range(STEPS):
+                mid = 0.5 * (lo + hi)
+                if fits(adjusted(transform, mid, centroid, shift), 1):
+                    lo = mid
+                else:
+                    hi = mid
+            if lo == 0.0:
+                continue
+            alpha = lo
+        if best is None or alpha > best[0]:
+            best = (alpha, shift)
+    if best is not None:
+        alpha, shift = best
+        sim = adjusted(transform, alpha, centroid, shift)
+        if progress is not None:
+            progress(1.0)
+        return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim, before,
+                          Reach(len(as_registered), 0, 0.0))
+    alpha, _, shift = max(candidates, key=lambda c: c[0])
+    after = solve(registered(adjusted(transform, alpha, centroid, shift)))
     raise UnreachableError(f"the path does not fit {name}'s workspace: "
                            f"{after.unreachable} of {after.frames} points stay out of reach{hint}")

@@ -81,3 +81,26 @@ def test_the_search_asks_reaches_and_takes_the_report_it_is_given():
     assert fit.before is known and fit.after.ok
     plain, plain_fit = fit_by_ik(ball, registered, registration, CENTRE)
     assert sim.allclose(plain) and plain_fit.scale_factor == fit.scale_factor
+
+
+def test_a_frame_between_the_subsample_s_is_fitted_by_bisecting_on_the_whole_path():
+    # 1,200 frames: the search looks at every 10th. Frame 5 (not among them) is out of
+    # reach unless the path is shrunk to half the scale the ball alone allows, wherever
+    # it is moved: the fit must be that half scale (within the bisection's resolution).
+    t = np.linspace(0, 2 * np.pi, 1200)
+    path = CartesianPath(t, np.column_stack([0.4 * np.cos(t), 0.1 * np.sin(t), np.zeros(1200)]))
+    registration = Sim3(1.0, np.eye(3), [0.2, 0.1, 0.0])
+    registered = lambda sim: path.transformed(sim, "robot")    # noqa: E731
+    points = registration.apply(path.positions)
+    tight = 0.5 * RADIUS / np.linalg.norm(points - points.mean(axis=0), axis=1).max()
+    span = np.linalg.norm(points[5] - points[600])
+
+    def robot(p) -> Reach:
+        reach = ball(p)
+        if len(p) == 1200 and np.linalg.norm(p.positions[5] - p.positions[600]) > tight * span:
+            return Reach(len(p), reach.unreachable + 1, max(reach.worst_distance, 1e-3))
+        return reach
+
+    sim, fit = fit_by_ik(robot, registered, registration, CENTRE)
+    assert robot(registered(sim)).ok
+    assert tight * (1 - 2.0 ** -STEPS) <= fit.scale_factor <= tight * (1 + 1e-12)
