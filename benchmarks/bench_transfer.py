@@ -10,7 +10,8 @@ joint limits, which the transfer refuses).
    OUT.JBI --orientation free --json`` as a fresh process, with the
    dictionary and registrations already cached (one run fills a temporary
    ``$STX_HOME`` first). Median of 5 wall times; target at most 2 s.
-2. Where the time goes, in one process (median of 5 per stage).
+2. Where the time goes, in one process (median of 5 per stage), and the CLI's imports
+   (``-X importtime``): what the process would take without the retimer.
 3. Quality of the dictionary path against the direct transfer on every CMU
    clip: time scale (how much slower than the demonstration the job runs),
    deviation of the job's tool path from the registered target path.
@@ -55,6 +56,27 @@ def whole_process(home: str, out: Path, repeats: int = REPEATS):
             raise SystemExit(f"stx transfer failed: {done.stderr.strip()}")
         report = json.loads(done.stdout)
     return statistics.median(times), times, report
+
+
+def import_seconds(home: str, out: Path, repeats: int = 3) -> float:
+    """Median seconds the CLI's transfer spends importing modules (``-X importtime``: the
+    sum of the top-level imports' cumulative times), fresh processes."""
+    exe = Path(sys.executable).with_name("stx")
+    script = [str(exe)] if exe.exists() else ["-m", "stx.cli.main"]
+    command = [sys.executable, "-X", "importtime", *script, "transfer", str(CLIP), "--asf",
+               str(ASF), "--to", "motoman", "-o", str(out), "--orientation", "free", "--json"]
+    env = {**os.environ, "STX_HOME": home}
+    totals = []
+    for _ in range(repeats):
+        done = subprocess.run(command, env=env, capture_output=True, text=True)
+        micros = 0
+        for line in done.stderr.splitlines():
+            if line.startswith("import time:") and "|" in line:
+                _, cumulative, name = line.split("|", 2)
+                if not name.startswith("  ") and cumulative.strip().isdigit():
+                    micros += int(cumulative)  # a top-level import: its children included
+        totals.append(micros / 1e6)
+    return statistics.median(totals)
 
 
 def stages(home: str, out: Path, repeats: int = REPEATS) -> dict:
@@ -131,8 +153,14 @@ def main(quick: bool = False):
               f"largest joint step {report['largest_joint_step']:.4f} rad, "
               f"{report['waypoints']} waypoints retimed, {len(report['outputs'])} job files")
         print("\nwhere the time goes (in one process, median of 5; the CLI adds imports):")
-        for name, seconds in stages(home, out).items():
+        timings = stages(home, out)
+        for name, seconds in timings.items():
             print(f"  {name:40s} {seconds:7.3f} s")
+        imports = import_seconds(home, out)
+        rest = sum(seconds for name, seconds in timings.items() if name != "thin + retime")
+        print(f"  {'imports of the CLI process (median of 3)':40s} {imports:7.3f} s")
+        print(f"  without the retimer the process would still take about {imports + rest:.2f} s "
+              "(imports + the other stages)")
         if quick:
             return
         print("\ndictionary path against direct transfer, every CMU clip to motoman "
