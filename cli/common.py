@@ -75,10 +75,13 @@ class Progress:
         self._bar = None
         self._label = None
         self._done = 0
+        self._finished = None  # the label of the bar that last ran to its end
 
     def __call__(self, done: int, total: int, label: str = "") -> None:
         if not self.enabled:
             return
+        if self._bar is None and done >= total and label == self._finished:
+            return  # "done" again for a bar already drawn to its end: not a new bar
         if self._bar is None or label != self._label:
             self.close()
             self._bar = click.progressbar(length=max(int(total), 1), label=label or "working",
@@ -89,6 +92,7 @@ class Progress:
         self._done = int(done)
         if done >= total:
             self.close()
+            self._finished = label
 
     def close(self) -> None:
         if self._bar is not None:

@@ -157,3 +157,17 @@ def test_encode_a_cmu_clip_lines_up_with_export(shared_data, tmp_path):
                    "--trajectories", "300", "--store", store)
     assert raw["rmse"] > out["rmse"]     # the unfiltered path has the capture's jitter
     assert json.loads(json.dumps(raw))["frames"] == 517
+
+
+def test_a_bar_finished_and_told_done_again_is_drawn_once(capfd):
+    """The learner reports its last iteration, then 'done' once more: one bar, not two."""
+    from stx.cli.common import Progress
+
+    progress = Progress()
+    for done in (1, 2, 3, 3):
+        progress(done, 3, "learning the human dictionary")
+    progress(1, 2, "retiming for motoman")
+    progress(2, 2, "retiming for motoman")
+    err = capfd.readouterr().err
+    assert err.count("learning the human dictionary") == 1
+    assert err.count("retiming for motoman") == 1
