@@ -116,13 +116,13 @@ class Transfer:
         params = dict(recording.notes.get("platform_parameters", {}))
         return self.registry.platform(recording.platform, **params)
 
-    # -- registration -------------------------------------------------------------
     def _fraction_progress(self, label: str):
         """``progress(fraction)`` reporting to ``self.progress`` under ``label``, or None."""
         if self.progress is None:
             return None
         return lambda fraction: self.progress(int(1000 * fraction), 1000, label)
 
+    # -- registration -------------------------------------------------------------
     def chain(self, source, target, via: Sequence[str] = ()):
         """``(source2target Sim3, ChainReport)`` along the best chain of registrations."""
         from .chains import transform_between

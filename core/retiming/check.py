@@ -103,7 +103,6 @@ def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
     deviation = distance_to_path(path, q, s)
     names = limits.joint_names
     violations = []
-    first = []
     any_bad = np.zeros(len(t), dtype=bool)
     for kind, values, limit, tol in (("velocity", qd, limits.velocity, VELOCITY_TOL),
                                      ("acceleration", qdd, limits.acceleration, ACCELERATION_TOL),
@@ -114,13 +113,11 @@ def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
             i, j = np.argwhere(bad)[0]
             violations.append(f"{kind} of joint {names[j]!r} is {abs(values[i, j]):.6g} at "
                               f"t = {t[i]:.3f} s, limit {limit[j]:.6g}")
-            first.append(int(np.flatnonzero(bad.any(axis=1))[0]))
     outside = (q < limits.lower - POSITION_TOL) | (q > limits.upper + POSITION_TOL)
     if outside.any():
         i, j = np.argwhere(outside)[0]
         violations.append(f"joint {names[j]!r} is at {q[i, j]:.6g} rad at t = {t[i]:.3f} s, "
                           f"outside [{limits.lower[j]:.6g}, {limits.upper[j]:.6g}]")
-        first.append(int(i))
         any_bad |= outside.any(axis=1)
     retraced = np.maximum.accumulate(s) - s
     back = retraced > BACKWARD_TOL
@@ -129,15 +126,14 @@ def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
         i = int(np.argmax(back))
         violations.append(f"the motion moves back along the path at t = {t[i]:.3f} s "
                           f"(by {retraced[i]:.3g} rad)")
-        first.append(i)
     far = deviation > DEVIATION_LIMIT
     any_bad |= far
     if far.any():
         i = int(np.argmax(far))
         violations.append(f"the motion is {deviation[i]:.3g} rad from the path at t = {t[i]:.3f} s")
-        first.append(i)
     fractions = np.stack([np.abs(x).max(axis=0) / lim for x, lim in
                           ((qd, limits.velocity), (qdd, limits.acceleration),
                            (qddd, limits.jerk))])
     return CheckReport(fractions, float(deviation.max()), violations,
-                       float(s[min(first)]) if first else None, np.sort(s[any_bad]))
+                       float(s[np.argmax(any_bad)]) if any_bad.any() else None,
+                       np.sort(s[any_bad]))

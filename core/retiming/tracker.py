@@ -17,9 +17,10 @@ speed would turn negative. Otherwise the cycle steers with no more jerk than
 that braking assumes, and if that is not safe either, it brakes. Once the
 profile's deceleration is reached, braking at least that hard keeps the
 motion under the profile, because the profile was computed with a fraction
-(``Margins.profile``) of the deceleration the stage may use. Near the end of a piece (or when it is stuck at rest) one Ruckig
-position-control trajectory to the end at rest finishes the piece once it
-fits (:mod:`.finish`); a straight or short piece may be one such trajectory.
+(``Margins.profile``) of the deceleration the stage may use. Near the end of
+a piece (or when it is stuck at rest) one Ruckig position-control trajectory
+to the end at rest finishes the piece once it fits (:mod:`.finish`); a
+straight or short piece may be one such trajectory.
 
 The loop keeps a checkpoint of its state every CHECKPOINT_CYCLES cycles: when
 the retimer slows the profile down after a failed check, the loop resumes
