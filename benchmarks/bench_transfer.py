@@ -106,8 +106,8 @@ def stages(home: str, out: Path, repeats: int = REPEATS) -> dict:
         joints, _ = timed("IK (free)", lambda: controller.ik(target, orientation="free"))
         trajectory, _ = timed("thin + retime", lambda: T.retime_for(dst, joints))
         outputs = timed("write the job", lambda: controller.write(trajectory, out))
-        timed("read back + deviation", lambda: T.written_deviation(controller, dst,
-                                                                   Path(outputs[0]), target))
+        timed("read back + deviation", lambda: T.written_deviation(
+            dst, controller.read(Path(outputs[0])).positions, target))
     return {name: float(np.median(values)) for name, values in timings.items()}
 
 

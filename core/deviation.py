@@ -6,6 +6,9 @@ import numpy as np
 
 from .errors import ValidationError
 
+#: Largest joint step (rad) between the samples of a program's joint moves.
+DENSE_STEP = 0.002
+
 
 def segment_fractions(pieces) -> np.ndarray:
     """``0/k, 1/k, ..., (k-1)/k`` for every ``k`` of ``pieces`` (ints >= 1), one after
@@ -14,6 +17,25 @@ def segment_fractions(pieces) -> np.ndarray:
     of_point = np.repeat(pieces, pieces)
     first = np.repeat(np.cumsum(pieces) - pieces, pieces)
     return (np.arange(of_point.size) - first) / of_point
+
+
+def dense_joint_path(q, step: float = DENSE_STEP) -> tuple[np.ndarray, np.ndarray]:
+    """A program's joint moves sampled finely: ``(dense (m, dof), index (m,))``.
+
+    ``q`` (n, dof) radians are the program's points; between two of them the
+    joints move linearly (a joint move), sampled so no joint steps more than
+    ``step`` rad. ``index[i]`` is the program point each dense sample starts from.
+    """
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    if len(q) < 2:
+        return q.copy(), np.zeros(len(q), dtype=int)
+    steps = np.abs(np.diff(q, axis=0)).max(axis=1)
+    pieces = np.maximum(np.ceil(steps / step).astype(int), 1)
+    u = segment_fractions(pieces)
+    dense = np.vstack([np.repeat(q[:-1], pieces, axis=0)
+                       + u[:, None] * np.repeat(np.diff(q, axis=0), pieces, axis=0), q[-1:]])
+    index = np.append(np.repeat(np.arange(len(q) - 1), pieces), len(q) - 1)
+    return dense, index
 
 
 def densify(points, spacing: float) -> np.ndarray:

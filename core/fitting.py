@@ -6,8 +6,10 @@ asked for: the registered path is shrunk about its centroid by
 ``alpha <= 1`` and its centroid moved a fraction ``lam`` of the way towards
 a ``centre`` of the workspace; for each ``lam`` in :data:`SHIFTS` a
 bisection finds the largest ``alpha`` at which the IK reaches every frame,
-and the largest ``alpha`` wins (then the smallest shift). Only the
-registration's scale and translation change, never its rotation.
+and the largest ``alpha`` wins (then the smallest shift). Once a shift lets
+the path fit unshrunk, a bisection between it and the one before finds the
+least fraction of the way that does. Only the registration's scale and
+translation change, never its rotation.
 
 Used by :mod:`stx.plugins.fit` for any controller, and by an adapter whose
 own fit (the HP3JC's distance field) cannot see every limit.
@@ -70,12 +72,14 @@ class IKFit:
     transform: Sim3
     before: Reach
     after: Reach
+    #: what the path was fitted into, for the message
+    into: str = "the workspace"
 
     def message(self) -> str:
         dx, dy, dz = self.shift * 1000
-        return (f"fitted the path into the workspace: scaled by {self.scale_factor:.4f} about its "
+        return (f"fitted the path into {self.into}: scaled by {self.scale_factor:.4f} about its "
                 f"centroid and shifted by ({dx:.1f}, {dy:.1f}, {dz:.1f}) mm "
-                f"({self.before.unreachable} points were out of reach, worst "
+                f"({self.before.unreachable} points were outside it, worst "
                 f"{self.before.worst_distance * 1000:.1f} mm)")
 
     def to_dict(self) -> dict:
@@ -99,17 +103,36 @@ def adjusted(transform: Sim3, alpha: float, centroid, shift) -> Sim3:
                 alpha * transform.translation + (1 - alpha) * centroid + np.asarray(shift))
 
 
-def workspace_centre(platform) -> np.ndarray:
-    """Mean tool point (3,) metres of ``platform``'s potential trajectories (seeded)."""
-    cloud = platform.potential_trajectories(CENTRE_TRAJECTORIES, 50, seed=0)
-    return cloud.reshape(-1, 3).mean(axis=0)
+def workspace_centre(platform, cell=None) -> np.ndarray:
+    """Mean tool point (3,) metres of ``platform``'s potential trajectories (seeded);
+    with a :class:`~stx.core.cell.Cell`, of those inside it (UnreachableError if none is)."""
+    cloud = platform.potential_trajectories(CENTRE_TRAJECTORIES, 50, seed=0).reshape(-1, 3)
+    if cell is not None:
+        cloud = cloud[cell.contains(cloud)]
+        if not len(cloud):
+            raise UnreachableError(f"the cell ({cell.describe()}) holds none of "
+                                   f"{platform.name}'s workspace")
+    return cloud.mean(axis=0)
+
+
+def _least_shift(fits_at, lo: float, hi: float) -> float:
+    """The smallest fraction in (lo, hi] at which ``fits_at(fraction)`` holds, to
+    (hi - lo) 2**-STEPS by bisection, given it fails at ``lo`` and holds at ``hi``."""
+    for _ in range(STEPS):
+        mid = 0.5 * (lo + hi)
+        if fits_at(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
 
 
 def fit_by_ik(solve: Callable[[CartesianPath], Reach],
               registered: Callable[[Sim3], CartesianPath], transform: Sim3, centre,
               name: str = "the robot", hint: str = "",
               reaches: Callable[[CartesianPath], bool] | None = None,
-              before: Reach | None = None, progress=None) -> tuple[Sim3, IKFit]:
+              before: Reach | None = None, progress=None,
+              into: str | None = None) -> tuple[Sim3, IKFit]:
     """``(adjusted Sim3, IKFit)`` such that ``solve`` reaches every frame of ``registered(T)``.
 
     Parameters
@@ -135,9 +158,12 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         ``solve(registered(transform))`` when the caller has it already.
     progress : callable, optional
         Called with the fraction of the search done, in [0, 1].
+    into : str, optional
+        What the path is fitted into, for the messages (default ``"NAME's workspace"``).
 
     Raises UnreachableError if even the smallest path at ``centre`` is out of reach.
     """
+    into = into or f"{name}'s workspace"
     if reaches is None:
         def reaches(path) -> bool:
             return solve(path).ok
@@ -172,11 +198,15 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
                     lo = mid
                 else:
                     hi = mid
+        if lo == 1.0 and done:  # the whole path fits with this shift: how small may it be?
+            lam = _least_shift(lambda x: fits(adjusted(transform, 1.0, centroid, x * towards),
+                                              every), SHIFTS[done - 1], lam)
+            shift = lam * towards
         candidates.append((lo, lam, shift))
         if lo == 1.0:
             break
     if not candidates:
-        raise UnreachableError(f"the path does not fit {name}'s workspace even shrunk "
+        raise UnreachableError(f"the path does not fit {into} even shrunk "
                                f"{2 ** STEPS} times at its centre{hint}")
     # largest alpha first, then the smallest shift: each is checked on every frame; where
     # frames between the subsample's stay out of reach, a bisection on the whole path
@@ -204,8 +234,8 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         if progress is not None:
             progress(1.0)
         return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim, before,
-                          Reach(len(as_registered), 0, 0.0))
+                          Reach(len(as_registered), 0, 0.0), into)
     alpha, _, shift = max(candidates, key=lambda c: c[0])
     after = solve(registered(adjusted(transform, alpha, centroid, shift)))
-    raise UnreachableError(f"the path does not fit {name}'s workspace: "
+    raise UnreachableError(f"the path does not fit {into}: "
                            f"{after.unreachable} of {after.frames} points stay out of reach{hint}")

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .cell import Cell, CellReport
+from .deviation import dense_joint_path
 from .errors import ValidationError
 from .trajectory import JointTrajectory
 
@@ -26,6 +28,10 @@ class Verification:
         Largest speed of each joint over its limit (1.0 = at the limit).
     tool_path : ndarray, shape (n, 3)
         Tool point at every sample, metres, base frame.
+    cell : CellReport or None
+        With a cell: where the joint moves between the samples (linear in the
+        joints) leave it; each sample whose move does is a violation of kind
+        ``"cell"`` (``joint``: the point that is out, ``value``: metres outside).
     """
 
     trajectory: JointTrajectory
@@ -33,6 +39,7 @@ class Verification:
     position_margin: np.ndarray
     velocity_fraction: np.ndarray
     tool_path: np.ndarray
+    cell: CellReport | None = None
 
     @property
     def ok(self) -> bool:
@@ -50,6 +57,7 @@ class Verification:
             "tool_path": {"start": self.tool_path[0].tolist(), "end": self.tool_path[-1].tolist(),
                           "min": self.tool_path.min(axis=0).tolist(),
                           "max": self.tool_path.max(axis=0).tolist()},
+            **({} if self.cell is None else {"cell": self.cell.to_dict()}),
         }
 
 
@@ -58,10 +66,12 @@ def segment_speeds(trajectory: JointTrajectory) -> np.ndarray:
     return np.abs(np.diff(trajectory.positions, axis=0)) / np.diff(trajectory.t)[:, None]
 
 
-def verify_trajectory(platform, trajectory: JointTrajectory, rel_tol: float = 1e-6) -> Verification:
+def verify_trajectory(platform, trajectory: JointTrajectory, rel_tol: float = 1e-6,
+                      cell: Cell | None = None) -> Verification:
     """Check every sample against ``platform``'s position limits and every
     segment's implied speed (and the stored velocities, when present)
-    against its velocity limits, relative tolerance ``rel_tol``."""
+    against its velocity limits, relative tolerance ``rel_tol``; with a
+    ``cell``, the joint moves between the samples against it."""
     limits = platform.limits
     if tuple(trajectory.joint_names) != tuple(limits.joint_names):
         raise ValidationError(f"trajectory joints {list(trajectory.joint_names)} are not "
@@ -82,8 +92,27 @@ def verify_trajectory(platform, trajectory: JointTrajectory, rel_tol: float = 1e
     for i, j in np.argwhere(fraction > 1 + rel_tol):
         violations.append({"sample": int(i), "joint": limits.joint_names[j], "kind": "velocity",
                            "value": float(speeds[i, j]), "limit": float(limits.velocity[j])})
+    cell_report = None
+    if cell is not None:
+        cell_report = _cell_violations(platform, q, cell, violations)
     violations.sort(key=lambda v: (v["sample"], v["joint"]))
     margin = np.minimum(q - limits.lower, limits.upper - q).min(axis=0)
     return Verification(trajectory, violations, margin,
                         fraction.max(axis=0) if fraction.size else np.zeros(limits.dof),
-                        platform.tool_positions(q))
+                        platform.tool_positions(q), cell_report)
+
+
+def _cell_violations(platform, q, cell: Cell, violations: list) -> CellReport:
+    """The cell's report on the joint moves through ``q`` (n, dof); appends to
+    ``violations`` the worst point of each sample whose move leaves the cell."""
+    dense, index = dense_joint_path(q)
+    names, depth = cell.depths(platform, dense)
+    starts = np.searchsorted(index, np.arange(len(q)))  # each sample's move is contiguous
+    worst_point = depth.argmax(axis=1)
+    worst = depth.max(axis=1)
+    per_sample = np.maximum.reduceat(worst, starts)
+    for i in np.flatnonzero(per_sample > 0):
+        k = starts[i] + int(np.argmax(worst[starts[i]:starts[i + 1] if i + 1 < len(q) else None]))
+        violations.append({"sample": int(i), "joint": names[worst_point[k]], "kind": "cell",
+                           "value": float(worst[k]), "limit": 0.0})
+    return cell.report(names, depth, platform.name)

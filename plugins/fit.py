@@ -4,7 +4,7 @@ A controller may fit paths itself (the HP3JC's ``fit_workspace`` uses a
 distance field of its workspace). For the others the search of
 :mod:`stx.core.fitting` asks the controller's own IK, moving the path
 towards the workspace's centre (the mean of the robot's potential-trajectory
-tool points).
+tool points; with a cell, of those inside it).
 
 Units: metres.
 """
@@ -25,7 +25,9 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
     allow_unreachable=True)`` must report ``unreachable_count`` and
     ``worst_distance``, and ``controller.reaches(path, orientation=...)``,
     if the controller has it, answers whether it reaches every frame
-    (faster: it may stop at the first it cannot). ``before``: the IK's report
+    (faster: it may stop at the first it cannot). The path moves towards the
+    workspace's centre, inside ``controller.cell`` if it has one (a
+    :class:`~stx.plugins.cell_ik.CellIK`). ``before``: the IK's report
     on ``registered(transform)``, if the caller has it; ``progress(fraction)``
     is told how far the search is. Raises
     UnreachableError if even the smallest path at the workspace centre is
@@ -46,5 +48,8 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
         f" with the {orientation} tool orientation; --orientation free leaves it open")
     usable = isinstance(before, dict) and {"unreachable_count", "worst_distance"} <= set(before)
     known = reach(registered(transform), before) if usable else None
-    return search(solve, registered, transform, workspace_centre(controller.platform),
-                  controller.platform.name, hint, reaches, known, progress)
+    cell = getattr(controller, "cell", None)
+    name = controller.platform.name
+    into = None if cell is None else f"{name}'s workspace inside the cell ({cell.describe()})"
+    return search(solve, registered, transform, workspace_centre(controller.platform, cell), name,
+                  hint, reaches, known, progress, into)

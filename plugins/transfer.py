@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-from stx.core.errors import InputError, UnreachableError
+from stx.core.errors import InputError, LimitError, UnreachableError
 from stx.core.path import CartesianPath
 from stx.core.recording import Recording
 from stx.core.sim3 import Sim3
@@ -167,7 +167,7 @@ class Transfer:
     def run(self, recording: Recording, target, output, *, direct: bool = False, goal=None,
             via: Sequence[str] = (), orientation: str | None = None, fit_workspace: bool = False,
             nnz: int | None = None, tol_mm: float | None = None, speed_scale: float = 1.0,
-            upload: str | None = None, **write_options) -> TransferResult:
+            upload: str | None = None, cell=None, **write_options) -> TransferResult:
         """Transfer ``recording`` to platform ``target`` and write ``output``.
 
         Parameters
@@ -188,16 +188,26 @@ class Transfer:
         speed_scale : in (0, 1], scales the target's velocity limits down
             (acceleration by its square, jerk by its cube).
         upload : ``ftp://HOST/PATH`` to send the program to (INFORM jobs).
+        cell : :class:`~stx.core.cell.Cell`, optional: a box in the target's base
+            frame the arm must stay inside (:mod:`stx.plugins.cell_ik`); frames
+            that leave it count as out of reach, and the program is checked
+            against it before it is written and as written.
 
         Returns a TransferResult whose report has ``frames``,
         ``reachable_fraction``, ``worst_distance`` (m), ``time_scale``,
         ``max_deviation`` and ``rms_deviation`` (m), ``transform`` (scale,
         rotation, translation actually applied), ``path`` (the chain),
-        ``outputs``.
+        ``outputs``, and with a cell ``cell`` (the written program's
+        :class:`~stx.core.cell.CellReport`).
         """
         src_platform = self.source_platform(recording)
         dst_platform = self.registry.platform(target) if isinstance(target, str) else target
         controller = self.registry.controller(dst_platform)
+        solver = controller  # the IK, and with a cell the IK that keeps the arm inside it
+        if cell is not None:
+            from .cell_ik import CellIK
+
+            solver = CellIK(controller, cell)
         if hasattr(controller, "check_destination"):  # a bad name fails now, not after the work
             controller.check_destination(output, **write_options)
         source2target, chain_report = self.chain(src_platform, dst_platform, via)
@@ -233,23 +243,23 @@ class Transfer:
 
         target_path = registered(source2target)
         try:
-            joints, ik = controller.ik(target_path, orientation=orientation)
+            joints, ik = solver.ik(target_path, orientation=orientation)
         except UnreachableError as exc:
             if not fit_workspace:
                 raise
             progress = self._fraction_progress(f"fitting the path into {dst_platform.name}'s "
-                                               "workspace")
-            if hasattr(controller, "fit_workspace"):
-                source2target, fit = controller.fit_workspace(path, source2target, orientation,
-                                                              progress=progress)
+                                               + ("cell" if cell is not None else "workspace"))
+            if hasattr(solver, "fit_workspace"):  # the controller's own fit (no cell)
+                source2target, fit = solver.fit_workspace(path, source2target, orientation,
+                                                          progress=progress)
             else:
                 from .fit import fit_by_ik
 
-                source2target, fit = fit_by_ik(controller, registered, source2target, orientation,
+                source2target, fit = fit_by_ik(solver, registered, source2target, orientation,
                                                getattr(exc, "report", None), progress)
             report["fit_workspace"] = {**fit.to_dict(), "message": fit.message()}
             target_path = registered(source2target)
-            joints, ik = controller.ik(target_path, orientation=orientation)
+            joints, ik = solver.ik(target_path, orientation=orientation)
             ik = {**ik, "reachable_fraction": fit.before.reachable_fraction,
                   "worst_distance": fit.before.worst_distance}
         report.update({"frames": len(target_path),
@@ -262,8 +272,17 @@ class Transfer:
             progress(1.0)
         report.update(timing)
         report["time_scale"] = trajectory.duration / max(target_path.duration, 1e-9)
+        if cell is not None:  # what leaves the cell is never written
+            from stx.core.cell import check_program
+
+            check_program(dst_platform, trajectory.positions, cell, "trajectory sample")
+            if getattr(controller, "checks_cell", False):  # on the program's own points too
+                write_options = {**write_options, "cell": cell}
         outputs = [Path(p) for p in controller.write(trajectory, output, **write_options)]
-        deviation = written_deviation(controller, dst_platform, outputs[0], target_path)
+        written = controller.read(outputs[0]).positions
+        deviation = written_deviation(dst_platform, written, target_path)
+        if cell is not None:
+            report["cell"] = _written_in_cell(dst_platform, written, cell, outputs).to_dict()
         report.update({"max_deviation": float(deviation.max()),
                        "rms_deviation": float(np.sqrt(np.mean(deviation ** 2))),
                        "transform": source2target.to_dict(),
@@ -290,17 +309,27 @@ def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, pr
                         "retime_max_deviation": float(retimed.max_deviation)}
 
 
-def written_deviation(controller, platform, program: Path, target_path: CartesianPath):
-    """Distance (n,) metres from each target point to the tool path of the program
-    as written: read back, joints interpolated linearly between its points (joint
-    moves), forward kinematics."""
-    from stx.core.deviation import path_deviation, segment_fractions
+def _written_in_cell(platform, written, cell, outputs):
+    """The cell's report on the program's joint moves as written (read back); a
+    program that leaves the cell is removed again (LimitError). A controller that
+    does not check the cell itself (``checks_cell``) could write one from samples
+    that were inside."""
+    from stx.core.cell import check_program
 
-    written = controller.read(program)
-    q = written.positions
-    steps = np.abs(np.diff(q, axis=0)).max(axis=1) if len(q) > 1 else np.zeros(0)
-    pieces = np.maximum(np.ceil(steps / 0.002).astype(int), 1)  # joint steps <= 2 mrad
-    u = segment_fractions(pieces)
-    dense = np.vstack([np.repeat(q[:-1], pieces, axis=0)
-                       + u[:, None] * np.repeat(np.diff(q, axis=0), pieces, axis=0), q[-1:]])
+    try:
+        return check_program(platform, written, cell, "program point")
+    except LimitError:
+        for path in outputs:
+            path.unlink(missing_ok=True)
+        raise
+
+
+def written_deviation(platform, written, target_path: CartesianPath):
+    """Distance (n,) metres from each target point to the tool path of a program
+    as written: its points ``written`` (m, dof; radians, read back), joints
+    interpolated linearly between them (joint moves,
+    :func:`~stx.core.deviation.dense_joint_path`), forward kinematics."""
+    from stx.core.deviation import dense_joint_path, path_deviation
+
+    dense, _ = dense_joint_path(written)
     return path_deviation(target_path.positions, platform.tool_positions(dense))

@@ -104,3 +104,18 @@ def test_a_frame_between_the_subsample_s_is_fitted_by_bisecting_on_the_whole_pat
     sim, fit = fit_by_ik(robot, registered, registration, CENTRE)
     assert robot(registered(sim)).ok
     assert tight * (1 - 2.0 ** -STEPS) <= fit.scale_factor <= tight * (1 + 1e-12)
+
+
+def test_a_path_that_fits_unshrunk_is_moved_no_further_than_it_must():
+    """A circle of radius 0.05 m whose centre is 0.4 m from the ball's: it fits whole
+    once its centre is within RADIUS - 0.05 = 0.15 m, i.e. 0.625 of the way (by hand)."""
+    t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    circle = np.column_stack([0.05 * np.cos(t), 0.05 * np.sin(t), np.zeros_like(t)])
+    path = CartesianPath(t, circle)
+    registration = Sim3(1.0, np.eye(3), CENTRE + [0.4, 0.0, 0.0])
+    sim, fit = fit_by_ik(ball, lambda s: path.transformed(s, "robot"), registration, CENTRE)
+    moved = np.linalg.norm(fit.shift) / 0.4
+    assert fit.scale_factor == 1.0
+    # the bisection between the grid's 0.5 and 0.75 resolves 0.25 / 2**STEPS
+    assert 0.625 - 1e-12 <= moved <= 0.625 + 0.25 * 2.0 ** -STEPS
+    assert ball(path.transformed(sim, "robot")).ok

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from stx.core.cell import check_program
 from stx.core.errors import InputError
 from stx.core.path import CartesianPath
 from stx.core.trajectory import JointTrajectory
@@ -32,6 +33,8 @@ class BaxterController:
 
     platform_name = "baxter"
     formats = (".csv", ".json")
+    #: write() takes ``cell=`` and checks the motion between the samples against it
+    checks_cell = True
 
     def __init__(self, platform):
         self.platform = platform
@@ -79,15 +82,18 @@ class BaxterController:
         trajectory, _ = self.ik(path, orientation=orientation, elbow=elbow, **options)
         return self.retime(trajectory, limits, rate_hz)
 
-    def write(self, trajectory: JointTrajectory, destination, **options) -> list:
+    def write(self, trajectory: JointTrajectory, destination, cell=None, **options) -> list:
         """Write ``trajectory`` by the destination's suffix; returns ``[path]``.
 
         ``.csv``: the playback file (options ``left`` (7 rad, the left arm's
         pose), ``left_gripper``, ``right_gripper`` (percent)). ``.json``: the
-        ROS JointTrajectory (option ``indent``). LimitError beyond the limits.
+        ROS JointTrajectory (option ``indent``). LimitError beyond the limits,
+        or when the motion between the samples (joints linear) takes the arm
+        out of ``cell`` (a :class:`~stx.core.cell.Cell`), and nothing is written.
         """
         destination = Path(destination)
         self.check_destination(destination)
+        check_program(self.platform, trajectory.positions, cell, "sample")
         if destination.suffix.lower() == ".csv":
             return [write_playback(trajectory, destination, self.platform, **options)]
         return [write_ros_json(trajectory, destination, self.platform, **options)]

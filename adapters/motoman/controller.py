@@ -31,6 +31,8 @@ class MotomanController:
 
     platform_name = "motoman"
     formats = (".jbi",)
+    #: write() takes ``cell=`` and checks the job's joint moves against it
+    checks_cell = True
 
     def __init__(self, platform):
         self.platform = platform
@@ -66,7 +68,8 @@ class MotomanController:
 
     def write(self, trajectory, destination, name=None, **options) -> list:
         """Write ``trajectory`` as INFORM job(s); see :func:`.inform.write_jobs` for
-        ``max_points``, ``tolerance``, ``pl``, ``approach_vj``, ``date``, ``comment``."""
+        ``max_points``, ``tolerance``, ``pl``, ``approach_vj``, ``date``, ``comment``
+        and ``cell``."""
         return write_jobs(self.platform, trajectory, destination, name, **options)
 
     def read_program(self, file) -> InformProgram:

@@ -57,6 +57,7 @@ from pathlib import Path
 import numpy as np
 
 from stx.core.atomic import write_text_atomic
+from stx.core.cell import check_program
 from stx.core.errors import InputError, LimitError
 
 NAME_RULE = re.compile(r"^[A-Z][A-Z0-9_]{0,7}$")
@@ -238,14 +239,15 @@ def _split(m: int, max_points: int) -> list:
 def write_jobs(platform, trajectory, destination, name: str | None = None, *,
                max_points: int = MAX_POINTS, tolerance: float = DEFAULT_TOLERANCE,
                pl: int = DEFAULT_PL, approach_vj: float = APPROACH_VJ,
-               date: datetime | None = None, comment: str | None = None) -> list:
+               date: datetime | None = None, comment: str | None = None, cell=None) -> list:
     """Write ``trajectory`` (a JointTrajectory of the HP3JC, radians, seconds) as INFORM jobs.
 
     ``destination`` is ``OUT.JBI`` (the job name defaults to its stem in upper
     case and the file is written as ``NAME.JBI`` beside it) or a folder
     (``name`` required). Returns the paths written, main job first. Nothing
-    is written when a position is outside the joint limits or a segment
-    needs more than 100 % speed (LimitError).
+    is written when a position is outside the joint limits, a segment
+    needs more than 100 % speed or, given a :class:`~stx.core.cell.Cell`, the
+    joint moves between the job's points take the arm out of it (LimitError).
     """
     folder, name = job_folder_and_name(destination, name)
     if not 2 <= max_points <= 99999:
@@ -264,8 +266,9 @@ def write_jobs(platform, trajectory, destination, name: str | None = None, *,
     keep = select_job_points(trajectory.t, trajectory.positions, tolerance)
     t = trajectory.t[keep]
     pulses = platform.angles_to_pulses(trajectory.positions[keep])
-    platform.limits.check_positions(platform.pulses_to_angles(pulses), tol=1e-6,
-                                    what="job point")
+    angles = platform.pulses_to_angles(pulses)
+    platform.limits.check_positions(angles, tol=1e-6, what="job point")
+    check_program(platform, angles, cell, "job point")
     vj, timers, _ = plan_moves(platform, t, pulses, approach_vj)
     ranges = _split(len(t), max_points)
     names = [name] if len(ranges) == 1 else part_names(name, len(ranges))

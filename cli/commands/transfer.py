@@ -35,7 +35,10 @@ def _default_output(clip, controller_suffix: str) -> str:
               help="Tool orientation: the source's (default when it has one), one fixed "
                    "orientation, or free (kept away from joint limits).")
 @click.option("--fit-workspace", is_flag=True,
-              help="Scale and shift the path until the arm reaches all of it.")
+              help="Scale and shift the path until the arm reaches all of it (inside the cell).")
+@click.option("--cell", "cell_bounds", multiple=True, metavar="BOUND",
+              help="A side of the box the arm must stay inside, metres in the target's base "
+                   "frame, e.g. --cell z>=0.05 (repeatable).")
 @click.option("--nnz", type=click.IntRange(min=1), help="Non-zero codes per window.")
 @click.option("--tol", "tol_mm", type=click.FloatRange(min=0, min_open=True),
               help="Coding error tolerance, millimetres.")
@@ -51,8 +54,8 @@ def _default_output(clip, controller_suffix: str) -> str:
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @click.option("--plot", type=click.Path(dir_okay=False), help="Draw the paths to FILE.png.")
 def command(clip, source, target, output, asf, fps, raw, direct, goal, via, orientation,
-            fit_workspace, nnz, tol_mm, speed_scale, trajectories, bases, store, upload, as_json,
-            plot):
+            fit_workspace, cell_bounds, nnz, tol_mm, speed_scale, trajectories, bases, store, upload,
+            as_json, plot):
     """Transfer CLIP (or the built-in demonstration) from one platform to another.
 
     The demonstration is coded on the source's motion dictionary, decoded
@@ -65,11 +68,15 @@ def command(clip, source, target, output, asf, fps, raw, direct, goal, via, orie
         stx transfer --from human --to motoman
 
         stx transfer 13_17.amc --to motoman -o BOXING.JBI --via baxter
+
+        stx transfer --to motoman --cell z>=0.05 --fit-workspace
     """
     if nnz is not None and tol_mm is not None:
         raise click.UsageError("give either --nnz or --tol, not both")
+    from stx.core.cell import Cell
     from stx.plugins.transfer import Transfer
 
+    cell = Cell.parse(cell_bounds) if cell_bounds else None
     progress = Progress()
     transfer = Transfer(store=store, progress=progress,
                         dictionary_params={"n_trajectories": trajectories, "n_bases": bases})
@@ -81,7 +88,8 @@ def command(clip, source, target, output, asf, fps, raw, direct, goal, via, orie
     goal_point = None if goal is None else parse_floats([goal], 3, "--goal", "--goal")
     result = transfer.run(recording, target_info.name, output, direct=direct, goal=goal_point,
                           via=via, orientation=orientation, fit_workspace=fit_workspace,
-                          nnz=nnz, tol_mm=tol_mm, speed_scale=speed_scale, upload=upload)
+                          nnz=nnz, tol_mm=tol_mm, speed_scale=speed_scale, upload=upload,
+                          cell=cell)
     progress.close()
     report = result.report
     if plot:
@@ -97,11 +105,16 @@ def command(clip, source, target, output, asf, fps, raw, direct, goal, via, orie
                f"{report['orientation']})")
     # after --fit-workspace the job reaches every frame; the figures are the registered path's
     registered = " as registered" if "fit_workspace" in report else ""
-    click.echo(f"  frames {report['frames']}, reachable{registered} "
+    inside = " inside the cell" if "cell" in report else ""
+    click.echo(f"  frames {report['frames']}, reachable{inside}{registered} "
                f"{100 * report['reachable_fraction']:.1f} % (worst "
                f"{1000 * report['worst_distance']:.1f} mm outside)")
     if "fit_workspace" in report:
         click.echo(f"  {report['fit_workspace'].get('message', '')}")
+    if "cell" in report:
+        cell = report["cell"]
+        click.echo(f"  inside the cell ({cell['bounds']}) at all "
+                   f"{cell['frames']} samples of the program's joint moves")
     click.echo(f"  duration {report['duration']:.2f} s, time scale {report['time_scale']:.2f}")
     click.echo(f"  path deviation max {1000 * report['max_deviation']:.2f} mm, "
                f"rms {1000 * report['rms_deviation']:.2f} mm")

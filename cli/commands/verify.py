@@ -9,20 +9,27 @@ from ..common import echo_json, make_platform, param_option, registry
 @click.argument("program", type=click.Path(exists=True, dir_okay=False))
 @click.option("--to", "platform", required=True, help="Platform the program is for.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
+@click.option("--cell", "cell_bounds", multiple=True, metavar="BOUND",
+              help="A side of the box the arm must stay inside, metres in the base frame, "
+                   "e.g. --cell z>=0.05 (repeatable).")
 @param_option
-def command(program, platform, as_json, params):
+def command(program, platform, as_json, cell_bounds, params):
     """Check PROGRAM (a job or playback file) against the platform's limits.
 
     Reads the file back with the platform's controller, converts it to joint
     angles and times, checks every position against the joint limits and
     every segment's implied speed against the velocity limits, and reports
-    the tool path. Exit code 1 when anything is violated.
+    the tool path. With --cell, the joint moves between the positions must
+    keep the arm (its tool point and moving joints) inside the box. Exit
+    code 1 when anything is violated.
     """
+    from stx.core.cell import Cell
     from stx.core.verification import verify_trajectory
 
+    cell = Cell.parse(cell_bounds) if cell_bounds else None
     plat = make_platform(platform, params)
     trajectory = registry().controller(plat).read(program)
-    report = verify_trajectory(plat, trajectory)
+    report = verify_trajectory(plat, trajectory, cell=cell)
     data = report.to_dict()
     if as_json:
         echo_json({"program": program, "platform": plat.name, **data})
@@ -35,7 +42,17 @@ def command(program, platform, as_json, params):
         tp = data["tool_path"]
         click.echo("  tool path from " + " ".join(f"{v:.4f}" for v in tp["start"]) +
                    " to " + " ".join(f"{v:.4f}" for v in tp["end"]) + " m")
+        if report.cell is not None:
+            click.echo(f"  cell ({report.cell.cell.describe()}): "
+                       + ("inside" if report.cell.ok else
+                          f"left by {report.cell.outside} samples of the joint moves, worst "
+                          f"{1000 * report.cell.worst_distance:.1f} mm outside"))
         for v in report.violations[:10]:
+            if v["kind"] == "cell":
+                click.echo(f"  violation: position {v['sample']} or the move after it: "
+                           f"{'tool point' if v['joint'] == 'tool' else 'joint ' + v['joint']} "
+                           f"{1000 * v['value']:.1f} mm outside the cell", err=True)
+                continue
             click.echo(f"  violation: sample {v['sample']} joint {v['joint']} {v['kind']} "
                        f"{v['value']:.6g} beyond {v['limit']:.6g}", err=True)
     if not report.ok:

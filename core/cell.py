@@ -1,0 +1,206 @@
+"""The robot's cell: a box in its base frame that the arm must stay inside.
+
+A robot's reach is not its cell: a table, a fixture or the floor it is
+mounted on takes part of the space the joints could sweep. A :class:`Cell`
+is an axis-aligned box in the robot's base frame (each side may be open),
+like the NX100's cube interference areas. The arm is inside it when its
+tool point and every joint that the joints move (elbow, wrist, ... : the
+origins of :meth:`~stx.core.kinematics.SerialChain.fk_all` that move; the
+base and the joints fixed to it are where the robot is mounted and are not
+checked) are inside. A program is checked on the motion it really makes:
+the joints interpolated between its points (:func:`dense_joint_path`).
+
+Units: metres, base frame of the robot.
+
+    >>> cell = Cell.parse(["z>=0", "x<=0.6"])
+    >>> cell.describe()
+    'x <= 0.6 m, z >= 0 m'
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .deviation import DENSE_STEP, dense_joint_path
+from .errors import InputError, LimitError
+
+AXES = "xyz"
+#: Frames per forward-kinematics call of a check (its 4x4 frames of every joint).
+CHUNK = 10_000
+_BOUND = re.compile(r"^\s*([xyzXYZ])\s*(>=|<=)\s*([-+0-9.eE]+)\s*$")
+
+
+@dataclass(frozen=True, eq=False)
+class Cell:
+    """A box ``lower <= p <= upper`` (each (3,), metres, +-inf for an open side)."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+
+    def __post_init__(self):
+        lower = np.asarray(self.lower, dtype=float).reshape(3)
+        upper = np.asarray(self.upper, dtype=float).reshape(3)
+        if np.isnan(lower).any() or np.isnan(upper).any():
+            raise InputError("a cell bound is not a number")
+        if (lower > upper).any():
+            k = int(np.argmax(lower > upper))
+            raise InputError(f"the cell is empty: {AXES[k]} >= {lower[k]:g} and "
+                             f"{AXES[k]} <= {upper[k]:g} m")
+        object.__setattr__(self, "lower", lower)
+        object.__setattr__(self, "upper", upper)
+
+    @classmethod
+    def parse(cls, bounds: Sequence[str], source: str = "--cell") -> "Cell":
+        """A cell from bounds such as ``"z>=0.02"`` or ``"x<=0.6"`` (metres); a repeated
+        side keeps the tighter bound. InputError naming the bound if one does not parse."""
+        lower, upper = np.full(3, -np.inf), np.full(3, np.inf)
+        for text in bounds:
+            match = _BOUND.match(str(text))
+            value = None
+            if match:
+                try:
+                    value = float(match.group(3))
+                except ValueError:
+                    pass
+            if value is None or not np.isfinite(value):
+                raise InputError(f"{text!r} is not a bound like z>=0.02 or x<=0.6 "
+                                 "(x, y or z, >= or <=, metres)", source=source)
+            k = AXES.index(match.group(1).lower())
+            if match.group(2) == ">=":
+                lower[k] = max(lower[k], value)
+            else:
+                upper[k] = min(upper[k], value)
+        return cls(lower, upper)
+
+    def describe(self) -> str:
+        """The bounds as text, e.g. ``'x <= 0.6 m, z >= 0 m'``."""
+        parts = []
+        for k, axis in enumerate(AXES):
+            if np.isfinite(self.lower[k]):
+                parts.append(f"{axis} >= {self.lower[k]:g} m")
+            if np.isfinite(self.upper[k]):
+                parts.append(f"{axis} <= {self.upper[k]:g} m")
+        return ", ".join(parts) or "no bounds"
+
+    def to_dict(self) -> dict:
+        """JSON-ready: ``{"lower": [...], "upper": [...]}``, None for an open side."""
+        def side(v):
+            return [float(x) if np.isfinite(x) else None for x in v]
+        return {"lower": side(self.lower), "upper": side(self.upper)}
+
+    def shrunk(self, clearance: float) -> "Cell":
+        """The cell with every closed side moved ``clearance`` metres inwards."""
+        return Cell(self.lower + clearance, self.upper - clearance)
+
+    def outside(self, points) -> np.ndarray:
+        """Distance (...,) metres from each point (..., 3) to the box; 0 inside."""
+        p = np.asarray(points, dtype=float)
+        gap = np.maximum(np.maximum(self.lower - p, p - self.upper), 0.0)
+        return np.sqrt((gap ** 2).sum(axis=-1))
+
+    def contains(self, points) -> np.ndarray:
+        """Whether each point (..., 3) is inside (bool (...,))."""
+        return self.outside(points) == 0.0
+
+    def depths(self, platform, q, clearance: float = 0.0) -> tuple[list, np.ndarray]:
+        """``(names, depth)``: the points checked (:func:`checked_points`) and how far
+        (n, points) metres each lies outside the cell shrunk by ``clearance`` at
+        each of the joint angles ``q`` (n, dof; radians)."""
+        names, frames = checked_points(platform)
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        box = self.shrunk(clearance) if clearance else self
+        depth = [box.outside(platform.fk_all(q[i:i + CHUNK])[:, frames][..., :3, 3])
+                 for i in range(0, len(q), CHUNK)]
+        return names, np.vstack(depth) if depth else np.zeros((0, len(names)))
+
+    def check(self, platform, q, clearance: float = 0.0) -> "CellReport":
+        """Where the arm at joint angles ``q`` (n, dof; radians) leaves the cell, or
+        comes closer than ``clearance`` metres to one of its sides from inside."""
+        names, depth = self.depths(platform, q, clearance)
+        return self.report(names, depth, platform.name, clearance)
+
+    def report(self, names, depth, robot: str = "the robot",
+               clearance: float = 0.0) -> "CellReport":
+        """The :class:`CellReport` of the ``depths`` ``(names, depth (n, points))``."""
+        if not len(depth):
+            return CellReport(self, 0, 0, 0.0, 0, None, robot, clearance)
+        per_frame = depth.max(axis=1)
+        worst = int(np.argmax(per_frame))
+        point = names[int(np.argmax(depth[worst]))] if per_frame[worst] > 0 else None
+        return CellReport(self, len(depth), int((per_frame > 0).sum()), float(per_frame[worst]),
+                          worst, point, robot, clearance)
+
+
+@dataclass(frozen=True, eq=False)
+class CellReport:
+    """Where a joint path leaves a cell: ``outside`` of ``frames`` frames, the
+    worst ``worst_distance`` metres outside at ``worst_frame`` (its point
+    ``worst_point``: ``"tool"`` or a joint's name; None when all are inside).
+    With a ``clearance`` (metres) the frames are measured against the cell
+    shrunk by it."""
+
+    cell: Cell
+    frames: int
+    outside: int
+    worst_distance: float
+    worst_frame: int
+    worst_point: str | None
+    robot: str = "the robot"
+    clearance: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.outside == 0
+
+    def message(self, suggest_fit: bool = False) -> str:
+        """One line: how many frames take the arm out of the cell, the worst and where."""
+        point = "tool point" if self.worst_point == "tool" else f"joint {self.worst_point}"
+        bounds = self.cell.describe()
+        if self.clearance:
+            bounds += f", kept {self.clearance * 1000:g} mm inside"
+        text = (f"{self.outside} of {self.frames} frames take {self.robot}'s arm out of the "
+                f"cell ({bounds}): worst {self.worst_distance * 1000:.1f} mm outside, its "
+                f"{point} at frame {self.worst_frame}")
+        return text + ("; --fit-workspace scales and shifts the path to fit" if suggest_fit else "")
+
+    def to_dict(self) -> dict:
+        return {"cell": self.cell.to_dict(), "bounds": self.cell.describe(),
+                "frames": self.frames, "outside": self.outside,
+                "worst_distance": self.worst_distance, "worst_frame": self.worst_frame,
+                "worst_point": self.worst_point, "clearance": self.clearance}
+
+
+def checked_points(platform) -> tuple[list, np.ndarray]:
+    """``(names, frame indices)`` of the points a cell check looks at: every frame of
+    ``platform.fk_all`` whose origin the joints move (joint names; ``"tool"`` last)."""
+    limits = platform.limits
+    rng = np.random.default_rng(0)
+    q = np.vstack([limits.lower, limits.upper, rng.uniform(limits.lower, limits.upper,
+                                                           (6, platform.dof))])
+    origins = platform.fk_all(q)[..., :3, 3]  # (8, dof + 1, 3)
+    moves = np.ptp(origins, axis=0).max(axis=1) > 1e-9
+    moves[-1] = True  # the tool point is always checked
+    frames = np.flatnonzero(moves)
+    names = [*platform.joint_names, "tool"]
+    return [names[k] for k in frames], frames
+
+
+def check_program(platform, q, cell: Cell | None, what: str = "program point"):
+    """The :class:`CellReport` of the joint moves through the points ``q`` (n, dof;
+    radians), sampled every :data:`~stx.core.deviation.DENSE_STEP` rad; LimitError
+    naming the point if they take the arm out of ``cell``. None if ``cell`` is None."""
+    if cell is None:
+        return None
+    dense, index = dense_joint_path(q)
+    report = cell.check(platform, dense)
+    if not report.ok:
+        k = int(index[report.worst_frame])
+        point = "tool point" if report.worst_point == "tool" else f"joint {report.worst_point}"
+        raise LimitError(f"{what} {k} or the move after it takes {platform.name}'s {point} "
+                         f"{report.worst_distance * 1000:.1f} mm out of the cell "
+                         f"({cell.describe()})")
+    return report
