@@ -167,3 +167,22 @@ def test_a_file_no_controller_reads_is_refused(tmp_path):
     f.write_text("a,b\n1,2\n")
     result = run("stream", f, "--interface", "virtual", "--channel", "unused", "--no-realtime")
     assert_one_line_error(result, 2, "no robot's controller reads this file")
+
+
+def test_a_trajectory_that_leaves_the_cell_is_not_streamed(channel, playback, trajectory):
+    name, rx = channel
+    arm = BaxterRightArm()
+    # the farthest any joint or the tool gets along x, and which, by FK
+    x = arm.fk_all(trajectory.positions)[..., 0, 3]                    # (n, 8)
+    farthest = [*arm.joint_names, "tool point"][np.unravel_index(np.argmax(x), x.shape)[1]]
+    cell = f"x<={x.max() - 0.005:.6f}"  # 5 mm beyond the box
+    result = run("stream", playback, "--interface", "virtual", "--channel", name, "--no-realtime",
+                 "--cell", cell)
+    assert_one_line_error(result, 1, "refusing to stream the trajectory: sample ")
+    point = farthest if farthest == "tool point" else f"joint {farthest}"
+    assert f"takes baxter's {point} 5.0 mm out of the cell" in result.stderr
+    assert drain(rx) == []
+    inside = run("stream", playback, "--interface", "virtual", "--channel", name, "--no-realtime",
+                 "--cell", f"x<={x.max() + 0.005:.6f}", "--json")
+    assert inside.exit_code == 0, inside.stderr
+    assert len(drain(rx)) > 0

@@ -192,12 +192,12 @@ def test_cli_cell_on_transfer_and_verify(home, tmp_path):
     bad = run("transfer", "--to", "motoman", "--cell", "z>0", *learn, "-o", tmp_path / "A.JBI",
               env=env)
     assert_one_line_error(bad, 2, "--cell: 'z>0' is not a bound")
-    out = run("transfer", "--to", "motoman", "--cell", "z>=0", *learn, "-o", tmp_path / "A.JBI",
-              env=env)
-    assert_one_line_error(out, 1, "frames take motoman's arm out of the cell")
-    assert not (tmp_path / "A.JBI").exists()
     plain = run("transfer", "--to", "motoman", *learn, "-o", tmp_path / "A.JBI", env=env)
     assert plain.exit_code == 0, plain.stderr
+    out = run("transfer", "--to", "motoman", "--cell", "z>=0", *learn, "-o", tmp_path / "B.JBI",
+              env=env)  # the store is warm now: the error is the only line
+    assert_one_line_error(out, 1, "frames take motoman's arm out of the cell")
+    assert not (tmp_path / "B.JBI").exists()
     verified = run("verify", tmp_path / "A.JBI", "--to", "motoman", "--cell", "z>=0", "--json")
     assert verified.exit_code == 1
     data = json.loads(verified.stdout)
@@ -225,3 +225,27 @@ def test_a_far_path_is_fitted_into_a_box_on_baxter(home, tmp_path, registry):
     assert points[..., 0].max() <= 0.88 and points[..., 2].min() >= 0.0
     assert points[..., 2].max() <= 0.6
     assert result.report["cell"]["outside"] == 0
+
+
+def test_a_boxing_clip_is_fitted_above_the_hp3jc_base_plane(home, tmp_path, shared_data):
+    """CMU 13_17 registered onto the HP3JC reaches 0.38 m below its base plane; fitted into
+    z >= 0 it becomes a split job (main + parts) that stx verify --cell passes."""
+    cmu = shared_data / "cmu"
+    env = {"STX_HOME": str(home)}
+    args = ["transfer", cmu / "13_17.amc", "--asf", cmu / "13.asf", "--to", "motoman",
+            "--orientation", "free", "--trajectories", "1000", "--cell", "z>=0"]
+    fitted = run(*args, "--fit-workspace", "--json", "-o", tmp_path / "BOX.JBI", env=env)
+    assert fitted.exit_code == 0, fitted.stderr
+    report = json.loads(fitted.stdout)
+    assert report["fit_workspace"]["scale_factor"] < 1.0 and len(report["outputs"]) > 1
+    assert report["cell"]["outside"] == 0
+    refused = run(*args, "-o", tmp_path / "REFUSED.JBI", env=env)  # the store is warm now
+    assert_one_line_error(refused, 1, "of 4840 frames take motoman's arm out of the cell")
+    assert not (tmp_path / "REFUSED.JBI").exists()
+    verified = run("verify", tmp_path / "BOX.JBI", "--to", "motoman", "--cell", "z>=0", "--json")
+    assert verified.exit_code == 0, verified.stdout
+    assert json.loads(verified.stdout)["cell"]["outside"] == 0
+    # the parts' joint moves, sampled at 1 mrad: every moving point stays above the plane
+    motoman = load_registry().platform("motoman")
+    q = load_registry().controller(motoman).read(tmp_path / "BOX.JBI").positions
+    assert motoman.fk_all(dense_joint_path(q, 0.001)[0])[:, 2:, 2, 3].min() >= 0.0

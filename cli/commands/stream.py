@@ -46,21 +46,27 @@ def _infer_robot(path):
               help="JSON: node_ids, counts_per_radian, rate_hz, sync_id, rpdo_base (per robot).")
 @click.option("--realtime/--no-realtime", default=True, show_default=True,
               help="Pace cycles in real time, or send them as fast as the bus takes them.")
+@click.option("--cell", "cell_bounds", multiple=True, metavar="BOUND",
+              help="A side of the box the arm must stay inside, metres in the base frame, "
+                   "e.g. --cell z>=0.05 (repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @param_option
-def command(trajectory, interface, channel, rate, robot, can_config, realtime, as_json, params):
+def command(trajectory, interface, channel, rate, robot, can_config, realtime, cell_bounds,
+            as_json, params):
     """Stream TRAJECTORY (a playback CSV, trajectory JSON or any program a
     robot's controller reads) to CAN-bus drives.
 
     Each cycle sends one RPDO per joint (COB-ID 0x200 + node id, the target
     position as an int32 little-endian count) and then a SYNC (COB-ID 0x080).
     Defaults: node ids 1..n in joint order, 2^20 counts per revolution,
-    the robot's controller rate. A trajectory beyond the robot's limits is
-    refused before anything is sent.
+    the robot's controller rate. A trajectory beyond the robot's limits, or
+    one whose motion leaves the --cell box, is refused before anything is sent.
     """
     from dataclasses import replace
 
     from stx.adapters.baxter.can_stream import CanConfig, open_bus, plan_stream, send_plan
+    from stx.core.cell import Cell, check_program
+    from stx.core.errors import LimitError
 
     if robot is not None:
         plat = make_platform(robot, params)
@@ -70,6 +76,11 @@ def command(trajectory, interface, channel, rate, robot, can_config, realtime, a
     config = CanConfig.load(can_config, plat) if can_config else CanConfig.defaults(plat)
     if rate is not None:
         config = replace(config, rate_hz=rate)
+    if cell_bounds:
+        try:
+            check_program(plat, traj.positions, Cell.parse(cell_bounds), "sample")
+        except LimitError as exc:
+            raise LimitError(f"refusing to stream the trajectory: {exc}") from None
     plan = plan_stream(traj, plat, config)
     bus = open_bus(interface, channel)
     try:
