@@ -7,7 +7,8 @@ from pathlib import Path
 
 def plot_transfer(recording, result, destination) -> Path:
     """Draw the source path (its frame) and, in the target's base frame, the
-    registered path against the tool path of the written trajectory; PNG."""
+    registered path against the tool path of the written trajectory (and the
+    cell's sides, if the transfer had one); PNG."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -31,6 +32,8 @@ def plot_transfer(recording, result, destination) -> Path:
     tool = result.platform.tool_positions(platform_tool)
     right.plot(*tool.T, color="tab:green", lw=1, ls="--", label="program's tool path")
     right.set_title(f"{report['to']}: max deviation {1000 * report['max_deviation']:.2f} mm")
+    if "cell" in report:
+        _draw_cell_sides(right, report["cell"]["cell"])
     right.legend(loc="upper left", fontsize=8)
     for ax in (left, right):
         ax.set_xlabel("x (m)")
@@ -41,3 +44,23 @@ def plot_transfer(recording, result, destination) -> Path:
         fig.savefig(handle, format="png", dpi=110)
     plt.close(fig)
     return destination
+
+
+def _draw_cell_sides(ax, cell: dict) -> None:
+    """The cell's closed sides (``{"lower": [...], "upper": [...]}``, None for open;
+    metres) as translucent planes across the axes' extent."""
+    import numpy as np
+
+    limits = [ax.get_xlim(), ax.get_ylim(), ax.get_zlim()]
+    for side in ("lower", "upper"):
+        for k, value in enumerate(cell[side]):
+            if value is None:
+                continue
+            i, j = (a for a in range(3) if a != k)
+            u, v = np.meshgrid(limits[i], limits[j])
+            coords = [None, None, None]
+            coords[i], coords[j], coords[k] = u, v, np.full_like(u, value)
+            ax.plot_surface(*coords, color="tab:gray", alpha=0.2)
+    ax.set_xlim(limits[0])
+    ax.set_ylim(limits[1])
+    ax.set_zlim(limits[2])

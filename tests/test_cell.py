@@ -206,9 +206,10 @@ def test_cli_cell_on_transfer_and_verify(home, tmp_path):
     assert data["cell"]["worst_distance"] == pytest.approx(
         max(v["value"] for v in data["violations"]))
     fitted = run("transfer", "--to", "motoman", "--cell", "z>=0", "--fit-workspace", *learn,
-                 "-o", tmp_path / "B.JBI", env=env)
+                 "-o", tmp_path / "B.JBI", "--plot", tmp_path / "cell.png", env=env)
     assert fitted.exit_code == 0, fitted.stderr
     assert "inside the cell (z >= 0 m) at all" in fitted.stdout
+    assert (tmp_path / "cell.png").read_bytes().startswith(b"\x89PNG")  # with the floor drawn
     assert run("verify", tmp_path / "B.JBI", "--to", "motoman", "--cell", "z>=0").exit_code == 0
 
 
