@@ -193,7 +193,11 @@ class Controller(Protocol):
         Optionally a controller also offers ``check_destination(destination,
         **options)``, raising InputError at once for a destination ``write``
         would refuse (a bad suffix or program name), so that a transfer fails
-        before its long work rather than after it.
+        before its long work rather than after it. A controller whose class
+        attribute ``checks_cell`` is True takes ``cell=`` (a
+        :class:`~stx.core.cell.Cell` or None) and refuses, writing nothing, a
+        program whose motion between its points leaves it
+        (:func:`stx.core.cell.check_program`).
         """
 
     def read(self, file: Path) -> JointTrajectory:
