@@ -198,12 +198,14 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
                     lo = mid
                 else:
                     hi = mid
-        if lo == 1.0 and done:  # the whole path fits with this shift: how small may it be?
-            lam = _least_shift(lambda x: fits(adjusted(transform, 1.0, centroid, x * towards),
-                                              every), SHIFTS[done - 1], lam)
-            shift = lam * towards
         candidates.append((lo, lam, shift))
         if lo == 1.0:
+            if done:  # the path fits unshrunk with this shift: how small may it be? (the
+                # grid's shift stays a candidate in case the whole path needs more)
+                least = _least_shift(lambda x: fits(adjusted(transform, 1.0, centroid,
+                                                             x * towards), every),
+                                     SHIFTS[done - 1], lam)
+                candidates.append((1.0, least, least * towards))
             break
     if not candidates:
         raise UnreachableError(f"the path does not fit {into} even shrunk "

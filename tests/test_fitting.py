@@ -119,3 +119,25 @@ def test_a_path_that_fits_unshrunk_is_moved_no_further_than_it_must():
     # the bisection between the grid's 0.5 and 0.75 resolves 0.25 / 2**STEPS
     assert 0.625 - 1e-12 <= moved <= 0.625 + 0.25 * 2.0 ** -STEPS
     assert ball(path.transformed(sim, "robot")).ok
+
+
+def test_the_grid_s_shift_stays_a_candidate_when_the_least_one_misses_frames_between():
+    """As above, with 1,200 frames (the search looks at every 10th) and frame 5, the
+    farthest from the ball's centre, held to 0.17 m of it: at the least shift the
+    subsample allows (0.625 of the way: 0.2 m) it is out, at the grid's 0.75 (0.15 m) in.
+    The fit keeps the whole scale and takes the grid's shift."""
+    t = np.linspace(0, 2 * np.pi, 1200, endpoint=False)
+    circle = np.column_stack([0.05 * np.cos(t), 0.05 * np.sin(t), np.zeros_like(t)])
+    path = CartesianPath(t, circle)
+    registration = Sim3(1.0, np.eye(3), CENTRE + [0.4, 0.0, 0.0])
+
+    def robot(p) -> Reach:
+        reach = ball(p)
+        if len(p) == 1200 and np.linalg.norm(p.positions[5] - CENTRE) > 0.17:
+            return Reach(len(p), reach.unreachable + 1, max(reach.worst_distance, 1e-3))
+        return reach
+
+    sim, fit = fit_by_ik(robot, lambda s: path.transformed(s, "robot"), registration, CENTRE)
+    assert fit.scale_factor == 1.0
+    assert np.linalg.norm(fit.shift) / 0.4 == pytest.approx(0.75, abs=1e-12)
+    assert robot(path.transformed(sim, "robot")).ok
