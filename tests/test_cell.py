@@ -250,3 +250,21 @@ def test_a_boxing_clip_is_fitted_above_the_hp3jc_base_plane(home, tmp_path, shar
     motoman = load_registry().platform("motoman")
     q = load_registry().controller(motoman).read(tmp_path / "BOX.JBI").positions
     assert motoman.fk_all(dense_joint_path(q, 0.001)[0])[:, 2:, 2, 3].min() >= 0.0
+
+
+def test_a_program_read_back_outside_the_cell_is_removed(motoman, tmp_path):
+    """For controllers that do not check the cell as they write (no ``checks_cell``), the
+    transfer checks the program read back and removes every file of it if it left."""
+    from stx.plugins.transfer import _written_in_cell
+
+    files = [tmp_path / "MAIN.JBI", tmp_path / "MAIN_1.JBI"]
+    for f in files:
+        f.write_text("/JOB\n")
+    q = np.zeros((2, 6))
+    q[:, 0] = [-1.0, 1.0]  # the tool swings out to x = 0.405 between points at x = 0.219
+    with pytest.raises(LimitError, match="program point 0 or the move after it"):
+        _written_in_cell(motoman, q, Cell.parse(["x<=0.35"]), files)
+    assert not any(f.exists() for f in files)
+    kept = tmp_path / "KEPT.JBI"
+    kept.write_text("/JOB\n")
+    assert _written_in_cell(motoman, q, Cell.parse(["x<=0.41"]), [kept]).ok and kept.exists()
