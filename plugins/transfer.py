@@ -288,10 +288,15 @@ class Transfer:
                        "transform": source2target.to_dict(),
                        "outputs": [str(p) for p in outputs]})
         if upload:
-            from stx.adapters.motoman.upload import upload_jobs
-
-            report["uploaded"] = upload_jobs(outputs, upload)
+            report["uploaded"] = upload_outputs(outputs, upload)
         return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform)
+
+
+def upload_outputs(outputs, url: str):
+    """Send the program files ``outputs`` to ``ftp://HOST/PATH`` (what ``--upload`` does)."""
+    from stx.adapters.motoman.upload import upload_jobs
+
+    return upload_jobs(outputs, url)
 
 
 def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, progress=None):

@@ -5,7 +5,8 @@ import click
 from ..common import Progress, echo_json, parse_floats
 
 
-def _default_output(clip, controller_suffix: str) -> str:
+def default_output(clip, controller_suffix: str) -> str:
+    """The program's file name from the clip's (``DEMO`` without one): a valid job name."""
     import re
     from pathlib import Path
 
@@ -18,12 +19,13 @@ def _default_output(clip, controller_suffix: str) -> str:
 
 
 @click.command(name="transfer")
-@click.argument("clip", required=False, type=click.Path(exists=True, dir_okay=False))
+@click.argument("clips", nargs=-1, type=click.Path(exists=True, dir_okay=False))
 @click.option("--from", "source", default="human", show_default=True,
               help="Platform the demonstration is of.")
 @click.option("--to", "target", required=True, help="Platform to write a program for.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False),
-              help="Program file; its suffix picks the format (default from the clip's name).")
+@click.option("-o", "--output", type=click.Path(),
+              help="Program file; its suffix picks the format (default from the clip's name). "
+                   "With several clips, a folder.")
 @click.option("--asf", type=click.Path(exists=True, dir_okay=False),
               help="Skeleton of a motion-capture clip (default: the subject's ASF beside it).")
 @click.option("--fps", type=float, help="Frame rate of the clip (AMC: 120 Hz).")
@@ -53,7 +55,7 @@ def _default_output(clip, controller_suffix: str) -> str:
 @click.option("--upload", help="Send the program to ftp://HOST/PATH.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @click.option("--plot", type=click.Path(dir_okay=False), help="Draw the paths to FILE.png.")
-def command(clip, source, target, output, asf, fps, raw, direct, goal, via, orientation,
+def command(clips, source, target, output, asf, fps, raw, direct, goal, via, orientation,
             fit_workspace, cell_bounds, nnz, tol_mm, speed_scale, trajectories, bases, store, upload,
             as_json, plot):
     """Transfer CLIP (or the built-in demonstration) from one platform to another.
@@ -63,13 +65,17 @@ def command(clip, source, target, output, asf, fps, raw, direct, goal, via, orie
     base frame, solved by IK, retimed within the target's joint limits and
     written as the target's program (INFORM jobs for motoman, a
     joint_recorder CSV or ROS trajectory JSON for baxter). Dictionaries and
-    registrations are computed on first use and cached.
+    registrations are computed on first use and cached. Several clips are
+    transferred one after the other, each program in its own folder under
+    -o (default: here), named after the clip.
 
         stx transfer --from human --to motoman
 
         stx transfer 13_17.amc --to motoman -o BOXING.JBI --via baxter
 
         stx transfer --to motoman --cell z>=0.05 --fit-workspace
+
+        stx transfer clips/*.amc --to motoman --orientation free -o jobs
     """
     if nnz is not None and tol_mm is not None:
         raise click.UsageError("give either --nnz or --tol, not both")
@@ -80,16 +86,25 @@ def command(clip, source, target, output, asf, fps, raw, direct, goal, via, orie
     progress = Progress()
     transfer = Transfer(store=store, progress=progress,
                         dictionary_params={"n_trajectories": trajectories, "n_bases": bases})
-    recording = transfer.load(clip, source, asf=asf, fps=fps, raw=raw)
-    target_info = transfer.registry.platform_info(target)
-    if output is None:
-        controller = transfer.registry.controller(target_info.name)
-        output = _default_output(clip, controller.formats[0])
+    target_name = transfer.registry.platform_info(target).name
     goal_point = None if goal is None else parse_floats([goal], 3, "--goal", "--goal")
-    result = transfer.run(recording, target_info.name, output, direct=direct, goal=goal_point,
-                          via=via, orientation=orientation, fit_workspace=fit_workspace,
-                          nnz=nnz, tol_mm=tol_mm, speed_scale=speed_scale, upload=upload,
-                          cell=cell)
+    options = dict(direct=direct, goal=goal_point, via=via, orientation=orientation,
+                   fit_workspace=fit_workspace, nnz=nnz, tol_mm=tol_mm, speed_scale=speed_scale,
+                   upload=upload, cell=cell)
+    read_options = dict(asf=asf, fps=fps, raw=raw)
+    if len(clips) > 1:
+        if plot:
+            raise click.UsageError("--plot draws one transfer; give one clip")
+        from ._transfer_batch import transfer_batch
+
+        code = transfer_batch(transfer, clips, source, target_name, output, read_options,
+                              options, progress, as_json)
+        raise click.exceptions.Exit(code)
+    clip = clips[0] if clips else None
+    recording = transfer.load(clip, source, **read_options)
+    if output is None:
+        output = default_output(clip, transfer.registry.controller(target_name).formats[0])
+    result = transfer.run(recording, target_name, output, **options)
     progress.close()
     report = result.report
     if plot:
@@ -100,6 +115,11 @@ def command(clip, source, target, output, asf, fps, raw, direct, goal, via, orie
     if as_json:
         echo_json(report)
         return
+    echo_summary(report)
+
+
+def echo_summary(report) -> None:
+    """The text summary of one transfer's report."""
     click.echo(f"{report['source'] or 'demonstration'}: {report['from']} -> {report['to']} via "
                f"{' -> '.join(report['path'])} ({report['method']}, orientation "
                f"{report['orientation']})")

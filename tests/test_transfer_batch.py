@@ -1,0 +1,97 @@
+"""stx transfer with several clips: a program each, in its own folder, names unique."""
+
+import json
+import shutil
+
+import pytest
+
+from clihelpers import run
+from test_upload import ftp_server  # noqa: F401 - the local FTP server fixture
+
+LEARN = ["--trajectories", "1000"]
+
+
+@pytest.fixture(scope="module")
+def home(tmp_path_factory):
+    return tmp_path_factory.mktemp("stx_home")
+
+
+@pytest.fixture(scope="module")
+def clips(shared_data):
+    folder = shared_data / "kinect" / "msr_action3d"
+    return [folder / "a01_s01_e01_skeleton3D.txt", folder / "a05_s01_e01_skeleton3D.txt"]
+
+
+def test_each_clip_becomes_a_verified_program_and_a_bad_one_does_not_stop_the_batch(
+        home, clips, tmp_path):
+    bad = tmp_path / "notes.txt"
+    bad.write_text("not a recording\n")
+    out = tmp_path / "jobs"
+    result = run("transfer", clips[0], bad, clips[1], "--to", "motoman", "--fit-workspace",
+                 *LEARN, "-o", out, "--json", env={"STX_HOME": str(home)})
+    assert result.exit_code == 2, result.stderr  # the bad file's input error
+    data = json.loads(result.stdout)
+    assert [r["source"] for r in data["transfers"]] == [str(c) for c in clips]
+    assert len(data["failed"]) == 1 and data["failed"][0]["source"] == str(bad)
+    assert "recognizes this file's content" in data["failed"][0]["error"]
+    assert "[1/3]" in result.stderr and "[3/3]" in result.stderr  # progress, clip by clip
+    assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*")) == [
+        "a01_s01_e01_skeleton3D", "a01_s01_e01_skeleton3D/A01_S01_.JBI",
+        "a05_s01_e01_skeleton3D", "a05_s01_e01_skeleton3D/A05_S01_.JBI"]
+    for report in data["transfers"]:
+        (job,) = report["outputs"]
+        verified = run("verify", job, "--to", "motoman", "--json")
+        assert verified.exit_code == 0 and json.loads(verified.stdout)["ok"]
+
+
+def test_two_clips_that_would_share_a_program_name_are_refused_before_the_work(clips, tmp_path):
+    # 'a01_s01_e01_skeleton3D' and 'a01_s01_e02_copy' are both job A01_S01_
+    copy = tmp_path / "a01_s01_e02_copy.txt"
+    shutil.copy(clips[0], copy)
+    result = run("transfer", clips[0], copy, "--to", "motoman", "-o", tmp_path / "jobs")
+    assert result.exit_code == 2
+    assert "would both write program A01_S01_.JBI" in result.stderr
+    assert not (tmp_path / "jobs").exists()
+    other = tmp_path / "other"
+    other.mkdir()
+    shutil.copy(clips[0], other / clips[0].name)
+    same = run("transfer", clips[0], other / clips[0].name, "--to", "motoman")
+    assert same.exit_code == 2 and "would both write folder" in same.stderr
+
+
+def test_a_file_for_the_folder_and_plot_are_usage_errors(clips, tmp_path):
+    assert "-o is a folder" in run("transfer", *clips, "--to", "motoman", "-o",
+                                   tmp_path / "X.JBI").stderr
+    assert "--plot draws one transfer" in run("transfer", *clips, "--to", "motoman", "--plot",
+                                              tmp_path / "p.png").stderr
+
+
+def test_a_program_named_like_an_earlier_clip_s_is_removed(tmp_path):
+    from stx.cli.commands._transfer_batch import _claim_names
+    from stx.core.errors import InputError
+
+    names = {}
+    first = [tmp_path / "a" / "BOX.JBI", tmp_path / "a" / "BOX_1.JBI"]
+    later = [tmp_path / "b" / "BOX_1.JBI", tmp_path / "b" / "BOX_1_1.JBI"]
+    for path in first + later:
+        path.parent.mkdir(exist_ok=True)
+        path.write_text("/JOB\r\n")
+    _claim_names(first, "box.amc", names)
+    with pytest.raises(InputError, match="its program BOX_1.JBI has the name of one written "
+                                         "for box.amc"):
+        _claim_names(later, "box_1.amc", names)
+    assert all(p.exists() for p in first) and not any(p.exists() for p in later)
+
+
+def test_a_batch_uploads_every_clip_s_program(home, clips, tmp_path, ftp_server):
+    port, folder = ftp_server
+    result = run("transfer", *clips, "--to", "motoman", "--fit-workspace", *LEARN, "-o",
+                 tmp_path / "jobs", "--upload", f"ftp://rcmaster:9999@127.0.0.1:{port}/JOB",
+                 "--json", env={"STX_HOME": str(home)})
+    assert result.exit_code == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert [r["uploaded"] for r in data["transfers"]] == [["A01_S01_.JBI"], ["A05_S01_.JBI"]]
+    for report in data["transfers"]:
+        (job,) = report["outputs"]
+        arrived = (folder / job.split("/")[-1]).read_text().splitlines()
+        assert arrived == open(job, newline="").read().splitlines()
