@@ -4,13 +4,18 @@ A controller may fit paths itself (the HP3JC's ``fit_workspace`` uses a
 distance field of its workspace). For the others the search of
 :mod:`stx.core.fitting` asks the controller's own IK, moving the path
 towards the workspace's centre (the mean of the robot's potential-trajectory
-tool points; with a cell, of those inside it).
+tool points; with a cell, of those inside it). With a cell, a controller's
+own fit (which knows the reach, not the cell) goes first and the search
+with the cell goes on from there (:func:`fit_into_cell`).
 
 Units: metres.
 """
 
 from __future__ import annotations
 
+import numpy as np
+
+from stx.core.errors import UnreachableError
 from stx.core.fitting import IKFit, Reach, workspace_centre
 from stx.core.fitting import fit_by_ik as search
 from stx.core.sim3 import Sim3
@@ -53,3 +58,41 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
     into = None if cell is None else f"{name}'s workspace inside the cell ({cell.describe()})"
     return search(solve, registered, transform, workspace_centre(controller.platform, cell), name,
                   hint, reaches, known, progress, into)
+
+
+def fit_into_cell(solver, path, registered, transform: Sim3, orientation: str,
+                  before: dict | None = None, progress=None) -> tuple[Sim3, IKFit]:
+    """``(adjusted Sim3, IKFit)`` for a :class:`~stx.plugins.cell_ik.CellIK` ``solver``
+    whose controller has its own ``fit_workspace`` (which knows the reach, not the
+    cell): :func:`fit_by_ik` with the cell from that fit and from the registration
+    itself; the larger scale wins. The IKFit is the whole adjustment, relative to
+    ``registered(transform)`` and its centroid; ``before`` as for :func:`fit_by_ik`."""
+    def part(offset):
+        return None if progress is None else (lambda f: progress(offset + f / 3))
+
+    starts = [transform]
+    try:
+        starts.insert(0, solver.controller.fit_workspace(path, transform, orientation,
+                                                         progress=part(0.0))[0])
+    except UnreachableError:
+        pass
+    fits, failure = [], None
+    for k, start in enumerate(starts):
+        try:
+            fits.append(fit_by_ik(solver, registered, start, orientation, None,
+                                  part((k + 1) / 3)))
+        except UnreachableError as exc:
+            failure = exc
+    if not fits:
+        raise failure
+    sim, fit = max(fits, key=lambda f: f[0].scale)
+    centroid = registered(transform).positions.mean(axis=0)
+    alpha = sim.scale / transform.scale
+    shift = sim.translation - alpha * transform.translation - (1.0 - alpha) * centroid
+    if not (isinstance(before, dict) and {"unreachable_count", "worst_distance"} <= set(before)):
+        before = solver.ik(registered(transform), orientation=orientation,
+                           allow_unreachable=True)[1]
+    first = Reach(fit.before.frames, int(before["unreachable_count"]),
+                  float(before["worst_distance"]))
+    return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim, first, fit.after,
+                      fit.into)

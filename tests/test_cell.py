@@ -268,3 +268,28 @@ def test_a_program_read_back_outside_the_cell_is_removed(motoman, tmp_path):
     kept = tmp_path / "KEPT.JBI"
     kept.write_text("/JOB\n")
     assert _written_in_cell(motoman, q, Cell.parse(["x<=0.41"]), [kept]).ok and kept.exists()
+
+
+def test_on_the_hp3jc_a_cell_that_does_not_bind_leaves_its_own_fit_alone(home, tmp_path,
+                                                                           shared_data):
+    """MSR Action3D a09 (tool held fixed) needs the HP3JC's distance-field fit (scale 0.589;
+    the IK search alone gets 0.362): with a cell it never reaches the fit is the same, and
+    the report, relative to the registration, is the similarity the job was made with."""
+    from stx.core.fitting import adjusted
+
+    t = Transfer(store=home, dictionary_params=LEARN)
+    clip = t.load(shared_data / "kinect" / "msr_action3d" / "a09_s01_e01_skeleton3D.txt")
+    plain = t.run(clip, "motoman", tmp_path / "A.JBI", fit_workspace=True)
+    loose = t.run(clip, "motoman", tmp_path / "B.JBI", fit_workspace=True,
+                  cell=Cell.parse(["z>=-10"]))
+    assert loose.report["fit_workspace"]["scale_factor"] == pytest.approx(
+        plain.report["fit_workspace"]["scale_factor"], abs=1e-12)
+    assert loose.transform.allclose(plain.transform)
+    floor = t.run(clip, "motoman", tmp_path / "C.JBI", fit_workspace=True,
+                  cell=Cell.parse(["z>=0"]))
+    fit = floor.report["fit_workspace"]
+    assert fit["before"]["unreachable"] == plain.report["fit_workspace"]["before"]["unreachable"]
+    registration, _ = t.chain(t.source_platform(clip), floor.platform)
+    redone = adjusted(registration, fit["scale_factor"], fit["centroid"], fit["shift"])
+    assert redone.allclose(floor.transform)
+    assert floor.report["cell"]["outside"] == 0 and fit["scale_factor"] < 0.589
