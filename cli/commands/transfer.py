@@ -56,8 +56,8 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @click.option("--plot", type=click.Path(dir_okay=False), help="Draw the paths to FILE.png.")
 def command(clips, source, target, output, asf, fps, raw, direct, goal, via, orientation,
-            fit_workspace, cell_bounds, nnz, tol_mm, speed_scale, trajectories, bases, store, upload,
-            as_json, plot):
+            fit_workspace, cell_bounds, nnz, tol_mm, speed_scale, trajectories, bases, store,
+            upload, as_json, plot):
     """Transfer CLIP (or the built-in demonstration) from one platform to another.
 
     The demonstration is coded on the source's motion dictionary, decoded
