@@ -38,11 +38,9 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
     UnreachableError if even the smallest path at the workspace centre is
     out of reach.
     """
-    def reach(path, report) -> Reach:
-        return Reach(len(path), int(report["unreachable_count"]), float(report["worst_distance"]))
-
     def solve(path) -> Reach:
-        return reach(path, controller.ik(path, orientation=orientation, allow_unreachable=True)[1])
+        return _reach(len(path), controller.ik(path, orientation=orientation,
+                                               allow_unreachable=True)[1])
 
     reaches = None
     if hasattr(controller, "reaches"):
@@ -51,8 +49,7 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
 
     hint = "" if orientation == "free" else (
         f" with the {orientation} tool orientation; --orientation free leaves it open")
-    usable = isinstance(before, dict) and {"unreachable_count", "worst_distance"} <= set(before)
-    known = reach(registered(transform), before) if usable else None
+    known = _reach(len(registered(transform)), before) if _usable(before) else None
     cell = getattr(controller, "cell", None)
     name = controller.platform.name
     into = None if cell is None else f"{name}'s workspace inside the cell ({cell.describe()})"
@@ -89,10 +86,18 @@ def fit_into_cell(solver, path, registered, transform: Sim3, orientation: str,
     centroid = registered(transform).positions.mean(axis=0)
     alpha = sim.scale / transform.scale
     shift = sim.translation - alpha * transform.translation - (1.0 - alpha) * centroid
-    if not (isinstance(before, dict) and {"unreachable_count", "worst_distance"} <= set(before)):
+    if not _usable(before):
         before = solver.ik(registered(transform), orientation=orientation,
                            allow_unreachable=True)[1]
-    first = Reach(fit.before.frames, int(before["unreachable_count"]),
-                  float(before["worst_distance"]))
-    return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim, first, fit.after,
-                      fit.into)
+    return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim,
+                      _reach(fit.before.frames, before), fit.after, fit.into)
+
+
+def _usable(report) -> bool:
+    """Whether ``report`` is an IK report with the counts a :class:`Reach` needs."""
+    return isinstance(report, dict) and {"unreachable_count", "worst_distance"} <= set(report)
+
+
+def _reach(frames: int, report: dict) -> Reach:
+    """The :class:`Reach` of an IK report on a path of ``frames`` frames."""
+    return Reach(frames, int(report["unreachable_count"]), float(report["worst_distance"]))
