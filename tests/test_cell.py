@@ -293,3 +293,21 @@ def test_on_the_hp3jc_a_cell_that_does_not_bind_leaves_its_own_fit_alone(home, t
     redone = adjusted(registration, fit["scale_factor"], fit["centroid"], fit["shift"])
     assert redone.allclose(floor.transform)
     assert floor.report["cell"]["outside"] == 0 and fit["scale_factor"] < 0.589
+
+
+def test_verify_names_each_position_whose_move_leaves_the_cell(motoman):
+    from stx.core.trajectory import JointTrajectory
+    from stx.core.verification import verify_trajectory
+
+    # S: -1 -> 1 -> 1 -> -1 rad; the tool at x = 0.405 cos(S) passes x = 0.405 m in the
+    # first and the last move (55 mm beyond x <= 0.35 m) and rests at 0.219 m in between
+    q = np.zeros((4, 6))
+    q[:, 0] = [-1.0, 1.0, 1.0, -1.0]
+    trajectory = JointTrajectory(np.array([0.0, 4.0, 5.0, 9.0]), q, motoman.joint_names)
+    report = verify_trajectory(motoman, trajectory, cell=Cell.parse(["x<=0.35"]))
+    assert [(v["sample"], v["kind"], v["joint"]) for v in report.violations] == [
+        (0, "cell", "tool"), (2, "cell", "tool")]
+    assert [v["value"] for v in report.violations] == pytest.approx([0.055, 0.055], abs=1e-12)
+    assert report.cell.worst_distance == pytest.approx(0.055, abs=1e-12) and not report.ok
+    assert verify_trajectory(motoman, trajectory, cell=Cell.parse(["x<=0.41"])).ok
+    assert "cell" not in verify_trajectory(motoman, trajectory).to_dict()
