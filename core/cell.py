@@ -102,6 +102,17 @@ class Cell:
         gap = np.maximum(np.maximum(self.lower - p, p - self.upper), 0.0)
         return np.sqrt((gap ** 2).sum(axis=-1))
 
+    def push(self, points) -> np.ndarray:
+        """The shift (3,) metres that moves the bounding box of ``points`` (n, 3) inside
+        the cell along each axis it leaves it by, no further; where the box is wider
+        than the cell, the shift that centres it; 0 along axes it keeps to."""
+        p = np.asarray(points, dtype=float).reshape(-1, 3)
+        low, high = p.min(axis=0), p.max(axis=0)
+        below, above = self.lower - low, high - self.upper
+        shift = np.where(below > 0, below, np.where(above > 0, -above, 0.0))
+        both = (below > 0) & (above > 0)
+        return np.where(both, (self.lower + self.upper - low - high) / 2, shift)
+
     def contains(self, points) -> np.ndarray:
         """Whether each point (..., 3) is inside (bool (...,))."""
         return self.outside(points) == 0.0

@@ -6,7 +6,8 @@ asked for: the registered path is shrunk about its centroid by
 ``alpha <= 1`` and its centroid moved a fraction ``lam`` of the way towards
 a ``centre`` of the workspace; for each ``lam`` in :data:`SHIFTS` a
 bisection finds the largest ``alpha`` at which the IK reaches every frame,
-and the largest ``alpha`` wins (then the smallest shift). Once a shift lets
+and the largest ``alpha`` wins (then the smallest shift; with several
+centres, each is tried). Once a shift lets
 the path fit unshrunk, a bisection between it and the one before finds the
 least fraction of the way that does. Only the registration's scale and
 translation change, never its rotation.
@@ -127,6 +128,42 @@ def _least_shift(fits_at, lo: float, hi: float) -> float:
     return hi
 
 
+def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=None) -> list:
+    """``[(alpha, |shift|, shift)]``: for each fraction of :data:`SHIFTS` of the way
+    ``towards`` (3,) metres, the largest shrink factor at which ``fits(sim, every)``
+    holds on the subsample (none where even 2**-STEPS does not); once the path fits
+    unshrunk, also the least fraction that lets it, by bisection (the grid's shift
+    stays a candidate in case the whole path needs more)."""
+    distance = float(np.linalg.norm(towards))
+    found = []
+    for done, lam in enumerate(SHIFTS):
+        if progress is not None:
+            progress(done / len(SHIFTS))
+        shift = lam * towards
+        lo, hi = 0.0, 1.0
+        if fits(adjusted(transform, hi, centroid, shift), every):
+            lo = hi
+        else:
+            if not fits(adjusted(transform, 2.0 ** -STEPS, centroid, shift), every):
+                continue
+            lo = 2.0 ** -STEPS
+            for _ in range(STEPS):
+                mid = 0.5 * (lo + hi)
+                if fits(adjusted(transform, mid, centroid, shift), every):
+                    lo = mid
+                else:
+                    hi = mid
+        found.append((lo, lam * distance, shift))
+        if lo == 1.0:
+            if done:
+                least = _least_shift(lambda x: fits(adjusted(transform, 1.0, centroid,
+                                                             x * towards), every),
+                                     SHIFTS[done - 1], lam)
+                found.append((1.0, least * distance, least * towards))
+            break
+    return found
+
+
 def fit_by_ik(solve: Callable[[CartesianPath], Reach],
               registered: Callable[[Sim3], CartesianPath], transform: Sim3, centre,
               name: str = "the robot", hint: str = "",
@@ -144,8 +181,10 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         Maps a source-to-robot Sim3 to the path in the robot's frame.
     transform : Sim3
         The registration to adjust.
-    centre : array (3,)
-        A point deep in the workspace (metres) the path may be moved towards.
+    centre : array (3,) or (k, 3)
+        A point deep in the workspace (metres) the path may be moved towards,
+        or several, each tried in turn (the least-shrunk fit wins, then the
+        smallest shift).
     name : str
         The robot, for the error message.
     hint : str
@@ -179,34 +218,12 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
     # case); the result is checked on every frame and shrunk further if needed
     every = max(1, len(as_registered) // SEARCH_FRAMES)
     centroid = as_registered.positions.mean(axis=0)
-    towards = np.asarray(centre, dtype=float) - centroid
-    candidates = []  # (alpha, lam, shift): the largest alpha each shift allows on the subsample
-    for done, lam in enumerate(SHIFTS):
-        if progress is not None:
-            progress(done / len(SHIFTS))
-        shift = lam * towards
-        lo, hi = 0.0, 1.0
-        if fits(adjusted(transform, hi, centroid, shift), every):
-            lo = hi
-        else:
-            if not fits(adjusted(transform, 2.0 ** -STEPS, centroid, shift), every):
-                continue
-            lo = 2.0 ** -STEPS
-            for _ in range(STEPS):
-                mid = 0.5 * (lo + hi)
-                if fits(adjusted(transform, mid, centroid, shift), every):
-                    lo = mid
-                else:
-                    hi = mid
-        candidates.append((lo, lam, shift))
-        if lo == 1.0:
-            if done:  # the path fits unshrunk with this shift: how small may it be? (the
-                # grid's shift stays a candidate in case the whole path needs more)
-                least = _least_shift(lambda x: fits(adjusted(transform, 1.0, centroid,
-                                                             x * towards), every),
-                                     SHIFTS[done - 1], lam)
-                candidates.append((1.0, least, least * towards))
-            break
+    centres = np.atleast_2d(np.asarray(centre, dtype=float))
+    candidates = []  # (alpha, |shift|, shift): the largest alpha each shift allows on the subsample
+    for k, target in enumerate(centres):
+        part = None if progress is None else (
+            lambda f, k=k: progress((k + f) / len(centres)))
+        candidates += _candidates(fits, transform, centroid, target - centroid, every, part)
     if not candidates:
         raise UnreachableError(f"the path does not fit {into} even shrunk "
                                f"{2 ** STEPS} times at its centre{hint}")

@@ -52,9 +52,18 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
     known = _reach(len(registered(transform)), before) if _usable(before) else None
     cell = getattr(controller, "cell", None)
     name = controller.platform.name
-    into = None if cell is None else f"{name}'s workspace inside the cell ({cell.describe()})"
-    return search(solve, registered, transform, workspace_centre(controller.platform, cell), name,
-                  hint, reaches, known, progress, into)
+    centres = [workspace_centre(controller.platform, cell)]
+    into = None
+    if cell is not None:
+        into = f"{name}'s workspace inside the cell ({cell.describe()})"
+        # straight out of the sides the path crosses, too (up from a floor): the centre
+        # of the workspace may lie far to the side of where the path only needs to rise
+        points = registered(transform).positions
+        push = cell.shrunk(getattr(controller, "clearance", 0.0)).push(points)
+        if push.any():
+            centres.append(points.mean(axis=0) + push)
+    return search(solve, registered, transform, np.array(centres), name, hint, reaches, known,
+                  progress, into)
 
 
 def fit_into_cell(solver, path, registered, transform: Sim3, orientation: str,

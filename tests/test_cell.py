@@ -66,6 +66,16 @@ def test_distance_outside_the_box_by_hand():
     assert cell.shrunk(0.1).outside([[0.45, 1, 0.5]]) == pytest.approx([0.05])
 
 
+def test_push_moves_the_bounding_box_inside_no_further():
+    cell = Cell([0, -1, 0], [1, 1, np.inf])
+    points = np.array([[0.2, -0.5, -0.3], [0.9, 0.5, 0.1]])
+    np.testing.assert_allclose(cell.push(points), [0.0, 0.0, 0.3])
+    np.testing.assert_allclose(cell.push(points + [0.5, 0, 0.4]), [-0.4, 0.0, 0.0])
+    # wider than the cell along x: centred on it
+    np.testing.assert_allclose(cell.push([[-0.5, 0, 0.5], [1.3, 0, 0.5]]), [0.1, 0.0, 0.0])
+    assert not cell.push([[0.5, 0, 0.5]]).any()
+
+
 def test_the_points_checked_are_those_the_joints_move(motoman, registry):
     # S and L lie on the S axis (a1 = 0): no joint moves them; every later joint and the tool
     assert checked_points(motoman)[0] == ["u", "r", "b", "t", "tool"]
@@ -172,8 +182,12 @@ def test_transfer_into_a_cell_fails_then_fits_and_the_job_stays_inside(home, tmp
     assert report["reachable_fraction"] < 1.0 and report["cell"]["outside"] == 0
     fit = report["fit_workspace"]
     assert "inside the cell (z >= 0 m)" in fit["message"]
-    # only scale and translation were adjusted: the rotation is the registration's
+    # the whole scale, lifted straight up until the lowest point is 2 mm above the plane
     plain = t.run(demo, "motoman", tmp_path / "PLAIN.JBI")
+    lowest = plain.target_path.positions[:, 2].min()
+    assert fit["scale_factor"] == 1.0 and lowest < 0
+    np.testing.assert_allclose(fit["shift"], [0.0, 0.0, 0.002 - lowest], atol=1e-9)
+    # only scale and translation were adjusted: the rotation is the registration's
     assert np.allclose(fit["transform"]["rotation"], plain.report["transform"]["rotation"])
     assert plain.report["time_scale"] > 0 and report["max_deviation"] < 2e-3
     # independently: the job read back, its joint moves densely, FK of every moving point

@@ -141,3 +141,28 @@ def test_the_grid_s_shift_stays_a_candidate_when_the_least_one_misses_frames_bet
     assert fit.scale_factor == 1.0
     assert np.linalg.norm(fit.shift) / 0.4 == pytest.approx(0.75, abs=1e-12)
     assert robot(path.transformed(sim, "robot")).ok
+
+
+def test_of_several_centres_the_smallest_shift_that_keeps_the_scale_wins():
+    """A ball-shaped robot that also cannot go below z = 0.25 m. A circle of radius 0.05 m
+    at z = 0.2, 0.1 m beside the ball's centre (0.5, 0, 0.3): towards the centre it must
+    go half way, (-0.05, 0, 0.05) m; straight up only 0.05 m. Offered both, the fit
+    keeps the whole scale and rises straight up."""
+    t = np.linspace(0, 2 * np.pi, 100, endpoint=False)
+    circle = np.column_stack([0.05 * np.cos(t), 0.05 * np.sin(t), np.zeros_like(t)])
+    path = CartesianPath(t, circle)
+    registration = Sim3(1.0, np.eye(3), [0.6, 0.0, 0.2])
+    registered = lambda sim: path.transformed(sim, "robot")    # noqa: E731
+
+    def robot(p) -> Reach:
+        reach = ball(p)
+        low = int((p.positions[:, 2] < 0.25 - 1e-9).sum())
+        return Reach(len(p), max(reach.unreachable, low), reach.worst_distance)
+
+    _, alone = fit_by_ik(robot, registered, registration, CENTRE)
+    np.testing.assert_allclose(alone.shift, [-0.05, 0.0, 0.05], atol=0.1 * 2.0 ** -STEPS)
+    up = np.array([0.6, 0.0, 0.25])
+    sim, fit = fit_by_ik(robot, registered, registration, np.array([CENTRE, up]))
+    assert fit.scale_factor == 1.0
+    np.testing.assert_allclose(fit.shift, [0.0, 0.0, 0.05], atol=1e-12)
+    assert robot(registered(sim)).ok
