@@ -4,9 +4,10 @@ A controller may fit paths itself (the HP3JC's ``fit_workspace`` uses a
 distance field of its workspace). For the others the search of
 :mod:`stx.core.fitting` asks the controller's own IK, moving the path
 towards the workspace's centre (the mean of the robot's potential-trajectory
-tool points; with a cell, of those inside it). With a cell, a controller's
-own fit (which knows the reach, not the cell) goes first and the search
-with the cell goes on from there (:func:`fit_into_cell`).
+tool points; with a cell, of those inside it), and where a controller's own
+fit finds nothing. With a cell, the search starts from a controller's own
+fit (which knows the reach, not the cell) and from the registration
+(:func:`fit_into_cell`). :func:`fit_path` chooses.
 
 Units: metres.
 """
@@ -19,6 +20,27 @@ from stx.core.errors import UnreachableError
 from stx.core.fitting import IKFit, Reach, workspace_centre
 from stx.core.fitting import fit_by_ik as search
 from stx.core.sim3 import Sim3
+
+
+def fit_path(controller, solver, path, registered, transform: Sim3, orientation: str,
+             before: dict | None = None, progress=None):
+    """``(adjusted Sim3, fit report)`` for ``--fit-workspace``.
+
+    ``solver`` is ``controller`` itself, or a :class:`~stx.plugins.cell_ik.CellIK` of it
+    with a cell. Without a cell a controller's own ``fit_workspace`` goes first and
+    :func:`fit_by_ik` is asked only if it finds nothing; with a cell,
+    :func:`fit_into_cell`; a controller without its own fit gets :func:`fit_by_ik`.
+    ``path`` is the source path, ``registered`` maps a Sim3 to it in the robot's frame.
+    """
+    if hasattr(controller, "fit_workspace"):
+        if solver is not controller:
+            return fit_into_cell(solver, path, registered, transform, orientation, before,
+                                 progress)
+        try:
+            return controller.fit_workspace(path, transform, orientation, progress=progress)
+        except UnreachableError:  # the IK's own verdicts may still find a fit
+            pass
+    return fit_by_ik(solver, registered, transform, orientation, before, progress)
 
 
 def fit_by_ik(controller, registered, transform: Sim3, orientation: str,

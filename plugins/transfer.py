@@ -249,20 +249,10 @@ class Transfer:
                 raise
             progress = self._fraction_progress(f"fitting the path into {dst_platform.name}'s "
                                                + ("cell" if cell is not None else "workspace"))
-            before = getattr(exc, "report", None)
-            if cell is None and hasattr(controller, "fit_workspace"):  # the controller's own
-                source2target, fit = controller.fit_workspace(path, source2target, orientation,
-                                                              progress=progress)
-            elif hasattr(controller, "fit_workspace"):  # its own first, then into the cell
-                from .fit import fit_into_cell
+            from .fit import fit_path
 
-                source2target, fit = fit_into_cell(solver, path, registered, source2target,
-                                                   orientation, before, progress)
-            else:
-                from .fit import fit_by_ik
-
-                source2target, fit = fit_by_ik(solver, registered, source2target, orientation,
-                                               before, progress)
+            source2target, fit = fit_path(controller, solver, path, registered, source2target,
+                                          orientation, getattr(exc, "report", None), progress)
             report["fit_workspace"] = {**fit.to_dict(), "message": fit.message()}
             target_path = registered(source2target)
             joints, ik = solver.ik(target_path, orientation=orientation)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from stx.core import CartesianPath, Sim3, UnreachableError
-from stx.core.fitting import STEPS, Reach, adjusted, fit_by_ik
+from stx.core.fitting import STEPS, IKFit, Reach, adjusted, fit_by_ik
 
 CENTRE, RADIUS = np.array([0.5, 0.0, 0.3]), 0.2
 
@@ -166,3 +166,31 @@ def test_of_several_centres_the_smallest_shift_that_keeps_the_scale_wins():
     assert fit.scale_factor == 1.0
     np.testing.assert_allclose(fit.shift, [0.0, 0.0, 0.05], atol=1e-12)
     assert robot(registered(sim)).ok
+
+
+def test_where_a_controller_s_own_fit_finds_nothing_the_ik_s_verdicts_are_asked():
+    """On the HP3JC, CMU 14_10 with the hand's own orientation: its distance-field fit finds
+    no scale (the wrist limits it cannot see); the IK bisection finds 0.19. Here a controller
+    whose own fit always gives up, around the real HP3JC IK, on a path out of its reach."""
+    from stx.adapters.human.demo import builtin_demonstration
+    from stx.plugins.fit import fit_path
+    from stx.plugins.registry import load_registry
+
+    registry = load_registry()
+    motoman = registry.platform("motoman")
+    real = registry.controller(motoman)
+
+    class GivesUp:
+        platform = motoman
+        ik = staticmethod(real.ik)
+
+        def fit_workspace(self, *args, **options):
+            raise UnreachableError("no scale and shift found")
+
+    demo = builtin_demonstration().path
+    far = CartesianPath(demo.t, demo.positions * 3.0 + [0.3, 0.0, 0.0])
+    registered = lambda sim: far.transformed(sim, "motoman")   # noqa: E731
+    controller = GivesUp()
+    sim, fit = fit_path(controller, controller, far, registered, Sim3.identity(), "free")
+    assert isinstance(fit, IKFit) and fit.before.unreachable == len(far) and fit.after.ok
+    assert real.ik(registered(sim), orientation="free")[1]["unreachable_count"] == 0
