@@ -38,8 +38,12 @@ def fit_path(controller, solver, path, registered, transform: Sim3, orientation:
                                  progress)
         try:
             return controller.fit_workspace(path, transform, orientation, progress=progress)
-        except UnreachableError:  # the IK's own verdicts may still find a fit
-            pass
+        except UnreachableError as own:  # the IK's own verdicts may still find a fit
+            try:
+                return fit_by_ik(solver, registered, transform, orientation, before, progress)
+            except UnreachableError:
+                raise UnreachableError(f"{own}; nor does bisection with the IK find one") \
+                    from None
     return fit_by_ik(solver, registered, transform, orientation, before, progress)
 
 

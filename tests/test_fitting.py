@@ -194,3 +194,27 @@ def test_where_a_controller_s_own_fit_finds_nothing_the_ik_s_verdicts_are_asked(
     sim, fit = fit_path(controller, controller, far, registered, Sim3.identity(), "free")
     assert isinstance(fit, IKFit) and fit.before.unreachable == len(far) and fit.after.ok
     assert real.ik(registered(sim), orientation="free")[1]["unreachable_count"] == 0
+
+
+def test_when_neither_fit_finds_one_the_error_gives_the_controller_s_reason():
+    from stx.plugins.fit import fit_path
+
+    class Nowhere:
+        class platform:  # noqa: N801 - what fit_path reads of a platform
+            name = "arm"
+
+            @staticmethod
+            def potential_trajectories(n, samples, seed=0):
+                return np.tile(CENTRE, (n, samples, 1))
+
+        def ik(self, path, orientation="free", allow_unreachable=False):
+            return None, {"unreachable_count": len(path), "worst_distance": 1.0}
+
+        def fit_workspace(self, *args, **options):
+            raise UnreachableError("the field says: 3 of 9 points stay out")
+
+    path, robot = ellipse(), Nowhere()
+    with pytest.raises(UnreachableError, match="^the field says: 3 of 9 points stay out; nor "
+                                               "does bisection with the IK find one$"):
+        fit_path(robot, robot, path, lambda s: path.transformed(s, "robot"), Sim3.identity(),
+                 "free")
