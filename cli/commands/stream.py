@@ -48,7 +48,7 @@ def _infer_robot(path):
               help="Pace cycles in real time, or send them as fast as the bus takes them.")
 @click.option("--cell", "cell_bounds", multiple=True, metavar="BOUND",
               help="A side of the box the arm must stay inside, metres in the base frame, "
-                   "e.g. --cell z>=0.05 (repeatable).")
+                   "e.g. --cell 'z>=0.05' (quoted for the shell; repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @param_option
 def command(trajectory, interface, channel, rate, robot, can_config, realtime, cell_bounds,

@@ -40,7 +40,7 @@ def default_output(clip, controller_suffix: str) -> str:
               help="Scale and shift the path until the arm reaches all of it (inside the cell).")
 @click.option("--cell", "cell_bounds", multiple=True, metavar="BOUND",
               help="A side of the box the arm must stay inside, metres in the target's base "
-                   "frame, e.g. --cell z>=0.05 (repeatable).")
+                   "frame, e.g. --cell 'z>=0.05' (quoted for the shell; repeatable).")
 @click.option("--nnz", type=click.IntRange(min=1), help="Non-zero codes per window.")
 @click.option("--tol", "tol_mm", type=click.FloatRange(min=0, min_open=True),
               help="Coding error tolerance, millimetres.")
@@ -73,7 +73,7 @@ def command(clips, source, target, output, asf, fps, raw, direct, goal, via, ori
 
         stx transfer 13_17.amc --to motoman -o BOXING.JBI --via baxter
 
-        stx transfer --to motoman --cell z>=0.05 --fit-workspace
+        stx transfer --to motoman --cell 'z>=0.05' --fit-workspace
 
         stx transfer clips/*.amc --to motoman --orientation free -o jobs
     """

@@ -11,7 +11,7 @@ from ..common import echo_json, make_platform, param_option, registry
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @click.option("--cell", "cell_bounds", multiple=True, metavar="BOUND",
               help="A side of the box the arm must stay inside, metres in the base frame, "
-                   "e.g. --cell z>=0.05 (repeatable).")
+                   "e.g. --cell 'z>=0.05' (quoted for the shell; repeatable).")
 @param_option
 def command(program, platform, as_json, cell_bounds, params):
     """Check PROGRAM (a job or playback file) against the platform's limits.
