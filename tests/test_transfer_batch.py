@@ -64,6 +64,9 @@ def test_a_file_for_the_folder_and_plot_are_usage_errors(clips, tmp_path):
                                    tmp_path / "X.JBI").stderr
     assert "--plot draws one transfer" in run("transfer", *clips, "--to", "motoman", "--plot",
                                               tmp_path / "p.png").stderr
+    (tmp_path / "jobs").write_text("a file, not a folder\n")
+    taken = run("transfer", *clips, "--to", "motoman", "-o", tmp_path / "jobs")
+    assert taken.exit_code == 2 and "-o is a folder, not" in taken.stderr
 
 
 def test_a_program_named_like_an_earlier_clip_s_is_removed(tmp_path):

@@ -67,7 +67,7 @@ def transfer_batch(transfer, clips, source: str, target: str, folder, read_optio
 def _destinations(clips, folder: Path, suffix: str, default_output) -> dict:
     """``{clip: FOLDER/<stem>/<NAME>}``; UsageError for a folder with a suffix or two clips
     that would share a folder or a program name."""
-    if folder.suffix and not folder.is_dir():
+    if (folder.suffix or folder.exists()) and not folder.is_dir():
         raise click.UsageError(f"with several clips, -o is a folder, not {folder}")
     destinations, stems, programs = {}, {}, {}
     for clip in clips:
