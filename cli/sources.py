@@ -43,13 +43,9 @@ def summary(recording) -> dict:
 
 def plot_path(recording, png, title: str = "") -> Path:
     """Draw the hand path (and the arm's landmarks at the first sample) in 3D into ``png``."""
-    import matplotlib
+    from stx.core.plotting import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from stx.core.atomic import atomic_writer
-
+    plt = pyplot()
     path = recording.path
     hand = path.positions
     fig = plt.figure(figsize=(6, 6))
@@ -65,7 +61,4 @@ def plot_path(recording, png, title: str = "") -> Path:
     ax.set_zlabel("y (m, up)")
     ax.set_title(title or Path(recording.source).name)
     ax.legend(loc="upper left")
-    with atomic_writer(png, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=100)
-    plt.close(fig)
-    return Path(png)
+    return save_figure(fig, png, dpi=100)

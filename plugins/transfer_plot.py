@@ -9,19 +9,15 @@ def plot_transfer(recording, result, destination) -> Path:
     """Draw the source path (its frame) and, in the target's base frame, the
     registered path against the tool path of the written trajectory (and the
     cell's sides, if the transfer had one); PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from stx.core.atomic import atomic_writer
     from stx.core.errors import InputError
+    from stx.core.plotting import draw_cell_sides, pyplot, save_figure
 
     destination = Path(destination)
     if destination.suffix.lower() != ".png":
         raise InputError("the plot must be a .png file", source=destination)
     report = result.report
     platform_tool = result.trajectory.positions
+    plt = pyplot()
     fig = plt.figure(figsize=(11, 5))
     left = fig.add_subplot(1, 2, 1, projection="3d")
     src = recording.path.positions
@@ -33,34 +29,12 @@ def plot_transfer(recording, result, destination) -> Path:
     right.plot(*tool.T, color="tab:green", lw=1, ls="--", label="program's tool path")
     right.set_title(f"{report['to']}: max deviation {1000 * report['max_deviation']:.2f} mm")
     if "cell" in report:
-        _draw_cell_sides(right, report["cell"]["cell"])
+        draw_cell_sides(right, report["cell"]["cell"])
     right.legend(loc="upper left", fontsize=8)
     for ax in (left, right):
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         ax.set_zlabel("z (m)")
     fig.tight_layout()
-    with atomic_writer(destination, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=110)
-    plt.close(fig)
-    return destination
+    return save_figure(fig, destination)
 
-
-def _draw_cell_sides(ax, cell: dict) -> None:
-    """The cell's closed sides (``{"lower": [...], "upper": [...]}``, None for open;
-    metres) as translucent planes across the axes' extent."""
-    import numpy as np
-
-    limits = [ax.get_xlim(), ax.get_ylim(), ax.get_zlim()]
-    for side in ("lower", "upper"):
-        for k, value in enumerate(cell[side]):
-            if value is None:
-                continue
-            i, j = (a for a in range(3) if a != k)
-            u, v = np.meshgrid(limits[i], limits[j])
-            coords = [None, None, None]
-            coords[i], coords[j], coords[k] = u, v, np.full_like(u, value)
-            ax.plot_surface(*coords, color="tab:gray", alpha=0.2)
-    ax.set_xlim(limits[0])
-    ax.set_ylim(limits[1])
-    ax.set_zlim(limits[2])

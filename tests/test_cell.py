@@ -212,8 +212,10 @@ def test_cli_cell_on_transfer_and_verify(home, tmp_path):
               env=env)  # the store is warm now: the error is the only line
     assert_one_line_error(out, 1, "frames take motoman's arm out of the cell")
     assert not (tmp_path / "B.JBI").exists()
-    verified = run("verify", tmp_path / "A.JBI", "--to", "motoman", "--cell", "z>=0", "--json")
+    verified = run("verify", tmp_path / "A.JBI", "--to", "motoman", "--cell", "z>=0", "--json",
+                   "--plot", tmp_path / "verify.png")
     assert verified.exit_code == 1
+    assert (tmp_path / "verify.png").read_bytes().startswith(b"\x89PNG")
     data = json.loads(verified.stdout)
     assert not data["ok"] and data["cell"]["outside"] > 0
     assert {v["kind"] for v in data["violations"]} == {"cell"}
@@ -325,3 +327,4 @@ def test_verify_names_each_position_whose_move_leaves_the_cell(motoman):
     assert report.cell.worst_distance == pytest.approx(0.055, abs=1e-12) and not report.ok
     assert verify_trajectory(motoman, trajectory, cell=Cell.parse(["x<=0.41"])).ok
     assert "cell" not in verify_trajectory(motoman, trajectory).to_dict()
+

@@ -12,8 +12,10 @@ from ..common import echo_json, make_platform, param_option, registry
 @click.option("--cell", "cell_bounds", multiple=True, metavar="BOUND",
               help="A side of the box the arm must stay inside, metres in the base frame, "
                    "e.g. --cell 'z>=0.05' (quoted for the shell; repeatable).")
+@click.option("--plot", type=click.Path(dir_okay=False),
+              help="Draw the tool path and the joint speeds to FILE.png.")
 @param_option
-def command(program, platform, as_json, cell_bounds, params):
+def command(program, platform, as_json, cell_bounds, plot, params):
     """Check PROGRAM (a job or playback file) against the platform's limits.
 
     Reads the file back with the platform's controller, converts it to joint
@@ -31,6 +33,10 @@ def command(program, platform, as_json, cell_bounds, params):
     trajectory = registry().controller(plat).read(program)
     report = verify_trajectory(plat, trajectory, cell=cell)
     data = report.to_dict()
+    if plot:
+        from stx.core.verification_plot import plot_verification
+
+        data["plot"] = str(plot_verification(plat, report, plot, cell))
     if as_json:
         echo_json({"program": program, "platform": plat.name, **data})
     else:

@@ -1,36 +1,14 @@
 """Figures of the dictionary stage (thesis figs. 5.5, 5.7, 5.8, 5.9), drawn with matplotlib.
 
-matplotlib is optional: it is imported inside each function, with the
-non-interactive Agg backend; a missing matplotlib is an InputError that
-says how to install it. Every function writes one PNG atomically.
+matplotlib is optional (:mod:`stx.core.plotting`). Every function writes
+one PNG atomically.
 """
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 
-from ..atomic import write_bytes_atomic
-from ..errors import InputError
-
-
-def _pyplot():
-    try:
-        import matplotlib
-    except ImportError:
-        raise InputError("--plot needs matplotlib: pip install 'stx[plot]'") from None
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path):
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
-    _pyplot().close(fig)
-    return write_bytes_atomic(path, buffer.getvalue())
+from ..plotting import pyplot, save_figure
 
 
 def plot_dictionary(dictionary, errors_m, path):
@@ -39,7 +17,7 @@ def plot_dictionary(dictionary, errors_m, path):
 
     ``errors_m``: per-window RMS coding errors, metres.
     """
-    plt = _pyplot()
+    plt = pyplot()
     bases = dictionary.bases()
     K = bases.shape[0]
     cols = int(np.ceil(np.sqrt(K)))
@@ -63,12 +41,12 @@ def plot_dictionary(dictionary, errors_m, path):
                  fontsize=8)
     fig.suptitle(f"dictionary {dictionary.id} ({dictionary.platform}): {K} bases "
                  "(x red, y green, z blue, mm)", fontsize=9)
-    return _save(fig, path)
+    return save_figure(fig, path, tight=True)
 
 
 def plot_reconstruction(original, decoded, path, title=""):
     """Original against reconstruction (fig. 5.7) and the error distribution (fig. 5.8)."""
-    plt = _pyplot()
+    plt = pyplot()
     error_mm = 1000 * np.linalg.norm(decoded.positions - original.positions, axis=1)
     fig = plt.figure(figsize=(12, 4.5))
     ax = fig.add_subplot(1, 3, 1, projection="3d")
@@ -91,12 +69,12 @@ def plot_reconstruction(original, decoded, path, title=""):
     ax.set_title(f"RMS {np.sqrt(np.mean(error_mm ** 2)):.2f} mm, max {error_mm.max():.2f} mm",
                  fontsize=8)
     fig.suptitle(title, fontsize=9)
-    return _save(fig, path)
+    return save_figure(fig, path, tight=True)
 
 
 def plot_goal_change(decoded, moved, path, title=""):
     """A skill's DMP reproduction and its generalisation to a moved goal (fig. 5.9)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig = plt.figure(figsize=(10, 4.5))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     ax.plot(*decoded.positions.T, color="tab:red", lw=1, label="decoded")
@@ -116,4 +94,4 @@ def plot_goal_change(decoded, moved, path, title=""):
     ax.set_xlabel("t (s)")
     ax.set_ylabel("x, y, z (m)")
     fig.suptitle(title, fontsize=9)
-    return _save(fig, path)
+    return save_figure(fig, path, tight=True)

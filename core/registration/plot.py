@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 
-from ..atomic import write_bytes_atomic
-from ..errors import InputError
+from ..plotting import pyplot, save_figure
 
 MAX_POINTS = 3000
 
@@ -20,13 +17,7 @@ def plot_registration(path, source, target, transform, labels=("source", "target
     frame; right: ``transform`` (a Sim3) applied to the source, over the
     target. Metres. At most 3,000 points of each cloud are drawn.
     """
-    try:
-        import matplotlib
-    except ImportError:
-        raise InputError("--plot needs matplotlib (pip install 'stx[plot]')") from None
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     rng = np.random.default_rng(seed)
 
     def thin(points):
@@ -53,12 +44,4 @@ def plot_registration(path, source, target, transform, labels=("source", "target
         ax.legend(loc="upper left", markerscale=8)
     if title:
         fig.suptitle(title)
-    buffer = io.BytesIO()
-    suffix = str(path).rsplit(".", 1)[-1].lower() if "." in str(path) else "png"
-    try:
-        fig.savefig(buffer, format=suffix, dpi=110)
-    except ValueError as exc:
-        raise InputError(f"cannot draw this format: {exc}", source=path) from None
-    finally:
-        plt.close(fig)
-    return write_bytes_atomic(path, buffer.getvalue())
+    return save_figure(fig, path)

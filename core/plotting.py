@@ -1,0 +1,61 @@
+"""matplotlib for ``--plot``: optional, imported when a figure is drawn, written atomically.
+
+matplotlib is not a dependency of stx (the extra ``plot`` installs it): a
+missing matplotlib is an InputError saying how to install it. Figures use
+the non-interactive Agg backend; the format follows the file's suffix
+(PNG without one).
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+
+from .atomic import write_bytes_atomic
+from .errors import InputError
+
+
+def pyplot():
+    """``matplotlib.pyplot`` on the Agg backend, or InputError if matplotlib is missing."""
+    try:
+        import matplotlib
+    except ImportError:
+        raise InputError("--plot needs matplotlib: pip install 'stx[plot]'") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig, path, dpi: int = 110, tight: bool = False) -> Path:
+    """Write ``fig`` to ``path`` atomically (format by suffix) and close it."""
+    plt = pyplot()
+    suffix = Path(path).suffix.lstrip(".").lower() or "png"
+    buffer = io.BytesIO()
+    try:
+        fig.savefig(buffer, format=suffix, dpi=dpi, bbox_inches="tight" if tight else None)
+    except ValueError as exc:
+        raise InputError(f"cannot draw this format: {exc}", source=path) from None
+    finally:
+        plt.close(fig)
+    return write_bytes_atomic(path, buffer.getvalue())
+
+
+def draw_cell_sides(ax, cell: dict) -> None:
+    """The cell's closed sides (``{"lower": [...], "upper": [...]}``, None for open;
+    metres) as translucent planes across the axes' extent."""
+    limits = [ax.get_xlim(), ax.get_ylim(), ax.get_zlim()]
+    for side in ("lower", "upper"):
+        for k, value in enumerate(cell[side]):
+            if value is None:
+                continue
+            i, j = (a for a in range(3) if a != k)
+            u, v = np.meshgrid(limits[i], limits[j])
+            coords = [None, None, None]
+            coords[i], coords[j], coords[k] = u, v, np.full_like(u, value)
+            ax.plot_surface(*coords, color="tab:gray", alpha=0.2)
+    ax.set_xlim(limits[0])
+    ax.set_ylim(limits[1])
+    ax.set_zlim(limits[2])
