@@ -110,8 +110,9 @@ class Cell:
         low, high = p.min(axis=0), p.max(axis=0)
         below, above = self.lower - low, high - self.upper
         shift = np.where(below > 0, below, np.where(above > 0, -above, 0.0))
-        both = (below > 0) & (above > 0)
-        return np.where(both, (self.lower + self.upper - low - high) / 2, shift)
+        both = (below > 0) & (above > 0)  # both sides closed: no inf - inf below
+        shift[both] = (self.lower[both] + self.upper[both] - low[both] - high[both]) / 2
+        return shift
 
     def contains(self, points) -> np.ndarray:
         """Whether each point (..., 3) is inside (bool (...,))."""

@@ -1,17 +1,19 @@
 """Chain robots from a script: a human demonstration to Baxter, Baxter's program to the HP3JC.
 
-    python examples/chain_robots.py [CLIP.amc] [--out DIR] [--trajectories N]
+    python examples/chain_robots.py [CLIP.amc] [--out DIR] [--trajectories N] [--floor Z]
 
 Without a clip it uses stx's built-in demonstration. It writes Baxter's
 joint_recorder CSV, then reads that CSV back as a Baxter *source* and
 transfers it on to the Motoman HP3JC as INFORM jobs, and prints what each
-step did. Dictionaries and registrations are learned on first use and cached
+step did. With ``--floor Z`` the HP3JC's arm is kept above z = Z metres in
+its base frame (a cell), the path shifted and scaled into it if need be. Dictionaries and registrations are learned on first use and cached
 under $STX_HOME.
 """
 
 import argparse
 from pathlib import Path
 
+from stx.core.cell import Cell
 from stx.plugins.transfer import Transfer
 
 
@@ -21,6 +23,7 @@ def main(argv=None):
     parser.add_argument("--out", default=".", help="folder for the programs")
     parser.add_argument("--trajectories", type=int, default=10000,
                         help="potential trajectories for dictionaries learned on first use")
+    parser.add_argument("--floor", type=float, help="keep the HP3JC above z = FLOOR metres")
     args = parser.parse_args(argv)
     out = Path(args.out)
 
@@ -30,8 +33,12 @@ def main(argv=None):
     print("human -> baxter:", summary(to_baxter.report))
 
     baxter = stx.load(to_baxter.outputs[0], platform="baxter")       # Baxter's program as a source
-    to_motoman = stx.run(baxter, "motoman", out / "DEMO.JBI", orientation="free")
+    cell = None if args.floor is None else Cell.parse([f"z>={args.floor}"])
+    to_motoman = stx.run(baxter, "motoman", out / "DEMO.JBI", orientation="free", cell=cell,
+                         fit_workspace=cell is not None)
     print("baxter -> motoman:", summary(to_motoman.report))
+    if "fit_workspace" in to_motoman.report:
+        print("  ", to_motoman.report["fit_workspace"]["message"])
     return to_baxter, to_motoman
 
 

@@ -74,6 +74,9 @@ def test_push_moves_the_bounding_box_inside_no_further():
     # wider than the cell along x: centred on it
     np.testing.assert_allclose(cell.push([[-0.5, 0, 0.5], [1.3, 0, 0.5]]), [0.1, 0.0, 0.0])
     assert not cell.push([[0.5, 0, 0.5]]).any()
+    with np.errstate(all="raise"):  # open sides never meet in inf - inf
+        np.testing.assert_allclose(Cell.parse(["x>=0", "x<=1"]).push([[-0.5, 0, 0], [1.3, 0, 0]]),
+                                   [0.1, 0.0, 0.0])
 
 
 def test_the_points_checked_are_those_the_joints_move(motoman, registry):

@@ -128,6 +128,12 @@ def test_example_script_chains_human_baxter_motoman(home, tmp_path):
     assert out.returncode == 0, out.stderr
     assert "human -> baxter" in out.stdout and "baxter -> motoman" in out.stdout
     assert (tmp_path / "demo_baxter.csv").is_file() and (tmp_path / "DEMO.JBI").is_file()
+    floor = subprocess.run([sys.executable, str(REPO / "examples" / "chain_robots.py"),
+                            "--out", str(tmp_path), *LEARN, "--floor", "0.05"],
+                           capture_output=True, text=True, env=env)
+    assert floor.returncode == 0, floor.stderr
+    verified = run("verify", tmp_path / "DEMO.JBI", "--to", "motoman", "--cell", "z>=0.05")
+    assert verified.exit_code == 0, verified.stdout
 
 
 def test_the_job_keeps_the_demonstration_pace(demo_job):
