@@ -21,6 +21,10 @@ from stx.core.fitting import IKFit, Reach, workspace_centre
 from stx.core.fitting import fit_by_ik as search
 from stx.core.sim3 import Sim3
 
+#: Metres the push out of a cell's sides goes past them: a path moved exactly onto a side
+#: would be in or out by rounding.
+PUSH_MARGIN = 1e-6
+
 
 def fit_path(controller, solver, path, registered, transform: Sim3, orientation: str,
              before: dict | None = None, progress=None):
@@ -85,7 +89,7 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
         # straight out of the sides the path crosses, too (up from a floor): the centre
         # of the workspace may lie far to the side of where the path only needs to rise
         points = registered(transform).positions
-        push = cell.shrunk(getattr(controller, "clearance", 0.0)).push(points)
+        push = cell.shrunk(getattr(controller, "clearance", 0.0) + PUSH_MARGIN).push(points)
         if push.any():
             centres.append(points.mean(axis=0) + push)
     return search(solve, registered, transform, np.array(centres), name, hint, reaches, known,

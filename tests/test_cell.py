@@ -189,7 +189,7 @@ def test_transfer_into_a_cell_fails_then_fits_and_the_job_stays_inside(home, tmp
     plain = t.run(demo, "motoman", tmp_path / "PLAIN.JBI")
     lowest = plain.target_path.positions[:, 2].min()
     assert fit["scale_factor"] == 1.0 and lowest < 0
-    np.testing.assert_allclose(fit["shift"], [0.0, 0.0, 0.002 - lowest], atol=1e-9)
+    np.testing.assert_allclose(fit["shift"], [0.0, 0.0, 0.002 - lowest], atol=2e-6)
     # only scale and translation were adjusted: the rotation is the registration's
     assert np.allclose(fit["transform"]["rotation"], plain.report["transform"]["rotation"])
     assert plain.report["time_scale"] > 0 and report["max_deviation"] < 2e-3
@@ -331,3 +331,19 @@ def test_verify_names_each_position_whose_move_leaves_the_cell(motoman):
     assert verify_trajectory(motoman, trajectory, cell=Cell.parse(["x<=0.41"])).ok
     assert "cell" not in verify_trajectory(motoman, trajectory).to_dict()
 
+
+
+def test_a_path_pushed_onto_the_side_is_not_left_on_it_by_rounding(home, tmp_path):
+    """The direct transfer of the demonstration: its lowest frame lies between the fit's
+    subsample, so only the push all the way (not the bisection's least push) serves the whole
+    path; moved exactly onto the side it was out by rounding, and the fit went sideways
+    (-31.1, 8.2, 17.0) mm towards the workspace centre instead."""
+    t = Transfer(store=home, dictionary_params=LEARN)
+    demo = t.load()
+    plain = t.run(demo, "motoman", tmp_path / "A.JBI", direct=True)
+    lowest = plain.target_path.positions[:, 2].min()
+    result = t.run(demo, "motoman", tmp_path / "B.JBI", direct=True, cell=Cell.parse(["z>=0"]),
+                   fit_workspace=True)
+    fit = result.report["fit_workspace"]
+    assert fit["scale_factor"] == 1.0
+    np.testing.assert_allclose(fit["shift"], [0.0, 0.0, 0.002 - lowest], atol=2e-6)
