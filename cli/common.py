@@ -67,6 +67,21 @@ param_option = click.option(
     help="Platform parameter (repeatable), e.g. -p tool_length=0.28.")
 
 
+def _cell(ctx, param, bounds):
+    """The ``--cell`` bounds as a :class:`stx.core.cell.Cell`, or None without any."""
+    if not bounds:
+        return None
+    from stx.core.cell import Cell
+
+    return Cell.parse(bounds)
+
+
+cell_option = click.option(
+    "--cell", "cell", multiple=True, metavar="BOUND", callback=_cell,
+    help="A side of the box the arm must stay inside, metres in the robot's base frame, "
+         "e.g. --cell 'z>=0.05' (quoted for the shell; repeatable).")
+
+
 class Progress:
     """A ``progress(done, total, label)`` callback drawing click progress bars on stderr."""
 

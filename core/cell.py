@@ -170,7 +170,7 @@ class CellReport:
 
     def message(self, suggest_fit: bool = False) -> str:
         """One line: how many frames take the arm out of the cell, the worst and where."""
-        point = "tool point" if self.worst_point == "tool" else f"joint {self.worst_point}"
+        point = point_name(self.worst_point)
         bounds = self.cell.describe()
         if self.clearance:
             bounds += f", kept {self.clearance * 1000:g} mm inside"
@@ -184,6 +184,11 @@ class CellReport:
                 "frames": self.frames, "outside": self.outside,
                 "worst_distance": self.worst_distance, "worst_frame": self.worst_frame,
                 "worst_point": self.worst_point, "clearance": self.clearance}
+
+
+def point_name(name: str) -> str:
+    """A checked point for messages: ``"tool point"`` or ``"joint NAME"``."""
+    return "tool point" if name == "tool" else f"joint {name}"
 
 
 def checked_points(platform) -> tuple[list, np.ndarray]:
@@ -211,7 +216,7 @@ def check_program(platform, q, cell: Cell | None, what: str = "program point"):
     report = cell.check(platform, dense)
     if not report.ok:
         k = int(index[report.worst_frame])
-        point = "tool point" if report.worst_point == "tool" else f"joint {report.worst_point}"
+        point = point_name(report.worst_point)
         raise LimitError(f"{what} {k} or the move after it takes {platform.name}'s {point} "
                          f"{report.worst_distance * 1000:.1f} mm out of the cell "
                          f"({cell.describe()})")

@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import echo_json, make_platform, param_option, registry
+from ..common import cell_option, echo_json, make_platform, param_option, registry
 
 
 def _infer_robot(path):
@@ -46,13 +46,11 @@ def _infer_robot(path):
               help="JSON: node_ids, counts_per_radian, rate_hz, sync_id, rpdo_base (per robot).")
 @click.option("--realtime/--no-realtime", default=True, show_default=True,
               help="Pace cycles in real time, or send them as fast as the bus takes them.")
-@click.option("--cell", "cell_bounds", multiple=True, metavar="BOUND",
-              help="A side of the box the arm must stay inside, metres in the base frame, "
-                   "e.g. --cell 'z>=0.05' (quoted for the shell; repeatable).")
+@cell_option
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @param_option
-def command(trajectory, interface, channel, rate, robot, can_config, realtime, cell_bounds,
-            as_json, params):
+def command(trajectory, interface, channel, rate, robot, can_config, realtime, cell, as_json,
+            params):
     """Stream TRAJECTORY (a playback CSV, trajectory JSON or any program a
     robot's controller reads) to CAN-bus drives.
 
@@ -65,7 +63,7 @@ def command(trajectory, interface, channel, rate, robot, can_config, realtime, c
     from dataclasses import replace
 
     from stx.adapters.baxter.can_stream import CanConfig, open_bus, plan_stream, send_plan
-    from stx.core.cell import Cell, check_program
+    from stx.core.cell import check_program
     from stx.core.errors import LimitError
 
     if robot is not None:
@@ -76,9 +74,9 @@ def command(trajectory, interface, channel, rate, robot, can_config, realtime, c
     config = CanConfig.load(can_config, plat) if can_config else CanConfig.defaults(plat)
     if rate is not None:
         config = replace(config, rate_hz=rate)
-    if cell_bounds:
+    if cell is not None:
         try:
-            check_program(plat, traj.positions, Cell.parse(cell_bounds), "sample")
+            check_program(plat, traj.positions, cell, "sample")
         except LimitError as exc:
             raise LimitError(f"refusing to stream the trajectory: {exc}") from None
     plan = plan_stream(traj, plat, config)

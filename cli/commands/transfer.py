@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import Progress, echo_json, parse_floats
+from ..common import Progress, cell_option, echo_json, parse_floats
 
 
 def default_output(clip, controller_suffix: str) -> str:
@@ -38,9 +38,7 @@ def default_output(clip, controller_suffix: str) -> str:
                    "orientation, or free (kept away from joint limits).")
 @click.option("--fit-workspace", is_flag=True,
               help="Scale and shift the path until the arm reaches all of it (inside the cell).")
-@click.option("--cell", "cell_bounds", multiple=True, metavar="BOUND",
-              help="A side of the box the arm must stay inside, metres in the target's base "
-                   "frame, e.g. --cell 'z>=0.05' (quoted for the shell; repeatable).")
+@cell_option
 @click.option("--nnz", type=click.IntRange(min=1), help="Non-zero codes per window.")
 @click.option("--tol", "tol_mm", type=click.FloatRange(min=0, min_open=True),
               help="Coding error tolerance, millimetres.")
@@ -56,7 +54,7 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @click.option("--plot", type=click.Path(dir_okay=False), help="Draw the paths to FILE.png.")
 def command(clips, source, target, output, asf, fps, raw, direct, goal, via, orientation,
-            fit_workspace, cell_bounds, nnz, tol_mm, speed_scale, trajectories, bases, store,
+            fit_workspace, cell, nnz, tol_mm, speed_scale, trajectories, bases, store,
             upload, as_json, plot):
     """Transfer CLIP (or the built-in demonstration) from one platform to another.
 
@@ -79,10 +77,8 @@ def command(clips, source, target, output, asf, fps, raw, direct, goal, via, ori
     """
     if nnz is not None and tol_mm is not None:
         raise click.UsageError("give either --nnz or --tol, not both")
-    from stx.core.cell import Cell
     from stx.plugins.transfer import Transfer
 
-    cell = Cell.parse(cell_bounds) if cell_bounds else None
     progress = Progress()
     transfer = Transfer(store=store, progress=progress,
                         dictionary_params={"n_trajectories": trajectories, "n_bases": bases})

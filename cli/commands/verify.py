@@ -2,20 +2,18 @@
 
 import click
 
-from ..common import echo_json, make_platform, param_option, registry
+from ..common import cell_option, echo_json, make_platform, param_option, registry
 
 
 @click.command(name="verify")
 @click.argument("program", type=click.Path(exists=True, dir_okay=False))
 @click.option("--to", "platform", required=True, help="Platform the program is for.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
-@click.option("--cell", "cell_bounds", multiple=True, metavar="BOUND",
-              help="A side of the box the arm must stay inside, metres in the base frame, "
-                   "e.g. --cell 'z>=0.05' (quoted for the shell; repeatable).")
+@cell_option
 @click.option("--plot", type=click.Path(dir_okay=False),
               help="Draw the tool path and the joint speeds to FILE.png.")
 @param_option
-def command(program, platform, as_json, cell_bounds, plot, params):
+def command(program, platform, as_json, cell, plot, params):
     """Check PROGRAM (a job or playback file) against the platform's limits.
 
     Reads the file back with the platform's controller, converts it to joint
@@ -25,10 +23,9 @@ def command(program, platform, as_json, cell_bounds, plot, params):
     keep the arm (its tool point and moving joints) inside the box. Exit
     code 1 when anything is violated.
     """
-    from stx.core.cell import Cell
+    from stx.core.cell import point_name
     from stx.core.verification import verify_trajectory
 
-    cell = Cell.parse(cell_bounds) if cell_bounds else None
     plat = make_platform(platform, params)
     trajectory = registry().controller(plat).read(program)
     report = verify_trajectory(plat, trajectory, cell=cell)
@@ -56,7 +53,7 @@ def command(program, platform, as_json, cell_bounds, plot, params):
         for v in report.violations[:10]:
             if v["kind"] == "cell":
                 click.echo(f"  violation: position {v['sample']} or the move after it: "
-                           f"{'tool point' if v['joint'] == 'tool' else 'joint ' + v['joint']} "
+                           f"{point_name(v['joint'])} "
                            f"{1000 * v['value']:.1f} mm outside the cell", err=True)
                 continue
             click.echo(f"  violation: sample {v['sample']} joint {v['joint']} {v['kind']} "
