@@ -9,7 +9,7 @@ import stx.core.retiming.retimer as retimer_module
 from retimecheck import H, assert_within_limits, sample
 from stx.core import InputError, JointLimits, JointTrajectory, LimitError, StxError
 from stx.core.retiming import Retimed, retime
-from stx.core.retiming.check import check_motion, distance_to_path
+from stx.core.retiming.check import check_motion
 from stx.core.retiming.path import WaypointPath
 from stx.core.retiming.timing import PathTiming
 
@@ -238,10 +238,17 @@ def test_splitting_looks_at_each_piece_once_and_stops_where_splitting_from_scrat
     assert stops == path.stops.tolist()
 
 
-def test_distance_to_path_is_the_perpendicular_distance():
-    path = WaypointPath(np.array([[0.0, 0.0], [2.0, 0.0]]))
-    q = np.array([[0.5, 0.3], [1.5, -0.2]])
-    np.testing.assert_allclose(distance_to_path(path, q, np.array([0.2, 1.9])), [0.3, 0.2])
+def test_check_catches_a_motion_past_the_end_of_the_path():
+    limits = JointLimits(["x"], [-1.0], [1.0], [2.0], [2.0], [10.0])
+    path = WaypointPath(np.array([[0.0], [0.9]]))
+    # at 1 rad/s for 1 s: 0.1 rad of path parameter beyond the end (positions clipped to 0.9)
+    report = check_motion(path, PathTiming([0.0], [0.0], [1.0], [0.0], [0.0], 1.0), limits)
+    # the first sample beyond the tolerance is named, as for every kind of violation
+    assert report.violations == ["the motion goes 0.001 rad past the end of the path at t = 0.901 s"]
+    assert report.max_deviation == pytest.approx(0.1)
+    assert report.first_violation_s == pytest.approx(0.9 + 1e-3)  # the first sample beyond 1e-4
+    exact = check_motion(path, PathTiming([0.0], [0.0], [0.9], [0.0], [0.0], 1.0), limits)
+    assert exact.ok and exact.max_deviation == pytest.approx(0.0, abs=1e-12)
 
 
 def test_check_reports_each_kind_of_violation():

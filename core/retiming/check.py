@@ -2,16 +2,16 @@
 
 The motion is sampled at 1 kHz (and at its end). At every sample the joint
 positions must lie within the position limits, velocity and acceleration
-within their limits up to a relative 1e-6, jerk within its limit up to a
-relative 1e-3, and the joint positions within 1e-3 rad (Euclidean, joint
-space) of the geometric path through the waypoints (the C2 spline of
-:mod:`.path`); the motion never moves back along the path by more than
-1e-4 rad of path parameter, a tenth of the deviation allowed (a motion that
+within their limits up to a relative 1e-6, and jerk within its limit up to a
+relative 1e-3. The motion is the path at s(t) (the C2 spline of
+:mod:`.path`), so it leaves the path only where its path parameter leaves
+[0, length]: it must stay within 1e-4 rad of path parameter of that range
+(chord length: about that far in joint space; beyond an end the spline's
+derivatives would describe a motion its clipped positions do not make), and
+never move back along the path by more than 1e-4 rad (a motion that
 retraces part of its path is no retiming; the control loop's dips of the
 speed below zero near rest, where its jerk bound falls from one cycle to the
-next, move it back by about 1e-5 rad). The distance to the path is measured by projecting each
-sample onto the spline (Newton steps on the spline parameter), not by
-trusting the path parameter the motion was built from.
+next, move it back by about 1e-5 rad).
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ VELOCITY_TOL = 1e-6
 ACCELERATION_TOL = 1e-6
 JERK_TOL = 1e-3
 POSITION_TOL = 1e-9
-DEVIATION_LIMIT = 1e-3
 BACKWARD_TOL = 1e-4
 
 
@@ -38,7 +37,8 @@ class CheckReport:
     fractions : ndarray, shape (3, dof)
         Largest |velocity|, |acceleration|, |jerk| over the limit, per joint.
     max_deviation : float
-        Largest distance of a sample from the path, rad.
+        Largest distance (rad of path parameter) by which a sample's path
+        parameter lies beyond an end of the path: how far the motion leaves it.
     violations : list of str
         One line per kind of violation (first sample, joint and value); empty when it passes.
     first_violation_s : float or None
@@ -81,18 +81,6 @@ def joint_motion(path, timing, t):
     return q, d1 * v, d1 * a + d2 * v * v, d1 * u + 3 * d2 * v * a + d3 * v ** 3, s
 
 
-def distance_to_path(path, q, s_guess, iterations: int = 3) -> np.ndarray:
-    """Distance (rad) of each row of ``q`` (n, dof) from the path near ``s_guess`` (n,)."""
-    sigma = np.clip(np.asarray(s_guess, float), 0.0, path.length)
-    for _ in range(iterations):
-        r = path(sigma) - q
-        d1, d2 = path(sigma, 1), path(sigma, 2)
-        g = np.sum(r * d1, axis=1)
-        h = np.sum(r * d2, axis=1) + np.sum(d1 * d1, axis=1)
-        sigma = np.clip(sigma - g / np.where(h > 1e-12, h, 1.0), 0.0, path.length)
-    return np.linalg.norm(path(sigma) - q, axis=1)
-
-
 def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
     """Sample ``timing`` along ``path`` at 1 kHz and compare with ``limits`` (JointLimits).
 
@@ -100,7 +88,7 @@ def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
     """
     t = sample_times(timing.duration, offset=offset)
     q, qd, qdd, qddd, s = joint_motion(path, timing, t)
-    deviation = distance_to_path(path, q, s)
+    deviation = np.maximum(-s, s - path.length).clip(min=0.0)
     names = limits.joint_names
     violations = []
     any_bad = np.zeros(len(t), dtype=bool)
@@ -126,11 +114,12 @@ def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
         i = int(np.argmax(back))
         violations.append(f"the motion moves back along the path at t = {t[i]:.3f} s "
                           f"(by {retraced[i]:.3g} rad)")
-    far = deviation > DEVIATION_LIMIT
-    any_bad |= far
-    if far.any():
-        i = int(np.argmax(far))
-        violations.append(f"the motion is {deviation[i]:.3g} rad from the path at t = {t[i]:.3f} s")
+    beyond = deviation > BACKWARD_TOL
+    any_bad |= beyond
+    if beyond.any():
+        i = int(np.argmax(beyond))
+        violations.append(f"the motion goes {deviation[i]:.3g} rad past the end of the path "
+                          f"at t = {t[i]:.3f} s")
     fractions = np.stack([np.abs(x).max(axis=0) / lim for x, lim in
                           ((qd, limits.velocity), (qdd, limits.acceleration),
                            (qddd, limits.jerk))])

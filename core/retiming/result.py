@@ -19,7 +19,9 @@ class Retimed:
     duration : float
         Seconds from start to rest at the last waypoint.
     max_deviation : float
-        Largest distance (rad, joint space) of the motion from the path, at 1 kHz.
+        Largest distance (rad) of the motion from the path at 1 kHz: how far its
+        path parameter goes beyond an end of the path (elsewhere the motion is
+        the path at s(t)); see :mod:`.check`.
     limit_fractions : dict
         ``{joint: {"velocity": f, "acceleration": f, "jerk": f}}``: the largest
         fraction of each limit the motion uses (1.0 = at the limit), at 1 kHz.
