@@ -238,17 +238,19 @@ def test_splitting_looks_at_each_piece_once_and_stops_where_splitting_from_scrat
     assert stops == path.stops.tolist()
 
 
-def test_check_catches_a_motion_past_the_end_of_the_path():
+def test_check_catches_a_motion_past_the_end_of_the_path_or_back_along_it():
     limits = JointLimits(["x"], [-1.0], [1.0], [2.0], [2.0], [10.0])
     path = WaypointPath(np.array([[0.0], [0.9]]))
     # at 1 rad/s for 1 s: 0.1 rad of path parameter beyond the end (positions clipped to 0.9)
     report = check_motion(path, PathTiming([0.0], [0.0], [1.0], [0.0], [0.0], 1.0), limits)
     # the first sample beyond the tolerance is named, as for every kind of violation
-    assert report.violations == ["the motion goes 0.001 rad past the end of the path at t = 0.901 s"]
+    assert report.violations == ["the motion goes 0.001 rad past an end of the path at t = 0.901 s"]
     assert report.max_deviation == pytest.approx(0.1)
     assert report.first_violation_s == pytest.approx(0.9 + 1e-3)  # the first sample beyond 1e-4
     exact = check_motion(path, PathTiming([0.0], [0.0], [0.9], [0.0], [0.0], 1.0), limits)
     assert exact.ok and exact.max_deviation == pytest.approx(0.0, abs=1e-12)
+    back = check_motion(path, PathTiming([0.0], [0.5], [-1.0], [0.0], [0.0], 0.1), limits)
+    assert back.violations == ["the motion moves back along the path by 0.001 rad at t = 0.001 s"]
 
 
 def test_check_reports_each_kind_of_violation():

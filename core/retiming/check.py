@@ -107,19 +107,13 @@ def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
         violations.append(f"joint {names[j]!r} is at {q[i, j]:.6g} rad at t = {t[i]:.3f} s, "
                           f"outside [{limits.lower[j]:.6g}, {limits.upper[j]:.6g}]")
         any_bad |= outside.any(axis=1)
-    retraced = np.maximum.accumulate(s) - s
-    back = retraced > BACKWARD_TOL
-    any_bad |= back
-    if back.any():
-        i = int(np.argmax(back))
-        violations.append(f"the motion moves back along the path at t = {t[i]:.3f} s "
-                          f"(by {retraced[i]:.3g} rad)")
-    beyond = deviation > BACKWARD_TOL
-    any_bad |= beyond
-    if beyond.any():
-        i = int(np.argmax(beyond))
-        violations.append(f"the motion goes {deviation[i]:.3g} rad past the end of the path "
-                          f"at t = {t[i]:.3f} s")
+    for amount, what in ((np.maximum.accumulate(s) - s, "moves back along the path by {:.3g} rad"),
+                         (deviation, "goes {:.3g} rad past an end of the path")):
+        far = amount > BACKWARD_TOL
+        any_bad |= far
+        if far.any():
+            i = int(np.argmax(far))
+            violations.append(f"the motion {what.format(amount[i])} at t = {t[i]:.3f} s")
     fractions = np.stack([np.abs(x).max(axis=0) / lim for x, lim in
                           ((qd, limits.velocity), (qdd, limits.acceleration),
                            (qddd, limits.jerk))])
