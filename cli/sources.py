@@ -43,7 +43,7 @@ def summary(recording) -> dict:
 
 def plot_path(recording, png, title: str = "") -> Path:
     """Draw the hand path (and the arm's landmarks at the first sample) in 3D into ``png``."""
-    from stx.core.plotting import pyplot, save_figure
+    from stx.core.plotting import equal_axes, pyplot, save_figure
 
     plt = pyplot()
     path = recording.path
@@ -59,6 +59,7 @@ def plot_path(recording, png, title: str = "") -> Path:
     ax.set_xlabel("x (m, left)")
     ax.set_ylabel("z (m, forward)")
     ax.set_zlabel("y (m, up)")
+    equal_axes(ax)
     ax.set_title(title or Path(recording.source).name)
     ax.legend(loc="upper left")
     return save_figure(fig, png, dpi=100)

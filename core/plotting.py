@@ -43,6 +43,24 @@ def save_figure(fig, path, dpi: int = 110, tight: bool = False) -> Path:
     return write_bytes_atomic(path, buffer.getvalue())
 
 
+def equal_axes(ax, *points) -> None:
+    """Draw a metre as long on each axis of the 3-D ``ax``: its limits a cube.
+
+    The cube is centred on the middle of ``points`` (arrays (n, 3), metres;
+    by default the axes' present limits) and as wide as their widest span, so
+    a path keeps its shape (matplotlib otherwise stretches each axis to the box).
+    """
+    if points:
+        both = np.vstack([np.asarray(p, dtype=float).reshape(-1, 3) for p in points])
+        low, high = both.min(axis=0), both.max(axis=0)
+    else:
+        low, high = (np.array(v) for v in zip(ax.get_xlim(), ax.get_ylim(), ax.get_zlim()))
+    centre, half = (low + high) / 2, max(float((high - low).max()) / 2, 1e-6)
+    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
+        setter(c - half, c + half)
+    ax.set_box_aspect((1, 1, 1))
+
+
 def draw_cell_sides(ax, cell: dict) -> None:
     """The cell's closed sides (``{"lower": [...], "upper": [...]}``, None for open;
     metres) as translucent planes across the axes' extent."""

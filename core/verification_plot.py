@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .deviation import dense_joint_path
-from .plotting import draw_cell_sides, pyplot, save_figure
+from .plotting import draw_cell_sides, equal_axes, pyplot, save_figure
 from .verification import Verification, segment_speeds
 
 
@@ -25,6 +25,8 @@ def plot_verification(platform, report: Verification, path, cell=None):
         out = depth.max(axis=1) > 0
         if out.any():
             left.scatter(*tool[out].T, s=3, color="tab:red", label="outside the cell")
+    equal_axes(left, tool)
+    if cell is not None:
         draw_cell_sides(left, cell.to_dict())
     left.set_xlabel("x (m)")
     left.set_ylabel("y (m)")

@@ -10,7 +10,7 @@ def plot_transfer(recording, result, destination) -> Path:
     registered path against the tool path of the written trajectory (and the
     cell's sides, if the transfer had one); PNG."""
     from stx.core.errors import InputError
-    from stx.core.plotting import draw_cell_sides, pyplot, save_figure
+    from stx.core.plotting import draw_cell_sides, equal_axes, pyplot, save_figure
 
     destination = Path(destination)
     if destination.suffix.lower() != ".png":
@@ -28,6 +28,8 @@ def plot_transfer(recording, result, destination) -> Path:
     tool = result.platform.tool_positions(platform_tool)
     right.plot(*tool.T, color="tab:green", lw=1, ls="--", label="program's tool path")
     right.set_title(f"{report['to']}: max deviation {1000 * report['max_deviation']:.2f} mm")
+    equal_axes(left, src)
+    equal_axes(right, result.target_path.positions, tool)
     if "cell" in report:
         draw_cell_sides(right, report["cell"]["cell"])
     right.legend(loc="upper left", fontsize=8)

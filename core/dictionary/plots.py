@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..plotting import pyplot, save_figure
+from ..plotting import equal_axes, pyplot, save_figure
 
 
 def plot_dictionary(dictionary, errors_m, path):
@@ -55,6 +55,7 @@ def plot_reconstruction(original, decoded, path, title=""):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
+    equal_axes(ax)
     ax.legend(fontsize=7)
     ax = fig.add_subplot(1, 3, 2)
     for axis, name in enumerate("xyz"):
@@ -85,6 +86,7 @@ def plot_goal_change(decoded, moved, path, title=""):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
+    equal_axes(ax)
     ax.legend(fontsize=7)
     ax = fig.add_subplot(1, 2, 2)
     for axis in range(3):

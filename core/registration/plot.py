@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..plotting import pyplot, save_figure
+from ..plotting import equal_axes, pyplot, save_figure
 
 MAX_POINTS = 3000
 
@@ -37,10 +37,7 @@ def plot_registration(path, source, target, transform, labels=("source", "target
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         ax.set_zlabel("z (m)")
-        both = np.vstack([dst, moved])
-        centre, half = both.mean(axis=0), (both.max(axis=0) - both.min(axis=0)).max() / 2
-        for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
-            setter(c - half, c + half)
+        equal_axes(ax, dst, moved)
         ax.legend(loc="upper left", markerscale=8)
     if title:
         fig.suptitle(title)
