@@ -48,7 +48,8 @@ def plot_reconstruction(original, decoded, path, title=""):
     """Original against reconstruction (fig. 5.7) and the error distribution (fig. 5.8)."""
     plt = pyplot()
     error_mm = 1000 * np.linalg.norm(decoded.positions - original.positions, axis=1)
-    fig = plt.figure(figsize=(12, 4.5))
+    fig = plt.figure(figsize=(13, 4.5))
+    fig.subplots_adjust(wspace=0.55)  # room for the 3-D panel's z label
     ax = fig.add_subplot(1, 3, 1, projection="3d")
     ax.plot(*original.positions.T, color="tab:red", lw=1, label="original")
     ax.plot(*decoded.positions.T, color="tab:blue", lw=1, label="reconstruction")
