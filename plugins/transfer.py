@@ -194,7 +194,8 @@ class Transfer:
             against it before it is written and as written.
 
         Returns a TransferResult whose report has ``frames``,
-        ``reachable_fraction``, ``worst_distance`` (m), ``time_scale``,
+        ``reachable_fraction``, ``worst_distance`` (m), ``time_scale``, ``stops``
+        (waypoints between the first and the last where the motion comes to rest),
         ``max_deviation`` and ``rms_deviation`` (m), ``transform`` (scale,
         rotation, translation actually applied), ``path`` (the chain),
         ``outputs``, and with a cell ``cell`` (the written program's
@@ -307,6 +308,7 @@ def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, pr
     retimed, notes = retime_demonstration(joints, limits, pace=pace, progress=progress)
     trajectory = retimed.to_trajectory(platform.controller_rate)
     return trajectory, {"duration": float(retimed.duration), "waypoints": notes["waypoints"],
+                        "stops": max(len(retimed.path.stops) - 2, 0),
                         "retime_max_deviation": float(retimed.max_deviation)}
 
 

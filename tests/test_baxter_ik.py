@@ -246,7 +246,7 @@ def test_reaches_gives_the_verdict_of_solve_and_stops_at_the_first_miss(arm, ik,
         assert report["unreachable_count"] == 0 and ik.reaches(near, orientation=orientation)
 
 
-def test_a_frame_out_of_reach_costs_one_ipopt_solve(arm, monkeypatch):
+def test_a_frame_out_of_reach_costs_two_least_squares_solves(arm, monkeypatch):
     ik = BaxterIK(arm)
     t = np.linspace(0, 1, 100)
     p0 = arm.tool_positions(arm.home)
@@ -261,8 +261,10 @@ def test_a_frame_out_of_reach_costs_one_ipopt_solve(arm, monkeypatch):
     monkeypatch.setattr(ik, "_nlp", counted)
     _, report = ik.solve(out, allow_unreachable=True)
     assert report["unreachable_count"] > 20
-    # one least-squares solve per frame the fast pass missed (the rescued ones add one more)
-    assert solves.count("distance") == report["unreachable_count"] + report["ipopt_frames"]
+    # per frame the fast pass missed: a least-squares solve inside the limit margin and,
+    # when that misses the task, one in the whole range; the rescued ones add one more
+    assert 2 * report["unreachable_count"] <= solves.count("distance") \
+        <= 2 * (report["unreachable_count"] + report["ipopt_frames"])
     assert solves.count("secondary") == report["ipopt_frames"]
 
 
@@ -313,3 +315,30 @@ def test_elbow_follows_a_real_demonstration(arm, ik, shared_data):
     assert report["unreachable_count"] == 0 and report["max_position_error"] <= 1e-5
     assert np.degrees(np.sqrt(np.mean(err ** 2))) < 3.0
     assert np.degrees(np.percentile(err, 99)) < 10.0
+
+
+def test_the_limit_margin_gives_way_where_the_pose_needs_the_whole_range(arm, ik):
+    """Tool poses of a motion whose w1 runs flat along its upper limit (a 6-D task leaves one
+    spare joint: w1 must be at the limit): those frames cannot be met LIMIT_MARGIN inside,
+    so they are solved in the whole range, reached within the tolerance, not refused."""
+    from stx.adapters.baxter.ik_model import LIMIT_MARGIN
+
+    lim = arm.limits
+    t = np.arange(200) / 100.0
+    q = np.tile(np.asarray(arm.home, float), (len(t), 1))
+    q[:, 5] = np.minimum(1.3 + 1.6 * np.sin(np.pi * t / t[-1]), lim.upper[5])
+    q[:, 0] += 0.3 * np.sin(2 * np.pi * t / t[-1])
+    pose = arm.fk(q)
+    path = CartesianPath(t, pose[:, :3, 3], pose[:, :3, :3], frame="baxter")
+    traj, report = ik.solve(path, orientation="source", elbow="none", start=q[0])
+    assert report["unreachable_count"] == 0 and report["max_position_error"] <= 1e-5
+    w1 = traj.positions[:, 5]
+    inside = w1 <= lim.upper[5] - LIMIT_MARGIN + 1e-12
+    needed = q[:, 5] > lim.upper[5] - LIMIT_MARGIN
+    assert (~inside).sum() >= 0.9 * needed.sum() and report["ipopt_frames"] >= (~inside).sum()
+    assert w1.max() <= lim.upper[5] and inside[~needed].all()
+    # inside the margin alone IPOPT cannot meet such a frame's task
+    i = int(np.argmax(q[:, 5]))
+    cols, oriented, _ = ik.targets(path, "source", "none")
+    _, status = ik._solve_frame(cols[:, i], q[i], q[i], oriented, ik.model.lower, ik.model.upper)
+    assert status == -1

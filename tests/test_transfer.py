@@ -181,6 +181,35 @@ def test_human_to_baxter_playback_csv_and_trajectory_json(home, tmp_path):
     assert run("verify", job, "--to", "motoman").exit_code == 0
 
 
+def test_baxter_keeps_its_joints_off_their_limits_so_the_motion_need_not_stop(
+        home, tmp_path, shared_data, monkeypatch):
+    """CMU 14_20 to Baxter: an IK that pins w1 and s0 at their limits for runs of frames leaves
+    corners the retimer's spline would round past the limits, so the motion stopped at them
+    (48 times); kept LIMIT_MARGIN inside, it never stops on the way and is faster."""
+    import stx.adapters.baxter.ik as baxter_ik
+    import stx.adapters.baxter.ik_model as baxter_model
+    from stx.plugins.registry import load_registry
+
+    cmu = shared_data / "cmu"
+    args = [cmu / "14_20.amc", "--asf", cmu / "14.asf", "--to", "baxter", "--orientation",
+            "free", "--direct"]
+    registry = load_registry()
+    baxter = registry.platform("baxter")
+
+    def margin(path):
+        q = registry.controller(baxter).read(path).positions
+        return np.minimum(q - baxter.limits.lower, baxter.limits.upper - q).min()
+
+    kept = transfer(home, *args, "-o", tmp_path / "kept.csv")
+    assert kept["stops"] == 0 and kept["reachable_fraction"] == 1.0
+    assert margin(tmp_path / "kept.csv") > 0.005  # the spline rounds the corners inside
+    monkeypatch.setattr(baxter_model, "LIMIT_MARGIN", 0.0)
+    monkeypatch.setattr(baxter_ik, "_MODELS", {})
+    pinned = transfer(home, *args, "-o", tmp_path / "pinned.csv")
+    assert pinned["stops"] > 20 and pinned["duration"] > 1.03 * kept["duration"]
+    assert margin(tmp_path / "pinned.csv") < 1e-9
+
+
 def test_fit_workspace_on_baxter_shrinks_and_shifts_until_the_ik_reaches_every_frame(home, tmp_path):
     """Baxter has no workspace model of its own: the fit asks its IK (plugins/fit.py)."""
     reported = []

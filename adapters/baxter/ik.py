@@ -3,7 +3,9 @@
 :class:`BaxterIK` solves the frame problem of :mod:`.ik_model` at every
 sample of a :class:`~stx.core.path.CartesianPath`: the task (the tool point,
 plus the tool orientation when the policy asks) is an exact constraint, the
-joint limits are hard, and the arm's spare freedom goes to a secondary
+joint limits are hard (and kept ``LIMIT_MARGIN`` = 0.02 rad inside where the
+task allows: a joint pinned at its limit makes a corner the retimer must
+stop at), and the arm's spare freedom goes to a secondary
 objective: stay near the previous frame's configuration, away from the
 joint limits (near the neutral pose) and from the straight wrist, and, when
 the path carries the human arm's ``shoulder``,
@@ -14,8 +16,9 @@ Speed comes from solving the path in one CasADi call: two SQP iterations per
 frame, warm-started by extrapolating the previous two frames, chained with
 ``Function.mapaccum``. Every frame is then checked with numpy FK; a frame
 that missed the tolerance is refined, then handed to IPOPT (the same
-problem), and if IPOPT cannot meet the task either the frame is unreachable
-and its distance is the closest pose IPOPT finds within the limits.
+problem, inside the margin and then in the whole range), and if IPOPT cannot
+meet the task either the frame is unreachable and its distance is the
+closest pose IPOPT finds within the limits.
 
 Orientation policies: ``"free"`` (position only, 4 spare degrees of
 freedom), ``"source"`` (the path's per-frame orientations), ``"fixed"`` (one
@@ -208,21 +211,36 @@ class BaxterIK:
     def _rescue(self, col, anchor, oriented):
         """IPOPT on one frame: (q, 1) when the task can be met, else (closest q, -1).
 
-        First the closest pose within the limits (least squares on the task
-        error) from ``anchor``; when it meets the task, the secondary objective
-        is then optimized from there with the task as a constraint (the
-        problem the fast pass solves).
+        First inside the working range (the limits less LIMIT_MARGIN), then,
+        where the task cannot be met there, in the joints' whole range: the
+        margin gives way before the frame counts as out of reach, and an
+        unreachable frame's distance is measured within the limits themselves.
+        """
+        model = self.model
+        q, status = self._solve_frame(col, anchor, anchor, oriented, model.lower, model.upper)
+        if status < 0:  # from the closest pose inside the margin: a few iterations
+            q, status = self._solve_frame(col, anchor, q, oriented, model.range_lower,
+                                          model.range_upper)
+        return q, status
+
+    def _solve_frame(self, col, anchor, start, oriented, lower, upper):
+        """IPOPT on one frame within ``lower`` .. ``upper`` (dof,): (q, 1) or (closest q, -1).
+
+        First the closest pose within the bounds (least squares on the task
+        error) from ``start``; when it meets the task, the secondary objective
+        (around ``anchor``) is then optimized from there with the task as a
+        constraint (the problem the fast pass solves).
         """
         par = np.concatenate([col, anchor])
-        bounds = dict(lbx=self.model.lower, ubx=self.model.upper)
-        sol = self._nlp(oriented, "distance")(x0=anchor, p=par, **bounds)
-        q = np.clip(np.asarray(sol["x"]).ravel(), self.model.lower, self.model.upper)
+        bounds = dict(lbx=lower, ubx=upper)
+        sol = self._nlp(oriented, "distance")(x0=np.clip(start, lower, upper), p=par, **bounds)
+        q = np.clip(np.asarray(sol["x"]).ravel(), lower, upper)
         if not self._ok(q, col, oriented):
             return q, -1
         m = 6 if oriented else 3
         sol = self._nlp(oriented, "secondary")(x0=q, p=par, lbg=np.zeros(m), ubg=np.zeros(m),
                                                 **bounds)
-        q_opt = np.clip(np.asarray(sol["x"]).ravel(), self.model.lower, self.model.upper)
+        q_opt = np.clip(np.asarray(sol["x"]).ravel(), lower, upper)
         return (q_opt if self._ok(q_opt, col, oriented) else q), 1
 
     def _run(self, cols, q_first, oriented, stop: bool = False):

@@ -7,7 +7,8 @@ One frame of the path is the nonlinear program
                      + w_wrist exp(-(q_w1 / 0.3)^2)
                      + 1/2 |r_swivel(q)|^2
     subject to  task(q) = target          (position; orientation too when asked)
-                lower <= q <= upper
+                lower + m <= q <= upper - m        (m: LIMIT_MARGIN; the whole range
+                                                    where the task needs it)
 
 where ``q_anchor`` is the previous frame's solution (continuity); the second
 term keeps the joints away from their limits, each scaled by its half range
@@ -49,6 +50,13 @@ STRAIGHT = 0.1
 #: sine of the shoulder-wrist line's angle to the vertical below which the
 #: swivel angle (measured from a vertical plane) fades out
 VERTICAL = 0.25
+#: How far (rad) inside its range the IK keeps every joint where the task allows (at
+#: most a quarter of the range). A joint the IK pins at a limit follows it flat and then
+#: leaves it: a corner the retimer's spline rounds by bulging past the limit (up to
+#: 8 mrad on 13_17), so the motion stops there instead (13_17 to Baxter: 213 stops,
+#: 336 s; with this margin 2 stops, 295 s). Frames the task cannot meet inside it
+#: use the whole range (see BaxterIK._rescue).
+LIMIT_MARGIN = 0.02
 
 
 @dataclass(frozen=True)
@@ -186,9 +194,12 @@ class ProblemModel:
         self.weights = weights
         self.dof = platform.dof
         lim = platform.limits
-        self.lower, self.upper = np.asarray(lim.lower), np.asarray(lim.upper)
+        #: the joints' whole range, and the working range the fast pass keeps to
+        self.range_lower, self.range_upper = np.asarray(lim.lower), np.asarray(lim.upper)
+        margin = np.minimum(LIMIT_MARGIN, (self.range_upper - self.range_lower) / 4)
+        self.lower, self.upper = self.range_lower + margin, self.range_upper - margin
         self.mid = np.asarray(platform.home, dtype=float)  # the neutral pose (see above)
-        self.half = (self.upper - self.lower) / 2
+        self.half = (self.range_upper - self.range_lower) / 2
 
     def task(self, q, target, orientation: bool):
         """(error (3 or 6,1) = target - task(q), Jacobian, origins) for symbolic q."""
