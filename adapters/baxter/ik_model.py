@@ -53,9 +53,9 @@ VERTICAL = 0.25
 #: How far (rad) inside its range the IK keeps every joint where the task allows (at
 #: most a quarter of the range). A joint the IK pins at a limit follows it flat and then
 #: leaves it: a corner the retimer's spline rounds by bulging past the limit (up to
-#: 8 mrad on 13_17), so the motion stops there instead (13_17 to Baxter: 213 stops,
-#: 336 s; with this margin 2 stops, 295 s). Frames the task cannot meet inside it
-#: use the whole range (see BaxterIK._rescue).
+#: 8 mrad on 13_17), so the motion stops there instead (13_17 to Baxter: 211 stops on
+#: the way, 336 s; with this margin none, 295 s). Frames the task cannot meet inside
+#: it use the whole range (see BaxterIK._rescue).
 LIMIT_MARGIN = 0.02
 
 
