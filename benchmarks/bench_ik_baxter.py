@@ -3,8 +3,9 @@
 Targets: at least 5,000 frames/s, position error at most 0.01 mm, no joint
 step above 0.05 rad between consecutive frames. The peer, in the same run,
 is the same frame problem (tool point as an equality constraint, joint
-limits as bounds, the same secondary objective: near the previous frame,
-away from the limits, elbow swivel near the human's) solved by IPOPT
+limits less stx's 0.02 rad margin as bounds, the same secondary objective:
+near the previous frame, away from the limits, elbow swivel near the
+human's) solved by IPOPT
 (CasADi's nlpsol, built once with parameters) frame by frame, warm-started
 from the previous frame, as peers do.
 
@@ -100,7 +101,7 @@ def ipopt_frame_by_frame(ik, path):
     """The peer: the same frame problem, IPOPT per frame, warm-started from the previous frame."""
     cols, oriented, _ = ik.targets(path)
     nlp = ik.model.build_nlp(oriented, "secondary", {"ipopt.tol": 1e-8})  # IPOPT's default
-    lower, upper = ik.platform.limits.lower, ik.platform.limits.upper
+    lower, upper = ik.model.lower, ik.model.upper  # the working range (limits less the margin)
     q_prev = ik.solve(path.replace(t=path.t[:1], positions=path.positions[:1],
                                    landmarks={k: v[:1] for k, v in path.landmarks.items()}))[0].positions[0]
     out = np.empty((len(path), 7))

@@ -172,7 +172,7 @@ def test_fast_pass_solves_the_stated_optimization_problem(arm, ik, motion):
     nlp = ik.model.build_nlp(oriented, "secondary")
     for i in (50, 200, 399):
         sol = nlp(x0=traj.positions[i], p=np.concatenate([cols[:, i], traj.positions[i - 1]]),
-                  lbx=arm.limits.lower, ubx=arm.limits.upper, lbg=0, ubg=0)
+                  lbx=ik.model.lower, ubx=ik.model.upper, lbg=0, ubg=0)
         np.testing.assert_allclose(np.asarray(sol["x"]).ravel(), traj.positions[i], atol=2e-4)
 
 
