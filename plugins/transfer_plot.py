@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 
 def plot_transfer(recording, result, destination) -> Path:
     """Draw the source path (its frame) and, in the target's base frame, the
@@ -27,6 +29,9 @@ def plot_transfer(recording, result, destination) -> Path:
     right.plot(*result.target_path.positions.T, color="tab:blue", lw=1, label="registered target path")
     tool = result.platform.tool_positions(platform_tool)
     right.plot(*tool.T, color="tab:green", lw=1, ls="--", label="program's tool path")
+    if report.get("stop_times"):  # where the program comes to rest on the way
+        at = np.searchsorted(result.trajectory.t, report["stop_times"]).clip(0, len(tool) - 1)
+        right.scatter(*tool[at].T, s=12, color="tab:red", label=f"at rest ({len(at)})")
     right.set_title(f"{report['to']}: max deviation {1000 * report['max_deviation']:.2f} mm")
     equal_axes(left, src)
     equal_axes(right, result.target_path.positions, tool)

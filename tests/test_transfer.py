@@ -205,9 +205,21 @@ def test_baxter_keeps_its_joints_off_their_limits_so_the_motion_need_not_stop(
     assert margin(tmp_path / "kept.csv") > 0.005  # the spline rounds the corners inside
     monkeypatch.setattr(baxter_model, "LIMIT_MARGIN", 0.0)
     monkeypatch.setattr(baxter_ik, "_MODELS", {})
-    pinned = transfer(home, *args, "-o", tmp_path / "pinned.csv")
+    pinned = transfer(home, *args, "-o", tmp_path / "pinned.csv", "--plot", tmp_path / "p.png")
+    assert (tmp_path / "p.png").read_bytes().startswith(b"\x89PNG")  # the rests marked on it
     assert pinned["stops"] > 20 and pinned["duration"] > 1.03 * kept["duration"]
     assert margin(tmp_path / "pinned.csv") < 1e-9
+    # the reported stop times are where the program is at rest: joint speeds (central
+    # differences of the 100 Hz rows) there below 1 % of the limits, a quarter mid-motion
+    played = registry.controller(baxter).read(tmp_path / "pinned.csv")
+    q, t = played.positions, played.t
+    speed = np.zeros_like(q)
+    speed[1:-1] = (q[2:] - q[:-2]) / (t[2:, None] - t[:-2, None])
+    fraction = (np.abs(speed) / baxter.limits.velocity).max(axis=1)
+    times = np.asarray(pinned["stop_times"])
+    assert len(times) == pinned["stops"] and (np.diff(times) > 0).all()
+    at = np.clip(np.round(times / 0.01).astype(int), 1, len(t) - 2)
+    assert fraction[at].max() < 0.01 and np.median(fraction) > 0.1
 
 
 def test_fit_workspace_on_baxter_shrinks_and_shifts_until_the_ik_reaches_every_frame(home, tmp_path):

@@ -133,8 +133,10 @@ def echo_summary(report) -> None:
                    f"{cell['frames']} samples of the program's joint moves")
     click.echo(f"  duration {report['duration']:.2f} s, time scale {report['time_scale']:.2f}")
     if report.get("stops"):
-        click.echo(f"  comes to rest at {report['stops']} waypoints on the way (where its "
-                   "spline would leave a joint's range or bend too tightly)")
+        times = report["stop_times"]
+        when = ", ".join(f"{t:.2f}" for t in times[:5]) + (", ..." if len(times) > 5 else "")
+        click.echo(f"  comes to rest at {report['stops']} waypoints on the way (t = {when} s; "
+                   "where its spline would leave a joint's range or bend too tightly)")
     click.echo(f"  path deviation max {1000 * report['max_deviation']:.2f} mm, "
                f"rms {1000 * report['rms_deviation']:.2f} mm")
     for out in report["outputs"]:
