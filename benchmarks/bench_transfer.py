@@ -130,7 +130,7 @@ def quality(home: str, folder: Path) -> list:
                 continue
             r = result.report
             rows.append((clip, r["method"], r["time_scale"], r["max_deviation"] * 1000,
-                         r["largest_joint_step"], time.perf_counter() - start))
+                         r["largest_joint_step"], r["stops"], time.perf_counter() - start))
     return rows
 
 
@@ -166,13 +166,13 @@ def main(quick: bool = False):
         print("\ndictionary path against direct transfer, every CMU clip to motoman "
               "(orientation free, --fit-workspace):")
         print(f"  {'clip':8s} {'method':11s} {'time scale':>10s} {'max dev mm':>11s} "
-              f"{'joint step':>11s} {'seconds':>8s}")
+              f"{'joint step':>11s} {'stops':>6s} {'seconds':>8s}")
         for row in quality(home, Path(folder)):
             if len(row) == 3:
                 print(f"  {row[0]:8s} {row[1]:11s} failed: {row[2]}")
             else:
                 print(f"  {row[0]:8s} {row[1]:11s} {row[2]:10.2f} {row[3]:11.2f} {row[4]:11.4f} "
-                      f"{row[5]:8.2f}")
+                      f"{row[5]:6d} {row[6]:8.2f}")
 
 
 if __name__ == "__main__":
