@@ -308,21 +308,10 @@ def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, pr
     limits = platform.limits.scaled(speed_scale) if speed_scale != 1.0 else platform.limits
     retimed, notes = retime_demonstration(joints, limits, pace=pace, progress=progress)
     trajectory = retimed.to_trajectory(platform.controller_rate)
-    stop_times = _stop_times(retimed)
+    stop_times = retimed.stop_times
     return trajectory, {"duration": float(retimed.duration), "waypoints": notes["waypoints"],
                         "stops": len(stop_times), "stop_times": stop_times,
                         "retime_max_deviation": float(retimed.max_deviation)}
-
-
-def _stop_times(retimed) -> list:
-    """Seconds into the motion at which it comes to rest on the way (at the path's
-    stops between its first and last point), to the millisecond."""
-    stops = retimed.path.stop_parameters[1:-1]
-    if len(stops) == 0:
-        return []
-    t = np.linspace(0.0, retimed.duration, int(np.ceil(retimed.duration * 1000.0)) + 1)
-    s = retimed.timing.state(t)[0]  # never decreasing, at rest at each stop
-    return [round(float(x), 3) for x in t[np.minimum(np.searchsorted(s, stops - 1e-9), len(t) - 1)]]
 
 
 def _written_in_cell(platform, written, cell, outputs):

@@ -353,3 +353,16 @@ def test_a_path_with_many_stops_is_gridded_as_finely_as_one_without():
         assert np.diff(g).max() <= max(step, widest) * (1 + 1e-9)
     result = retime(q, limits)
     assert_within_limits(result, limits, q, path.stops)
+
+
+def test_stop_times_are_when_the_motion_rests_at_a_split_waypoint():
+    # the spline through 0.9, 1.0, 0.2 would swing above the limit 1.0: the path stops at 1.0
+    limits = JointLimits(["x"], [-1.0], [1.0], [1.0], [2.0], [10.0])
+    result = retime(np.array([[0.0], [0.9], [1.0], [0.2]]), limits)
+    assert result.path.stops.tolist() == [0, 2, 3]
+    (t_stop,) = result.stop_times
+    assert 0.0 < t_stop < result.duration
+    s, v, a, _ = result.timing.state(np.array([t_stop]))
+    assert s[0] == pytest.approx(result.path.knots[2], abs=1e-6)   # at the waypoint 1.0
+    assert abs(v[0]) < 2e-3 * 1.0 and result.sample(t_stop)[0][0] == pytest.approx(1.0, abs=1e-6)
+    assert retime(np.array([[0.0], [0.5], [0.6]]), limits).stop_times == []

@@ -64,6 +64,7 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, params
         echo_json({"path": path, "output": output, "robot": plat.name,
                    "waypoints": len(waypoints), "samples": len(trajectory), "rate": rate,
                    "duration": result.duration, "max_deviation": result.max_deviation,
+                   "stops": len(result.stop_times), "stop_times": result.stop_times,
                    "limits": {name: {k: v[k] for k in ("lower", "upper", "velocity",
                                                        "acceleration", "jerk")}
                               for name, v in limits.to_dict().items()},
@@ -72,4 +73,6 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, params
     click.echo(f"{output}: {len(trajectory)} samples at {rate:g} Hz, {result.duration:.3f} s "
                f"from {len(waypoints)} waypoints; largest use of the limits: "
                + ", ".join(f"{k} {100 * v:.1f} %" for k, v in largest.items())
-               + f"; {result.max_deviation:.1e} rad from the path")
+               + f"; {result.max_deviation:.1e} rad from the path"
+               + (f"; at rest on the way at t = {', '.join(f'{t:.3f}' for t in result.stop_times)} s"
+                  if result.stop_times else ""))

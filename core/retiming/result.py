@@ -58,6 +58,18 @@ class Retimed:
                        "jerk": float(f[2, j])} for j, name in enumerate(self.joint_names)}
 
     @property
+    def stop_times(self) -> list:
+        """Seconds (to the millisecond) at which the motion comes to rest on the way: at
+        the path's stops between its first and last point (see :mod:`.path`)."""
+        stops = self.path.stop_parameters[1:-1]
+        if len(stops) == 0:
+            return []
+        t = np.linspace(0.0, self.duration, int(np.ceil(self.duration * 1000.0)) + 1)
+        s = self.timing.state(t)[0]  # never decreasing, at rest at each stop
+        at = np.minimum(np.searchsorted(s, stops - 1e-9), len(t) - 1)
+        return [round(float(x), 3) for x in t[at]]
+
+    @property
     def joint_names(self) -> tuple:
         return self.limits.joint_names
 
