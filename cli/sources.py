@@ -56,10 +56,7 @@ def plot_path(recording, png, title: str = "") -> Path:
     if arm:
         xs, ys, zs = zip(*(arm + [hand[0]]))
         ax.plot(xs, zs, ys, "o-", color="grey", label="arm at t = 0")
-    ax.set_xlabel("x (m, left)")
-    ax.set_ylabel("z (m, forward)")
-    ax.set_zlabel("y (m, up)")
-    equal_axes(ax)
+    equal_axes(ax, labels=("x (m, left)", "z (m, forward)", "y (m, up)"))
     ax.set_title(title or Path(recording.source).name)
     ax.legend(loc="upper left")
     return save_figure(fig, png, dpi=100)

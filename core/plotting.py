@@ -43,13 +43,19 @@ def save_figure(fig, path, dpi: int = 110, tight: bool = False) -> Path:
     return write_bytes_atomic(path, buffer.getvalue())
 
 
-def equal_axes(ax, *points) -> None:
+XYZ_LABELS = ("x (m)", "y (m)", "z (m)")
+
+
+def equal_axes(ax, *points, labels=XYZ_LABELS) -> None:
     """Draw a metre as long on each axis of the 3-D ``ax``: its limits a cube.
 
     The cube is centred on the middle of ``points`` (arrays (n, 3), metres;
     by default the axes' present limits) and as wide as their widest span, so
     a path keeps its shape (matplotlib otherwise stretches each axis to the box).
+    The axes are labelled ``labels`` (x, y, z).
     """
+    for setter, label in zip((ax.set_xlabel, ax.set_ylabel, ax.set_zlabel), labels):
+        setter(label)
     if points:
         both = np.vstack([np.asarray(p, dtype=float).reshape(-1, 3) for p in points])
         low, high = both.min(axis=0), both.max(axis=0)

@@ -28,9 +28,6 @@ def plot_verification(platform, report: Verification, path, cell=None):
     equal_axes(left, tool)
     if cell is not None:
         draw_cell_sides(left, cell.to_dict())
-    left.set_xlabel("x (m)")
-    left.set_ylabel("y (m)")
-    left.set_zlabel("z (m)")
     left.legend(loc="upper left", fontsize=8)
     verdict = "OK" if report.ok else f"{len(report.violations)} violations"
     left.set_title(f"{platform.name}: {len(trajectory)} positions, {verdict}")

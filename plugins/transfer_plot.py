@@ -38,10 +38,6 @@ def plot_transfer(recording, result, destination) -> Path:
     if "cell" in report:
         draw_cell_sides(right, report["cell"]["cell"])
     right.legend(loc="upper left", fontsize=8)
-    for ax in (left, right):
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.set_zlabel("z (m)")
     fig.tight_layout()
     return save_figure(fig, destination)
 

@@ -31,4 +31,5 @@ def test_equal_axes_draw_a_metre_as_long_on_every_axis():
     np.testing.assert_allclose([np.mean(get()) for get in (ax.get_xlim, ax.get_ylim,
                                                            ax.get_zlim)], [0.525, -0.125, 0.1])
     np.testing.assert_allclose(ax.get_box_aspect() / ax.get_box_aspect()[0], 1.0)
+    assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("x (m)", "y (m)", "z (m)")
     plt.close("all")

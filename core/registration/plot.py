@@ -34,9 +34,6 @@ def plot_registration(path, source, target, transform, labels=("source", "target
         ax.scatter(*dst.T, s=1, c="tab:blue", alpha=0.35, label=labels[1])
         ax.scatter(*moved.T, s=1, c="tab:red", alpha=0.35, label=labels[0])
         ax.set_title(name)
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.set_zlabel("z (m)")
         equal_axes(ax, dst, moved)
         ax.legend(loc="upper left", markerscale=8)
     if title:
