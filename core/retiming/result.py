@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -57,10 +58,11 @@ class Retimed:
         return {name: {"velocity": float(f[0, j]), "acceleration": float(f[1, j]),
                        "jerk": float(f[2, j])} for j, name in enumerate(self.joint_names)}
 
-    @property
+    @functools.cached_property
     def stop_times(self) -> list:
         """Seconds (to the millisecond) at which the motion comes to rest on the way: at
-        the path's stops between its first and last point (see :mod:`.path`)."""
+        the path's stops between its first and last point (see :mod:`.path`); found by
+        sampling the motion at 1 kHz, once."""
         stops = self.path.stop_parameters[1:-1]
         if len(stops) == 0:
             return []
