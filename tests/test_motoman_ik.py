@@ -137,6 +137,47 @@ def test_r_and_t_use_2pi_equivalents_inside_their_limits():
     assert result.largest_step()["value"] < np.radians(2)
 
 
+def test_r_unwinds_once_where_it_hovers_at_its_limit():
+    # R climbs past its upper limit (185 deg with the 5 deg margin) and then hovers on
+    # both sides of it: one unwinding by a full turn keeps it inside from there on
+    # (the winding below holds 175..190 deg as -185..-170). Started on this branch:
+    # from any start the solver would take the flipped wrist, R near 0.
+    robot = MotomanHP3JC(limit_margin_deg=5)
+    t = np.linspace(0, 6, 601)
+    r = np.radians(np.where(t < 4, 90 + 24 * t, 186 + 3 * np.sin(5 * (t - 4))))
+    q = np.zeros((601, 6))
+    q[:, 1], q[:, 2], q[:, 4], q[:, 3] = 0.3, 0.2, -0.8, r
+    poses = robot.fk(q)
+    result = solve_poses(robot, poses[:, :3, 3], poses[:, :3, :3], t=t, start=q[0])
+    assert result.ok
+    np.testing.assert_allclose(np.abs(wrap(result.q - q)).max(), 0.0, atol=1e-9)
+    unwinds = np.abs(np.diff(result.q[:, 3])) > np.pi
+    assert unwinds.sum() == 1              # folding each frame outside alone: once per swing
+    hi = np.radians(185)
+    assert np.argmax(unwinds) == np.argmax(r > hi) - 1
+    assert (np.abs(result.q[:, 3]) <= hi + 1e-12).all()
+
+
+def test_windings_change_as_few_times_as_possible():
+    # The helper against an exhaustive count over windings (dynamic programming).
+    from stx.adapters.motoman.branches import _fewest_unwinds
+    rng = np.random.default_rng(4)
+    two_pi = 2 * np.pi
+    for trial in range(40):
+        lo, hi = -np.radians(rng.uniform(181, 200)), np.radians(rng.uniform(181, 200))
+        col = np.cumsum(rng.normal(0, 0.4, 200)) + rng.uniform(-3, 3)
+        out = _fewest_unwinds(col, lo, hi, np.arange(-5, 6))
+        k = np.round((out - col) / two_pi)
+        np.testing.assert_allclose(out, col + two_pi * k, atol=1e-12)
+        assert ((out >= lo) & (out <= hi)).all()
+        ks = np.arange(-40, 41)
+        inside = (col[:, None] + two_pi * ks >= lo) & (col[:, None] + two_pi * ks <= hi)
+        cost = np.where(inside[0], 0.0, np.inf)
+        for row in inside[1:]:
+            cost = np.where(row, np.minimum(cost, cost.min() + 1), np.inf)
+        assert (np.diff(k) != 0).sum() == cost.min()
+
+
 def test_unreachable_points_are_detected():
     t = np.linspace(0, 1, 50)
     points = np.column_stack([np.linspace(0.3, 1.2, 50), np.zeros(50), np.full(50, 0.3)])

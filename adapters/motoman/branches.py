@@ -13,8 +13,9 @@ once by recursive doubling (log2(n) vectorized gathers instead of a Python
 loop over frames). Of the 8 resulting paths the one with the fewest invalid
 frames, then the fewest jumps, then the largest joint-limit margin wins.
 
-R and T are then unwrapped along time and shifted by a multiple of 2*pi
-that keeps the whole path inside their limits with the most margin.
+R and T are then unwrapped along time and shifted into their limits by
+multiples of 2*pi, unwinding by a full turn where the path leaves the range
+and as few times as possible.
 """
 
 from __future__ import annotations
@@ -131,10 +132,17 @@ def _compose_prefix(maps: np.ndarray) -> np.ndarray:
 
 
 def _unwrap_into_limits(q: np.ndarray, geom: HP3JCGeometry, joints) -> np.ndarray:
-    """Unwrap the periodic ``joints`` along time, shift them by the multiple of
-    2*pi that keeps most frames inside the limits (centred among ties), then
-    fold any frame still outside by a multiple of 2*pi into the limits (the
-    robot unwinds there: a jump the report shows)."""
+    """Unwrap the periodic ``joints`` along time and choose, frame by frame, the
+    multiple of 2*pi (the winding) that keeps them inside their limits.
+
+    The path starts in the winding that stays inside longest (among ties the
+    one with most frames inside, then the one centring the path); where a
+    frame leaves the range, the joint unwinds by 2*pi once, into the winding
+    that then stays inside longest, and keeps it (a jump the report shows).
+    Each frame's windings inside the range are consecutive integers, so this
+    greedy choice unwinds the fewest times. A frame no winding fits (a range
+    under 2*pi) is folded to just above the lower limit and counts as outside.
+    """
     q = q.copy()
     for j in joints:
         col = np.unwrap(q[:, j])
@@ -148,12 +156,41 @@ def _unwrap_into_limits(q: np.ndarray, geom: HP3JCGeometry, joints) -> np.ndarra
         shifted = col[None, :] + TWO_PI * ks[:, None]
         inside = ((shifted >= lo) & (shifted <= hi)).sum(axis=1)
         off_centre = np.abs(shifted.min(axis=1) + shifted.max(axis=1) - (lo + hi))
-        k = ks[np.lexsort((off_centre, -inside))[0]]
-        col = col + TWO_PI * k
-        outside = (col < lo) | (col > hi)
-        col = np.where(outside, lo + (col - lo) % TWO_PI, col)
-        q[:, j] = col
+        preference = ks[np.lexsort((off_centre, -inside))]
+        q[:, j] = _fewest_unwinds(col, lo, hi, preference)
     return q
+
+
+def _fewest_unwinds(col: np.ndarray, lo: float, hi: float, preference: np.ndarray) -> np.ndarray:
+    """``col`` (n,) radians, continuous, shifted per frame by windings ``k * 2*pi`` inside
+    [lo, hi] with as few changes of k as possible; ``preference`` orders the first k's ties."""
+    k_min = np.ceil((lo - col) / TWO_PI)      # the windings inside at each frame: k_min..k_max
+    k_max = np.floor((hi - col) / TWO_PI)
+    n = len(col)
+
+    def stays_inside(k, t):
+        """Frames from t on that winding k keeps inside."""
+        out = (k < k_min[t:]) | (k > k_max[t:])
+        return int(np.argmax(out)) if out.any() else n - t
+
+    out = np.empty(n)
+    t, k = 0, None
+    while t < n:
+        if k_min[t] > k_max[t]:               # no winding fits: outside whatever is chosen
+            out[t] = lo + (col[t] - lo) % TWO_PI
+            t += 1
+            continue
+        fitting = np.arange(k_min[t], k_max[t] + 1)
+        if k is None:      # the first frame: ties go by the preference for the whole path
+            rank = {c: -i for i, c in enumerate(preference)}
+            tie = lambda c: rank.get(c, -len(rank))  # noqa: E731
+        else:              # an unwinding: ties go to the angle nearest mid-range
+            tie = lambda c: -abs(col[t] + TWO_PI * c - (lo + hi) / 2)  # noqa: E731
+        k = max(fitting, key=lambda c: (stays_inside(c, t), tie(c)))
+        stop = t + stays_inside(k, t)
+        out[t:stop] = col[t:stop] + TWO_PI * k
+        t = stop
+    return out
 
 
 def _fill_singular_wrist(q: np.ndarray) -> np.ndarray:
