@@ -137,11 +137,13 @@ def test_r_and_t_use_2pi_equivalents_inside_their_limits():
     assert result.largest_step()["value"] < np.radians(2)
 
 
-def test_r_unwinds_once_where_it_hovers_at_its_limit():
+def test_r_at_its_limit_flips_the_wrist_once_rather_than_unwinding():
     # R climbs past its upper limit (185 deg with the 5 deg margin) and then hovers on
-    # both sides of it: one unwinding by a full turn keeps it inside from there on
-    # (the winding below holds 175..190 deg as -185..-170). Started on this branch:
-    # from any start the solver would take the flipped wrist, R near 0.
+    # both sides of it. Folding each frame outside on its own unwinds R by a full turn
+    # once per swing; one unwinding would do (0.96 s at R's 375 deg/s); flipping the
+    # wrist once (R - 180, -B, T + 180: 0.48 s) takes R away from its limit for good;
+    # it flips where R would come near the limit (an equal time, with more margin).
+    # Started on this branch: from any start the solver takes the flipped wrist.
     robot = MotomanHP3JC(limit_margin_deg=5)
     t = np.linspace(0, 6, 601)
     r = np.radians(np.where(t < 4, 90 + 24 * t, 186 + 3 * np.sin(5 * (t - 4))))
@@ -150,12 +152,17 @@ def test_r_unwinds_once_where_it_hovers_at_its_limit():
     poses = robot.fk(q)
     result = solve_poses(robot, poses[:, :3, 3], poses[:, :3, :3], t=t, start=q[0])
     assert result.ok
-    np.testing.assert_allclose(np.abs(wrap(result.q - q)).max(), 0.0, atol=1e-9)
-    unwinds = np.abs(np.diff(result.q[:, 3])) > np.pi
-    assert unwinds.sum() == 1              # folding each frame outside alone: once per swing
-    hi = np.radians(185)
-    assert np.argmax(unwinds) == np.argmax(r > hi) - 1
-    assert (np.abs(result.q[:, 3]) <= hi + 1e-12).all()
+    np.testing.assert_allclose(robot.fk(result.q), poses, atol=1e-9)
+    steps = np.abs(np.diff(result.q, axis=0)) / robot.limits.velocity
+    jump = steps.max(axis=1) > 0.1
+    assert jump.sum() == 1
+    k = int(np.argmax(jump))
+    np.testing.assert_allclose(result.q[:k + 1], q[:k + 1], atol=1e-9)    # its own branch...
+    assert np.argmax(r > np.radians(185) - 0.2) == k + 1      # ... until 0.2 rad from the limit
+    np.testing.assert_allclose(result.q[k + 1:, 4], 0.8, atol=1e-9)       # then flipped
+    np.testing.assert_allclose(np.abs(wrap(result.q[k + 1:, 3] - r[k + 1:])), np.pi, atol=1e-9)
+    assert np.abs(result.q[k + 1:, 3]).max() < np.radians(10)
+    np.testing.assert_allclose(steps.max(), np.pi / robot.limits.velocity[3], rtol=0.02)
 
 
 def test_windings_change_as_few_times_as_possible():

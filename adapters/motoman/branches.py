@@ -27,6 +27,9 @@ import numpy as np
 from .closed_form import TWO_PI, WRIST_SINGULAR, HP3JCGeometry, wrap
 
 PERIODIC = (3, 5)   # R and T: any 2*pi equivalent inside the limits may be used
+#: Seconds per frame a state off the continuous choice's costs when re-choosing the
+#: wrist (:func:`_fewest_wrist_jumps`): it settles ties only.
+TIE = 1e-7
 
 
 @dataclass(frozen=True, eq=False)
@@ -211,6 +214,89 @@ def _fill_singular_wrist(q: np.ndarray) -> np.ndarray:
     return q
 
 
+def _windings(lo: float, hi: float) -> np.ndarray:
+    """The multiples k of 2*pi for which some angle in (-pi, pi] plus 2*pi*k is in [lo, hi]."""
+    return np.arange(np.ceil((lo - np.pi) / TWO_PI), np.floor((hi + np.pi) / TWO_PI) + 1)
+
+
+def _fewest_wrist_jumps(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarray,
+                        given: BranchChoice, first=None, closeness: float = 0.2,
+                        weight: float = 1e-4) -> BranchChoice:
+    """Re-choose the wrist flip and the windings of R and T along the ``given`` path's
+    arm labels (back, elbow), for the least total time at full speed.
+
+    The flipped wrist (R + pi, -B, T + pi) and the 2*pi equivalents of R and T
+    put the tool at the same pose with the same S, L, U. Over the states (flip,
+    R winding, T winding) of every frame, dynamic programming finds the sequence
+    whose summed step times (each step's largest joint move over its speed
+    limit) are least: where the continuous choice would unwind R by a full turn
+    at a limit, flipping the wrist may move it half as far and away from the
+    limit for good. Frames stay valid wherever a valid state exists; among
+    equal times, R, B and T keep off their limits (``weight`` seconds per frame
+    and joint within ``closeness`` rad of a limit, scaled by how close), and then
+    the given path is kept (a jump as late as it was). ``first`` (6,) radians:
+    the first frame's state is the one nearest to it.
+    """
+    n = len(given.branch)
+    frames = np.arange(n)
+    arm = given.branch & ~1
+    lo, hi, speed = geom.lower, geom.upper, geom.velocity
+    wrist = np.stack([_fill_singular_wrist(solutions[frames, arm | f]) for f in (0, 1)],
+                     axis=1)                                            # (n, flip, 6)
+    kr, kt = _windings(lo[3], hi[3]), _windings(lo[5], hi[5])
+    r = wrap(wrist[:, :, 3])[:, :, None] + TWO_PI * kr                  # (n, flip, R winding)
+    t = wrap(wrist[:, :, 5])[:, :, None] + TWO_PI * kt                  # (n, flip, T winding)
+    b = wrist[:, :, 4]                                                   # (n, flip)
+    shape = (2, len(kr), len(kt))
+    states = int(np.prod(shape))
+    flip_ok = ok[frames[:, None], arm[:, None] | np.array([0, 1])] & (b >= lo[4]) & (b <= hi[4])
+    valid = (flip_ok[:, :, None, None] & ((r >= lo[3]) & (r <= hi[3]))[:, :, :, None]
+             & ((t >= lo[5]) & (t <= hi[5]))[:, :, None, :]).reshape(n, states)
+    allowed = valid | ~valid.any(axis=1, keepdims=True)
+
+    def near(x, j):
+        return np.maximum(0.0, 1.0 - np.minimum(x - lo[j], hi[j] - x) / closeness)
+
+    penalty = (near(b, 4)[:, :, None, None] + near(r, 3)[:, :, :, None]
+               + near(t, 5)[:, :, None, :]).reshape(n, states)
+    # (R, B, T) of every state (n, states, 3): ties go to the given path's own states
+    angles = np.stack(np.broadcast_arrays(r[:, :, :, None], b[:, :, None, None],
+                                          t[:, :, None, :]), axis=-1).reshape(n, states, 3)
+    own = np.abs(angles - given.q[:, None, 3:]).sum(axis=2).argmin(axis=1)
+    stay = np.where(allowed, weight * penalty + TIE * (np.arange(states) != own[:, None]), np.inf)
+    if first is not None:
+        nearest = np.abs(angles[0] - first[3:]).sum(axis=1).argmin()
+        stay[0] = np.where(np.arange(states) == nearest, stay[0], np.inf)
+    # step[t, now, before]: the step's time at full speed, the arm's part common to all states
+    xr, xb, xt = r / speed[3], b / speed[4], t / speed[5]
+    arm_step = np.abs(np.diff(wrist[:, 0, :3] / speed[:3], axis=0)).max(axis=1)
+    d_r = np.abs(xr[1:, :, :, None, None] - xr[:-1, None, None, :, :])
+    d_t = np.abs(xt[1:, :, :, None, None] - xt[:-1, None, None, :, :])
+    d_b = np.maximum(np.abs(xb[1:, :, None] - xb[:-1, None, :]), arm_step[:, None, None])
+    step = np.maximum(np.maximum(d_r[:, :, :, None, :, :, None], d_t[:, :, None, :, :, None, :]),
+                      d_b[:, :, None, None, :, None, None]).reshape(n - 1, states, states)
+    cost = stay[0]
+    back = np.empty((n - 1, states), dtype=np.intp)
+    rows = np.arange(states) * states
+    for k in range(n - 1):
+        total = step[k] + cost
+        back[k] = total.argmin(axis=1)
+        cost = total.ravel()[rows + back[k]] + stay[k + 1]
+    path = np.empty(n, dtype=np.intp)
+    path[-1] = int(np.argmin(cost))
+    for k in range(n - 2, -1, -1):
+        path[k] = back[k, path[k + 1]]
+    flip, wr, wt = np.unravel_index(path, shape)
+    q = wrist[frames, flip].copy()
+    q[:, 3], q[:, 5] = r[frames, flip, wr], t[frames, flip, wt]
+    return BranchChoice(q, arm | flip, valid[frames, path])
+
+
+def _full_speed_time(q: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """Each step's time at full speed (n - 1,): its largest joint move over the speed limit."""
+    return (np.abs(np.diff(q, axis=0)) / velocity).max(axis=1)
+
+
 def choose_branches(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarray,
                     start=None, jump: float = 0.1) -> BranchChoice:
     """Pick one branch per frame, continuous along the path.
@@ -257,4 +343,11 @@ def choose_branches(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarray,
         candidates.append(((int((~valid).sum()), jumps, -margin, int(b0)), q, br, valid))
     candidates.sort(key=lambda c: c[0])
     _, q, br, valid = candidates[0]
-    return BranchChoice(q, br, valid)
+    choice = BranchChoice(q, br, valid)
+    if n > 1 and candidates[0][0][1] > 0:    # jumps: the wrist may do them faster
+        wrist = _fewest_wrist_jumps(geom, solutions, ok, choice,
+                                    first=q[0] if start is not None else None)
+        if wrist.valid.sum() >= valid.sum() and \
+                _full_speed_time(wrist.q, velocity).sum() < _full_speed_time(q, velocity).sum():
+            return wrist
+    return choice
