@@ -136,6 +136,9 @@ def test_fit_workspace_asks_the_ik_where_the_field_cannot_see_the_wrist_limits()
     registration = Sim3(1.0, np.eye(3), np.zeros(3))
     first = reach_report(ROBOT, solve_path(ROBOT, high, "fixed"))
     assert first.unreachable == first.beyond_limits == 101
+    assert first.blocking == (("b", 101),)                       # B, as the comment says
+    assert "needs a joint beyond its limits ('b' at 101 of them)" in first.message()
+    assert first.to_dict()["blocking"] == {"b": 101}
     down = np.broadcast_to(tool_down_rotation(ROBOT), (101, 3, 3))
     pts = GEOM.wrist_centres(high.positions, down)
     assert signed_distance(GEOM, pts, False).max() < -0.01            # the field sees no problem

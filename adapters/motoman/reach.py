@@ -35,7 +35,7 @@ from stx.core.fitting import Reach, fit_by_ik, workspace_centre
 from stx.core.path import CartesianPath
 from stx.core.sim3 import Sim3
 
-from .closed_form import HP3JCGeometry
+from .closed_form import TWO_PI, HP3JCGeometry, all_branches
 from .ik import IKResult, solve_path
 from .orientation import target_rotations
 from .workspace import signed_distance
@@ -56,6 +56,9 @@ class ReachReport(Reach):
     #: unreachable frames whose point lies inside the workspace: the tool
     #: orientation asked for needs a joint beyond its limits
     beyond_limits: int = 0
+    #: of those, how many each joint blocks: ``((name, frames), ...)``, most first
+    #: (the joints beyond their limits in the branch that misses them least)
+    blocking: tuple = ()
 
     def message(self, suggest_fit: bool = True) -> str:
         """What is out of reach and why, with the options that may help."""
@@ -67,16 +70,20 @@ class ReachReport(Reach):
                          f"frame {self.worst_frame})" + ("; --fit-workspace scales and shifts "
                                                          "the path to fit" if suggest_fit else ""))
         if self.beyond_limits:
+            which = ", ".join(f"{name!r} at {count}" + (" of them" if k == 0 else "")
+                              for k, (name, count) in enumerate(self.blocking))
             parts.append(f"{self.beyond_limits} of {self.frames} points are inside the workspace "
                          f"but the {self.orientation} tool orientation there needs a joint "
-                         "beyond its limits; --orientation free leaves the orientation open")
+                         f"beyond its limits{f' ({which})' if which else ''}; "
+                         "--orientation free leaves the orientation open")
         return "; ".join(parts) or f"all {self.frames} points are reachable"
 
     def to_dict(self) -> dict:
         return {"frames": self.frames, "unreachable": self.unreachable,
                 "reachable_fraction": self.reachable_fraction,
                 "worst_distance": self.worst_distance, "worst_frame": self.worst_frame,
-                "beyond_limits": self.beyond_limits, "orientation": self.orientation}
+                "beyond_limits": self.beyond_limits, "blocking": dict(self.blocking),
+                "orientation": self.orientation}
 
 
 def _field_points(geom: HP3JCGeometry, positions, rotations, free: bool) -> np.ndarray:
@@ -95,9 +102,31 @@ def reach_report(platform, result: IKResult) -> ReachReport:
         points = _field_points(geom, result.targets[bad], result.rotations[bad], free)
         outside[bad] = np.maximum(signed_distance(geom, points, free), 0.0)
     worst = int(np.argmax(outside)) if len(outside) else 0
-    beyond = int(((~result.valid) & (outside <= 0.0)).sum())
+    beyond = (~np.asarray(result.valid, dtype=bool)) & (outside <= 0.0)
+    blocking = () if free or not beyond.any() else _blocking_joints(
+        geom, result.targets[beyond], result.rotations[beyond], platform.joint_names)
     return ReachReport(len(result.t), int((~result.valid).sum()), float(outside[worst]),
-                       worst, result.orientation, beyond)
+                       worst, result.orientation, int(beyond.sum()), blocking)
+
+
+def _blocking_joints(geom: HP3JCGeometry, positions, rotations, names) -> tuple:
+    """Which joints keep tool poses (positions (m, 3) metres, rotations (m, 3, 3)) out of
+    reach: ``((name, frames), ...)``, most first. Per frame, of the branches that reach
+    the pose, the one whose joints lie least far beyond their limits (each as a fraction
+    of its range; R and T at their best 2*pi equivalent) names the joints beyond."""
+    solutions, reach = all_branches(geom, positions, rotations)       # (m, 8, 6), (m, 8)
+    lo, hi = geom.lower, geom.upper
+    beyond = np.maximum(lo - solutions, 0.0) + np.maximum(solutions - hi, 0.0)
+    for j in (3, 5):           # periodic: the 2*pi equivalent nearest to the range
+        shifted = solutions[..., j, None] + TWO_PI * np.arange(-2, 3)
+        beyond[..., j] = (np.maximum(lo[j] - shifted, 0.0) + np.maximum(shifted - hi[j], 0.0)).min(-1)
+    beyond = np.where(reach[..., None], beyond / (hi - lo), np.inf)
+    nearest = beyond.sum(axis=2).argmin(axis=1)
+    blocked = beyond[np.arange(len(nearest)), nearest] > 0.0              # (m, 6)
+    blocked &= reach.any(axis=1)[:, None]
+    counts = blocked.sum(axis=0)
+    order = np.argsort(-counts, kind="stable")
+    return tuple((names[j], int(counts[j])) for j in order if counts[j])
 
 
 @dataclass(frozen=True, eq=False)
