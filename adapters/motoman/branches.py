@@ -15,7 +15,10 @@ frames, then the fewest jumps, then the largest joint-limit margin wins.
 
 R and T are then unwrapped along time and shifted into their limits by
 multiples of 2*pi, unwinding by a full turn where the path leaves the range
-and as few times as possible.
+and as few times as possible. If the chosen path still jumps, the wrist's
+flip and the windings of R and T are chosen again along its arm branches
+by dynamic programming, for the least total time at full speed: a flip
+instead of a full turn at R's limit (:func:`_fewest_wrist_jumps`).
 """
 
 from __future__ import annotations
@@ -30,6 +33,8 @@ PERIODIC = (3, 5)   # R and T: any 2*pi equivalent inside the limits may be used
 #: Seconds per frame a state off the continuous choice's costs when re-choosing the
 #: wrist (:func:`_fewest_wrist_jumps`): it settles ties only.
 TIE = 1e-7
+#: Frames whose step times the dynamic programming holds at once (2.6 MB each block).
+DP_BLOCK = 1024
 
 
 @dataclass(frozen=True, eq=False)
@@ -267,21 +272,29 @@ def _fewest_wrist_jumps(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarr
     if first is not None:
         nearest = np.abs(angles[0] - first[3:]).sum(axis=1).argmin()
         stay[0] = np.where(np.arange(states) == nearest, stay[0], np.inf)
-    # step[t, now, before]: the step's time at full speed, the arm's part common to all states
     xr, xb, xt = r / speed[3], b / speed[4], t / speed[5]
     arm_step = np.abs(np.diff(wrist[:, 0, :3] / speed[:3], axis=0)).max(axis=1)
-    d_r = np.abs(xr[1:, :, :, None, None] - xr[:-1, None, None, :, :])
-    d_t = np.abs(xt[1:, :, :, None, None] - xt[:-1, None, None, :, :])
-    d_b = np.maximum(np.abs(xb[1:, :, None] - xb[:-1, None, :]), arm_step[:, None, None])
-    step = np.maximum(np.maximum(d_r[:, :, :, None, :, :, None], d_t[:, :, None, :, :, None, :]),
-                      d_b[:, :, None, None, :, None, None]).reshape(n - 1, states, states)
+
+    def steps(a, z):
+        """Step times at full speed from frame k to k + 1 for k in [a, z): shape
+        (z - a, states now, states before); the arm's part is common to all states."""
+        d_r = np.abs(xr[a + 1:z + 1, :, :, None, None] - xr[a:z, None, None, :, :])
+        d_t = np.abs(xt[a + 1:z + 1, :, :, None, None] - xt[a:z, None, None, :, :])
+        d_b = np.maximum(np.abs(xb[a + 1:z + 1, :, None] - xb[a:z, None, :]),
+                         arm_step[a:z, None, None])
+        return np.maximum(np.maximum(d_r[:, :, :, None, :, :, None],
+                                     d_t[:, :, None, :, :, None, :]),
+                          d_b[:, :, None, None, :, None, None]).reshape(z - a, states, states)
+
     cost = stay[0]
     back = np.empty((n - 1, states), dtype=np.intp)
     rows = np.arange(states) * states
-    for k in range(n - 1):
-        total = step[k] + cost
-        back[k] = total.argmin(axis=1)
-        cost = total.ravel()[rows + back[k]] + stay[k + 1]
+    for a in range(0, n - 1, DP_BLOCK):         # in blocks: memory stays bounded
+        block = steps(a, min(a + DP_BLOCK, n - 1))
+        for k, step in enumerate(block, start=a):
+            total = step + cost
+            back[k] = total.argmin(axis=1)
+            cost = total.ravel()[rows + back[k]] + stay[k + 1]
     path = np.empty(n, dtype=np.intp)
     path[-1] = int(np.argmin(cost))
     for k in range(n - 2, -1, -1):
@@ -337,8 +350,7 @@ def choose_branches(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarray,
         q = _fill_singular_wrist(solutions[frames, br])
         q = _unwrap_into_limits(q, geom, PERIODIC)
         valid = ok[frames, br] & ((q >= geom.lower) & (q <= geom.upper)).all(axis=1)
-        steps = np.abs(np.diff(q, axis=0)) / velocity if n > 1 else np.zeros((0, 6))
-        jumps = int((steps.max(axis=1) > jump).sum()) if n > 1 else 0
+        jumps = int((_full_speed_time(q, velocity) > jump).sum()) if n > 1 else 0
         margin = float((np.minimum(q - geom.lower, geom.upper - q) / span).min())
         candidates.append(((int((~valid).sum()), jumps, -margin, int(b0)), q, br, valid))
     candidates.sort(key=lambda c: c[0])
