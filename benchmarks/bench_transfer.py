@@ -15,6 +15,9 @@ joint limits, which the transfer refuses).
 3. Quality of the dictionary path against the direct transfer on every CMU
    clip: time scale (how much slower than the demonstration the job runs),
    deviation of the job's tool path from the registered target path.
+4. Every CMU clip with the hand's orientation: whether the HP3JC's wrist can
+   take it (and if not, which joints block), and where it can, the stops and
+   duration with the wrist's flips and windings re-chosen and without.
 
 Run: python benchmarks/bench_transfer.py [--quick]
 """
@@ -134,6 +137,44 @@ def quality(home: str, folder: Path) -> list:
     return rows
 
 
+def hand_orientation(home: str, folder: Path) -> list:
+    """Per clip, with the hand's orientation (``source``, --fit-workspace): (clip, variant,
+    fit scale, stops, duration s, largest joint step rad) rows, or (clip, variant, error).
+    Each clip twice: as stx chooses the HP3JC's wrist, and without re-choosing the flip
+    and the R/T windings after the branch choice (the ablation of
+    ``branches._fewest_wrist_jumps``)."""
+    os.environ["STX_HOME"] = home
+    from stx.adapters.motoman import branches
+    from stx.core.errors import StxError
+    from stx.plugins.transfer import Transfer
+
+    tr = Transfer()
+    rechoose = branches._fewest_wrist_jumps
+    rows = []
+    for clip, subject in CLIPS:
+        rec = tr.load(DATA / f"{clip}.amc", asf=DATA / f"{subject}.asf")
+        for variant in ("stx", "no re-choice"):
+            branches._fewest_wrist_jumps = rechoose if variant == "stx" else (
+                lambda geom, solutions, ok, given, first=None: given)
+            try:
+                result = tr.run(rec, "motoman", folder / f"H{clip.replace('_', '')}.JBI",
+                                orientation="source", fit_workspace=True)
+            except StxError as exc:
+                why = str(exc)
+                for advice in ("--fit-workspace: no scale and shift found that the arm reaches; ",
+                               "; --orientation free leaves the orientation open",
+                               "; nor does bisection with the IK find one"):
+                    why = why.replace(advice, "")
+                rows.append((clip, variant, why))
+                break         # the wrist's choice comes after the reach: both would fail
+            finally:
+                branches._fewest_wrist_jumps = rechoose
+            r = result.report
+            rows.append((clip, variant, r["fit_workspace"]["scale_factor"], r["stops"],
+                         r["duration"], r["largest_joint_step"]))
+    return rows
+
+
 def main(quick: bool = False):
     if not CLIP.exists():
         raise SystemExit(f"{CLIP} not found (the benchmark reads ../shared/data)")
@@ -173,6 +214,15 @@ def main(quick: bool = False):
             else:
                 print(f"  {row[0]:8s} {row[1]:11s} {row[2]:10.2f} {row[3]:11.2f} {row[4]:11.4f} "
                       f"{row[5]:6d} {row[6]:8.2f}")
+        print("\nwith the hand's orientation (source, --fit-workspace), every CMU clip to motoman:")
+        print(f"  {'clip':8s} {'wrist':13s} {'fit scale':>9s} {'stops':>6s} {'duration s':>10s} "
+              f"{'joint step':>10s}")
+        for row in hand_orientation(home, Path(folder)):
+            if len(row) == 3:
+                print(f"  {row[0]:8s} {row[1]:13s} not written: {row[2]}")
+            else:
+                print(f"  {row[0]:8s} {row[1]:13s} {row[2]:9.3f} {row[3]:6d} {row[4]:10.1f} "
+                      f"{row[5]:10.3f}")
 
 
 if __name__ == "__main__":
