@@ -5,9 +5,9 @@ verdict, which is exact about what the arm reaches with the orientation
 asked for: the registered path is shrunk about its centroid by
 ``alpha <= 1`` and its centroid moved a fraction ``lam`` of the way towards
 a ``centre`` of the workspace; for each ``lam`` in :data:`SHIFTS` a
-bisection finds the largest ``alpha`` at which the IK reaches every frame,
-and the largest ``alpha`` wins (then the smallest shift; with several
-centres, each is tried). Once a shift lets
+search down :data:`SHRINKS`, refined by bisection, finds the largest
+``alpha`` at which the IK reaches every frame, and the largest ``alpha``
+wins (then the smallest shift; with several centres, each is tried). Once a shift lets
 the path fit unshrunk, a bisection between it and the one before finds the
 least fraction of the way that does. Only the registration's scale and
 translation change, never its rotation.
@@ -31,8 +31,16 @@ from .sim3 import Sim3
 
 #: Fractions of the way from the path's centroid to the workspace centre tried.
 SHIFTS = (0.0, 0.25, 0.5, 0.75, 1.0)
-#: Bisection steps on the shrink factor (its resolution is 2**-STEPS).
+#: Bisection steps on the shrink factor (its resolution is 2**-STEPS or finer).
 STEPS = 8
+#: Shrink factors tried for each shift, largest first; the largest that fits is then
+#: refined by bisection towards the one before it. With the tool's orientation held,
+#: what the arm reaches need not grow as the path shrinks (every orientation of the
+#: path must then be taken near one point), so a failure at the smallest does not
+#: rule out the others (CMU 13_17 on Baxter with the hand's orientation: 0.80 fits,
+#: 2**-STEPS does not; 124_01: 0.955 unmoved, where bisecting from 2**-STEPS found 0.91
+#: moved 15 cm). Closely spaced near 1: a held orientation makes the fits patchy.
+SHRINKS = (1.0, 0.95, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1, 0.05, 2.0 ** -STEPS)
 #: The search runs the IK on about this many frames of the path.
 SEARCH_FRAMES = 120
 #: Potential trajectories (x 50 samples) that locate the workspace centre.
@@ -128,31 +136,45 @@ def _least_shift(fits_at, lo: float, hi: float) -> float:
     return hi
 
 
+def _largest_shrink(fits_at, top: float = 1.0) -> float | None:
+    """The largest of ``top`` and the factors of :data:`SHRINKS` below it at which
+    ``fits_at(alpha)`` holds, refined by bisection towards the next larger one (which
+    does not); None if none does."""
+    above = None
+    for alpha in (top, *(a for a in SHRINKS if a < top)):
+        if fits_at(alpha):
+            break
+        above = alpha
+    else:
+        return None
+    if above is None:
+        return alpha
+    lo, hi = alpha, above
+    for _ in range(STEPS):
+        mid = 0.5 * (lo + hi)
+        if fits_at(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
 def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=None) -> list:
     """``[(alpha, |shift|, shift)]``: for each fraction of :data:`SHIFTS` of the way
     ``towards`` (3,) metres, the largest shrink factor at which ``fits(sim, every)``
-    holds on the subsample (none where even 2**-STEPS does not); once the path fits
-    unshrunk, also the least fraction that lets it, by bisection (the grid's shift
-    stays a candidate in case the whole path needs more)."""
+    holds on the subsample (:func:`_largest_shrink`; none where no factor does); once
+    the path fits unshrunk, also the least fraction that lets it, by bisection (the
+    grid's shift stays a candidate in case the whole path needs more)."""
     distance = float(np.linalg.norm(towards))
     found = []
     for done, lam in enumerate(SHIFTS):
         if progress is not None:
             progress(done / len(SHIFTS))
         shift = lam * towards
-        lo, hi = 0.0, 1.0
-        if fits(adjusted(transform, hi, centroid, shift), every):
-            lo = hi
-        else:
-            if not fits(adjusted(transform, 2.0 ** -STEPS, centroid, shift), every):
-                continue
-            lo = 2.0 ** -STEPS
-            for _ in range(STEPS):
-                mid = 0.5 * (lo + hi)
-                if fits(adjusted(transform, mid, centroid, shift), every):
-                    lo = mid
-                else:
-                    hi = mid
+        lo = _largest_shrink(lambda alpha: fits(adjusted(transform, alpha, centroid, shift),
+                                                every))
+        if lo is None:
+            continue
         found.append((lo, lam * distance, shift))
         if lo == 1.0:
             if done:
@@ -228,23 +250,17 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         raise UnreachableError(f"the path does not fit {into} even shrunk "
                                f"{2 ** STEPS} times at its centre{hint}")
     # largest alpha first, then the smallest shift: each is checked on every frame; where
-    # frames between the subsample's stay out of reach, a bisection on the whole path
-    # below it finds how far that shift must shrink, and the best of them wins
+    # frames between the subsample's stay out of reach, the same search down SHRINKS on
+    # the whole path below it finds how far that shift must shrink, and the best wins
     best = None
     for alpha, _, shift in sorted(candidates, key=lambda c: (-c[0], c[1])):
         if best is not None and alpha <= best[0]:
             break
         if not fits(adjusted(transform, alpha, centroid, shift), 1):
-            lo, hi = 0.0, alpha
-            for _ in range(STEPS):
-                mid = 0.5 * (lo + hi)
-                if fits(adjusted(transform, mid, centroid, shift), 1):
-                    lo = mid
-                else:
-                    hi = mid
-            if lo == 0.0:
+            alpha = _largest_shrink(lambda a: fits(adjusted(transform, a, centroid, shift), 1),
+                                    alpha)
+            if alpha is None:
                 continue
-            alpha = lo
         if best is None or alpha > best[0]:
             best = (alpha, shift)
     if best is not None:

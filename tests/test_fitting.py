@@ -83,6 +83,24 @@ def test_the_search_asks_reaches_and_takes_the_report_it_is_given():
     assert sim.allclose(plain) and plain_fit.scale_factor == fit.scale_factor
 
 
+def test_a_workspace_with_a_hole_fits_the_largest_scale_that_clears_it():
+    """An arm reaches a shell, not a ball: nothing within 0.1 m of CENTRE (its base),
+    nothing beyond 0.21 m. A circle of radius 0.4 m about CENTRE fits shrunk by 0.25 to
+    0.525 (by hand), not when shrunk to nearly a point: the largest factor wins."""
+    t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    path = CartesianPath(t, np.column_stack([0.4 * np.cos(t), 0.4 * np.sin(t), np.zeros(200)]))
+    registration = Sim3(1.0, np.eye(3), CENTRE)
+
+    def shell(p) -> Reach:
+        r = np.linalg.norm(p.positions - CENTRE, axis=1)
+        out = np.maximum(r - 0.21, 0.1 - r)
+        return Reach(len(p), int((out > 0).sum()), float(max(out.max(), 0.0)))
+
+    sim, fit = fit_by_ik(shell, lambda s: path.transformed(s, "robot"), registration, CENTRE)
+    assert 0.525 - 0.25 * 2.0 ** -STEPS <= fit.scale_factor <= 0.525
+    assert shell(path.transformed(sim, "robot")).ok and not np.any(fit.shift)
+
+
 def test_a_frame_between_the_subsample_s_is_fitted_by_bisecting_on_the_whole_path():
     # 1,200 frames: the search looks at every 10th. Frame 5 (not among them) is out of
     # reach unless the path is shrunk to half the scale the ball alone allows, wherever
