@@ -124,16 +124,16 @@ def workspace_centre(platform, cell=None) -> np.ndarray:
     return cloud.mean(axis=0)
 
 
-def _least_shift(fits_at, lo: float, hi: float) -> float:
-    """The smallest fraction in (lo, hi] at which ``fits_at(fraction)`` holds, to
-    (hi - lo) 2**-STEPS by bisection, given it fails at ``lo`` and holds at ``hi``."""
+def _boundary(fits_at, good: float, bad: float) -> float:
+    """Bisection between ``good`` (where ``fits_at`` holds) and ``bad`` (where it does
+    not), STEPS times: the last value at which it held, within |bad - good| 2**-STEPS."""
     for _ in range(STEPS):
-        mid = 0.5 * (lo + hi)
+        mid = 0.5 * (good + bad)
         if fits_at(mid):
-            hi = mid
+            good = mid
         else:
-            lo = mid
-    return hi
+            bad = mid
+    return good
 
 
 def _largest_shrink(fits_at, top: float = 1.0) -> float | None:
@@ -147,16 +147,7 @@ def _largest_shrink(fits_at, top: float = 1.0) -> float | None:
         above = alpha
     else:
         return None
-    if above is None:
-        return alpha
-    lo, hi = alpha, above
-    for _ in range(STEPS):
-        mid = 0.5 * (lo + hi)
-        if fits_at(mid):
-            lo = mid
-        else:
-            hi = mid
-    return lo
+    return alpha if above is None else _boundary(fits_at, alpha, above)
 
 
 def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=None) -> list:
@@ -178,9 +169,9 @@ def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=N
         found.append((lo, lam * distance, shift))
         if lo == 1.0:
             if done:
-                least = _least_shift(lambda x: fits(adjusted(transform, 1.0, centroid,
-                                                             x * towards), every),
-                                     SHIFTS[done - 1], lam)
+                least = _boundary(lambda x: fits(adjusted(transform, 1.0, centroid,
+                                                          x * towards), every),
+                                  lam, SHIFTS[done - 1])
                 found.append((1.0, least * distance, least * towards))
             break
     return found

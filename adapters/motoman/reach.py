@@ -119,7 +119,8 @@ def _blocking_joints(geom: HP3JCGeometry, positions, rotations, names) -> tuple:
     beyond = np.maximum(lo - solutions, 0.0) + np.maximum(solutions - hi, 0.0)
     for j in (3, 5):           # periodic: the 2*pi equivalent nearest to the range
         shifted = solutions[..., j, None] + TWO_PI * np.arange(-2, 3)
-        beyond[..., j] = (np.maximum(lo[j] - shifted, 0.0) + np.maximum(shifted - hi[j], 0.0)).min(-1)
+        beyond[..., j] = (np.maximum(lo[j] - shifted, 0.0)
+                          + np.maximum(shifted - hi[j], 0.0)).min(axis=-1)
     beyond = np.where(reach[..., None], beyond / (hi - lo), np.inf)
     nearest = beyond.sum(axis=2).argmin(axis=1)
     blocked = beyond[np.arange(len(nearest)), nearest] > 0.0              # (m, 6)
