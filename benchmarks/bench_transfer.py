@@ -204,26 +204,33 @@ def main(quick: bool = False):
               "(imports + the other stages)")
         if quick:
             return
-        print("\ndictionary path against direct transfer, every CMU clip to motoman "
-              "(orientation free, --fit-workspace):")
-        print(f"  {'clip':8s} {'method':11s} {'time scale':>10s} {'max dev mm':>11s} "
-              f"{'joint step':>11s} {'stops':>6s} {'seconds':>8s}")
-        for row in quality(home, Path(folder)):
-            if len(row) == 3:
-                print(f"  {row[0]:8s} {row[1]:11s} failed: {row[2]}")
-            else:
-                print(f"  {row[0]:8s} {row[1]:11s} {row[2]:10.2f} {row[3]:11.2f} {row[4]:11.4f} "
-                      f"{row[5]:6d} {row[6]:8.2f}")
-        print("\nwith the hand's orientation (source, --fit-workspace), every CMU clip to motoman:")
-        print(f"  {'clip':8s} {'wrist':13s} {'fit scale':>9s} {'stops':>6s} {'duration s':>10s} "
-              f"{'joint step':>10s}")
-        for row in hand_orientation(home, Path(folder)):
-            if len(row) == 3:
-                print(f"  {row[0]:8s} {row[1]:13s} not written: {row[2]}")
-            else:
-                print(f"  {row[0]:8s} {row[1]:13s} {row[2]:9.3f} {row[3]:6d} {row[4]:10.1f} "
-                      f"{row[5]:10.3f}")
+        print_table("dictionary path against direct transfer, every CMU clip to motoman "
+                    "(orientation free, --fit-workspace):",
+                    [("method", "11s"), ("time scale", "10.2f"), ("max dev mm", "11.2f"),
+                     ("joint step", "11.4f"), ("stops", "6d"), ("seconds", "8.2f")],
+                    quality(home, Path(folder)), "failed")
+        print_table("with the hand's orientation (source, --fit-workspace), every CMU clip to "
+                    "motoman:",
+                    [("wrist", "13s"), ("fit scale", "9.3f"), ("stops", "6d"),
+                     ("duration s", "10.1f"), ("joint step", "10.3f")],
+                    hand_orientation(home, Path(folder)), "not written")
 
+
+def print_table(title: str, columns: list, rows: list, failure: str):
+    """Rows ``(clip, *values)`` under ``columns`` ``[(name, format)]``; a shorter row
+    ``(clip, label, error)`` is printed as ``failure: error`` after its label."""
+    print("\n" + title)
+    head = []
+    for name, fmt in columns:
+        width = int(fmt.rstrip("sdf").split(".")[0])
+        head.append(f"{name:{'<' if fmt.endswith('s') else '>'}{width}s}")
+    print(f"  {'clip':8s} " + " ".join(head))
+    for row in rows:
+        if len(row) != len(columns) + 1:
+            print(f"  {row[0]:8s} {row[1]:{columns[0][1]}} {failure}: {row[2]}")
+        else:
+            cells = (f"{value:{fmt}}" for value, (_, fmt) in zip(row[1:], columns))
+            print(f"  {row[0]:8s} " + " ".join(cells))
 
 if __name__ == "__main__":
     main(quick="--quick" in sys.argv)
