@@ -136,12 +136,19 @@ def _boundary(fits_at, good: float, bad: float) -> float:
     return good
 
 
-def _largest_shrink(fits_at, top: float = 1.0) -> float | None:
+def _largest_shrink(fits_at, top: float = 1.0, floor: float | None = None) -> float | None:
     """The largest of ``top`` and the factors of :data:`SHRINKS` below it at which
     ``fits_at(alpha)`` holds, refined by bisection towards the next larger one (which
-    does not); None if none does."""
+    does not); None if none does. With ``floor`` (a factor another shift reached), the
+    grid stops at the first factor not above it, whose bisection may still reach
+    ``floor``: a smaller factor cannot win. The bisections stay on the same points as
+    without ``floor``, so two shifts that reach the same factor tie."""
+    grid = [top, *(a for a in SHRINKS if a < top)]
+    if floor is not None:
+        below = [a for a in grid if a <= floor]
+        grid = [a for a in grid if a > floor] + below[:1]
     above = None
-    for alpha in (top, *(a for a in SHRINKS if a < top)):
+    for alpha in grid:
         if fits_at(alpha):
             break
         above = alpha
@@ -150,12 +157,13 @@ def _largest_shrink(fits_at, top: float = 1.0) -> float | None:
     return alpha if above is None else _boundary(fits_at, alpha, above)
 
 
-def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=None) -> list:
+def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=None,
+                floor: float | None = None) -> list:
     """``[(alpha, |shift|, shift)]``: for each fraction of :data:`SHIFTS` of the way
     ``towards`` (3,) metres, the largest shrink factor at which ``fits(sim, every)``
-    holds on the subsample (:func:`_largest_shrink`; none where no factor does); once
-    the path fits unshrunk, also the least fraction that lets it, by bisection (the
-    grid's shift stays a candidate in case the whole path needs more)."""
+    holds (:func:`_largest_shrink`), where it is no smaller than any found before (nor
+    than ``floor``); once the path fits unshrunk, also the least fraction that lets it, by
+    bisection (the grid's shift stays a candidate in case the whole path needs more)."""
     distance = float(np.linalg.norm(towards))
     found = []
     for done, lam in enumerate(SHIFTS):
@@ -163,9 +171,10 @@ def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=N
             progress(done / len(SHIFTS))
         shift = lam * towards
         lo = _largest_shrink(lambda alpha: fits(adjusted(transform, alpha, centroid, shift),
-                                                every))
-        if lo is None:
+                                                every), floor=floor)
+        if lo is None or (floor is not None and lo < floor):
             continue
+        floor = lo
         found.append((lo, lam * distance, shift))
         if lo == 1.0:
             if done:
@@ -220,48 +229,78 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         def reaches(path) -> bool:
             return solve(path).ok
 
+    asked: dict = {}  # the searches on the subsample and on the whole path ask again
+
     def fits(sim, every: int) -> bool:
-        path = registered(sim)
-        return reaches(every_kth(path, every) if every > 1 else path)
+        key = (sim.scale, *sim.translation.tolist(), every)
+        if key not in asked:
+            path = registered(sim)
+            asked[key] = reaches(every_kth(path, every) if every > 1 else path)
+        return asked[key]
 
     as_registered = registered(transform)
     if before is None:
         before = solve(as_registered)
-    # the search looks at a subsample (IK of out-of-reach frames is the slow
-    # case); the result is checked on every frame and shrunk further if needed
+    # the search looks at a subsample (IK of out-of-reach frames is the slow case); its
+    # fits are checked on every frame and shrunk further if needed. An IK whose answer
+    # depends on the frames before (warm starts, redundancy resolution) may miss frames
+    # of the subsample it reaches along the whole path (CMU 14_20 on Baxter with the
+    # hand's orientation: nothing fits every 38th frame, the whole path fits at 0.99), so
+    # where the subsample finds no fit, the search asks the whole path before giving up.
     every = max(1, len(as_registered) // SEARCH_FRAMES)
     centroid = as_registered.positions.mean(axis=0)
     centres = np.atleast_2d(np.asarray(centre, dtype=float))
-    candidates = []  # (alpha, |shift|, shift): the largest alpha each shift allows on the subsample
-    for k, target in enumerate(centres):
+    rounds = (every, 1) if every > 1 else (1,)
+    for r, step in enumerate(rounds):
         part = None if progress is None else (
-            lambda f, k=k: progress((k + f) / len(centres)))
-        candidates += _candidates(fits, transform, centroid, target - centroid, every, part)
+            lambda f, r=r: progress((r + f) / len(rounds)))
+        candidates = _shift_candidates(fits, transform, centroid, centres, step, part)
+        best = _verified(fits, transform, centroid, candidates)
+        if best is not None:
+            alpha, shift = best
+            sim = adjusted(transform, alpha, centroid, shift)
+            if progress is not None:
+                progress(1.0)
+            return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim, before,
+                              Reach(len(as_registered), 0, 0.0), into)
     if not candidates:
         raise UnreachableError(f"the path does not fit {into} even shrunk "
                                f"{2 ** STEPS} times at its centre{hint}")
-    # largest alpha first, then the smallest shift: each is checked on every frame; where
-    # frames between the subsample's stay out of reach, the same search down SHRINKS on
-    # the whole path below it finds how far that shift must shrink, and the best wins
+    alpha, _, shift = max(candidates, key=lambda c: c[0])
+    after = solve(registered(adjusted(transform, alpha, centroid, shift)))
+    raise UnreachableError(f"the path does not fit {into}: "
+                           f"{after.unreachable} of {after.frames} points stay out of reach{hint}")
+
+
+def _shift_candidates(fits, transform, centroid, centres, every: int, progress=None) -> list:
+    """:func:`_candidates` towards each of ``centres`` (k, 3) in turn, each search only
+    above the best shrink factor found before it."""
+    candidates = []
+    for k, target in enumerate(centres):
+        part = None if progress is None else (
+            lambda f, k=k: progress((k + f) / len(centres)))
+        floor = max((c[0] for c in candidates), default=None)
+        candidates += _candidates(fits, transform, centroid, target - centroid, every, part,
+                                  floor)
+    return candidates
+
+
+def _verified(fits, transform, centroid, candidates):
+    """``(alpha, shift)``: the best of ``candidates`` on every frame, or None.
+
+    Largest alpha first, then the smallest shift: each is checked on the whole path;
+    where frames between the subsample's stay out of reach, the same search down
+    SHRINKS on the whole path below it finds how far that shift must shrink, and the
+    best wins."""
     best = None
     for alpha, _, shift in sorted(candidates, key=lambda c: (-c[0], c[1])):
         if best is not None and alpha <= best[0]:
             break
         if not fits(adjusted(transform, alpha, centroid, shift), 1):
             alpha = _largest_shrink(lambda a: fits(adjusted(transform, a, centroid, shift), 1),
-                                    alpha)
-            if alpha is None:
+                                    alpha, None if best is None else best[0])
+            if alpha is None or (best is not None and alpha <= best[0]):
                 continue
         if best is None or alpha > best[0]:
             best = (alpha, shift)
-    if best is not None:
-        alpha, shift = best
-        sim = adjusted(transform, alpha, centroid, shift)
-        if progress is not None:
-            progress(1.0)
-        return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim, before,
-                          Reach(len(as_registered), 0, 0.0), into)
-    alpha, _, shift = max(candidates, key=lambda c: c[0])
-    after = solve(registered(adjusted(transform, alpha, centroid, shift)))
-    raise UnreachableError(f"the path does not fit {into}: "
-                           f"{after.unreachable} of {after.frames} points stay out of reach{hint}")
+    return best

@@ -101,6 +101,33 @@ def test_a_workspace_with_a_hole_fits_the_largest_scale_that_clears_it():
     assert shell(path.transformed(sim, "robot")).ok and not np.any(fit.shift)
 
 
+def test_a_path_the_subsample_misses_is_searched_on_the_whole_path():
+    """An IK whose verdict depends on the frames before (Baxter's, warm-started from the
+    previous frame; CMU 14_20 with the hand's orientation): asked about the subsample
+    (every 10th of 1,200 frames) it reaches none of it, at any scale; along the whole
+    path it reaches the ball. The fit is the ball's best scale at its centre (as in the
+    first test, by hand), not an error."""
+    t = np.linspace(0, 2 * np.pi, 1200)
+    path = CartesianPath(t, np.column_stack([0.4 * np.cos(t), 0.1 * np.sin(t), np.zeros(1200)]))
+    registration = Sim3(1.0, np.eye(3), [0.2, 0.1, 0.0])
+    registered = lambda sim: path.transformed(sim, "robot")    # noqa: E731
+    points = registration.apply(path.positions)
+    best = RADIUS / np.linalg.norm(points - points.mean(axis=0), axis=1).max()
+    lengths = []
+
+    def robot(p) -> Reach:
+        lengths.append(len(p))
+        if len(p) < 1200:
+            return Reach(len(p), len(p), 1e-3)
+        return ball(p)
+
+    sim, fit = fit_by_ik(robot, registered, registration, CENTRE)
+    assert best - 2.0 ** -STEPS <= fit.scale_factor <= best
+    assert robot(registered(sim)).ok and fit.after.ok
+    np.testing.assert_allclose(fit.centroid + fit.shift, CENTRE, atol=1e-12)
+    assert lengths[1] == 120                  # the subsample was asked first
+
+
 def test_a_frame_between_the_subsample_s_is_fitted_by_bisecting_on_the_whole_path():
     # 1,200 frames: the search looks at every 10th. Frame 5 (not among them) is out of
     # reach unless the path is shrunk to half the scale the ball alone allows, wherever
