@@ -168,6 +168,10 @@ class Registry:
         return claiming[0]
 
     # -- controllers --------------------------------------------------------
+    def drives(self, name: str) -> bool:
+        """Whether a controller drives the platform called ``name`` (it runs programs)."""
+        return name in self._table("stx_controllers", "platform_name", "controller")
+
     def controller(self, platform):
         """The controller of ``platform`` (an instance, or a name for the default model)."""
         if isinstance(platform, str):

@@ -109,7 +109,10 @@ class Transfer:
             return builtin_demonstration(model)
         reader = self.registry.reader_for(clip, platform_name=name)
         options = {k: v for k, v in options.items() if v is not None and v is not False}
-        return reader.read(Path(clip), **options)
+        recording = reader.read(Path(clip), **options)
+        if recording.joints is not None and self.registry.drives(recording.platform):
+            check_source_program(recording, self.source_platform(recording))
+        return recording
 
     def source_platform(self, recording: Recording):
         """The platform model the recording's path was computed with."""
@@ -288,6 +291,28 @@ class Transfer:
         if upload:
             report["uploaded"] = upload_outputs(outputs, upload)
         return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform)
+
+
+def check_source_program(recording: Recording, platform) -> None:
+    """Refuse a robot program as a source when its robot could not run it.
+
+    A program whose joints leave ``platform``'s position limits is a broken
+    file, not a motion: InputError naming the file, the first sample (0-based,
+    with its time) and joint beyond its range, and how to see them all.
+    """
+    limits = platform.limits
+    q = recording.joints.positions
+    bad = (q < limits.lower - 1e-9) | (q > limits.upper + 1e-9)
+    if not bad.any():
+        return
+    i, j = (int(v) for v in np.argwhere(bad)[0])
+    count = int(bad.any(axis=1).sum())
+    raise InputError(
+        f"sample {i} (t = {recording.joints.t[i]:.3f} s) puts joint "
+        f"{limits.joint_names[j]!r} at {q[i, j]:.6g} rad, outside its range "
+        f"[{limits.lower[j]:.6g}, {limits.upper[j]:.6g}] rad ({count} of {len(q)} samples are "
+        f"outside); {platform.name} could not run this program (stx verify lists them)",
+        source=recording.source)
 
 
 def upload_outputs(outputs, url: str):

@@ -98,6 +98,26 @@ def test_an_inform_job_is_a_source_for_baxter(demo_job, home, tmp_path):
     assert verified.exit_code == 0 and json.loads(verified.stdout)["ok"]
 
 
+def test_a_source_program_its_own_robot_could_not_run_is_refused(demo_job, home, tmp_path):
+    """A job whose point C00003 puts S far past its range (as a broken or hand-edited file
+    would) is not a motion to transfer: one line naming the file, the sample and the joint,
+    exit 2, nothing written. The untouched job transfers (the test above)."""
+    _, job = demo_job
+    lines = job.read_bytes().decode("ascii").split("\r\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("C00003="))
+    pulses = lines[k].split("=", 1)[1].split(",")
+    lines[k] = "C00003=" + ",".join(["10000000", *pulses[1:]])
+    broken = tmp_path / "DEMO.JBI"
+    broken.write_bytes("\r\n".join(lines).encode("ascii"))
+    out = tmp_path / "from_broken.csv"
+    result = run("transfer", broken, "--from", "motoman", "--to", "baxter", "-o", out, *LEARN,
+                 env={"STX_HOME": str(home)})
+    assert_one_line_error(result, 2, str(broken))
+    assert "sample 3 " in result.stderr and "joint 's'" in result.stderr
+    assert "outside its range" in result.stderr and "1 of " in result.stderr
+    assert not out.exists()
+
+
 def test_an_unreachable_path_fails_unless_fitted(home, tmp_path):
     demo = Transfer(store=home, dictionary_params={"n_trajectories": 1000}).load()
     far = demo.path.replace(positions=demo.path.positions * 3.0, orientations=None, landmarks={})
