@@ -112,6 +112,9 @@ def _line(text, prefix, nth=0):
     (("rhumerus -28.1507", "rhumerus abc"), "rhumerus abc", "'abc' is not a number"),
     (("rhumerus -28.1507", "rhumerus nan"), "rhumerus nan", "not finite"),
     (("rhumerus -28.1507", "rhumerus inf"), "rhumerus inf", "not finite"),
+    # finite, but unwrapping it would swamp every later frame's angle in rounding
+    (("rhumerus -28.1507", "rhumerus 1e308"), "rhumerus 1e308", r"beyond \+-1e\+06"),
+    (("rradius 99.2521", "rradius -2e6"), "rradius -2e6", r"beyond \+-1e\+06"),
     (("rfingers 7.12502", "rnose 7.12502"), "rnose", "'rnose' is not a moving bone"),
 ])
 def test_bad_lines_are_named(small, asf13, change, at, reason):

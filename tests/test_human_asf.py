@@ -104,6 +104,11 @@ def _line_of(text, needle, nth=0):
      "dof rx ry qz", "dof of 'rhumerus'"),
     (("length 6.1067", "length six"), "length six", "is not a number"),
     (("length 6.1067", "length nan"), "length nan", "NaN"),
+    # 1e308 units: the arm's forward kinematics would overflow (11 m: a unit mistake)
+    (("length 6.1067", "length 1e308"), "length 1e308", "over 10 m, longer than any human"),
+    (("length 6.1067", "length 195"), "length 195", "over 10 m"),
+    (("direction -1 -4.48953e-011 -1.03572e-027", "direction -1e308 -1e308 0"),
+     "direction -1e308 -1e308 0", "too large to normalise"),
     (("direction -1 -4.48953e-011 -1.03572e-027", "direction -1 -4.48953e-011"),
      "direction -1 -4.48953e-011", "needs 3 values"),
     (("rhumerus rradius", "rhumerus rradius rnose"), "rhumerus rradius rnose", "'rnose'"),

@@ -1,5 +1,7 @@
 """Kinect v1 readers (issue 3, req. 4): layouts, handedness, body frame, normalization, time."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -165,6 +167,16 @@ def test_bad_kinect_files_name_the_line(kinect, tmp_path):
     cut = msrc[:30] + [" ".join(msrc[30].split()[:50])]
     with pytest.raises(InputError, match="has 50 values, expected 81") as info:
         parse_msrc12("\n".join(cut), "m.csv")
+    assert info.value.line == 31
+    # finite but no position: refused at its line, before any statistic overflows
+    far = msrc[:40]
+    values = far[30].split()
+    values[1 + 4 * 11] = "1e308"                             # HAND_RIGHT x of frame 31
+    far[30] = " ".join(values)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InputError, match=r"HAND_RIGHT x = 1e\+308 m is no position") as info:
+            parse_msrc12("\n".join(far), "m.csv")
     assert info.value.line == 31
     back = msrc[:30] + [msrc[10]]
     with pytest.raises(InputError, match="does not follow") as info:

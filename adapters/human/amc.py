@@ -24,6 +24,12 @@ from stx.core.errors import InputError
 from .asf import ROTATION_DOFS, AsfSkeleton
 from .text import decode_text
 
+#: Largest magnitude of a value in the file (degrees or radians, ASF length units).
+#: A million degrees is 2,778 turns and a million CMU units 56 km: beyond it a value is
+#: no angle or position a capture produces, and unwrapping it would swamp every later
+#: frame's angle in rounding.
+MAX_VALUE = 1e6
+
 
 @dataclass(frozen=True, eq=False)
 class AmcMotion:
@@ -107,6 +113,10 @@ def _bad_value(rows, row_lines, bone, source):
             if not math.isfinite(value):
                 raise InputError(f"bone {bone!r}: value {token!r} is not finite", source=source,
                                  line=line)
+            if abs(value) > MAX_VALUE:
+                raise InputError(f"bone {bone!r}: value {token!r} is beyond +-{MAX_VALUE:g} "
+                                 f"(no motion-capture angle or position is)", source=source,
+                                 line=line)
     raise InputError(f"bone {bone!r}: unreadable values", source=source)
 
 
@@ -169,7 +179,7 @@ def _parse_regular(lines, start, dofs):
             arr = np.array(tokens, dtype=float).reshape(n, count)
         except ValueError:
             return None
-        if not np.isfinite(arr).all():
+        if not (np.abs(arr) <= MAX_VALUE).all():  # NaN too: the exact line below
             return None
         values[name] = arr
         line_table[name] = start + 1 + j + period * np.arange(n)
@@ -253,7 +263,7 @@ def _parse_general(lines, start, dofs, fully, skeleton, source):
             arr = np.array(rows[name], dtype=float).reshape(-1, counts[name])
         except ValueError:
             _bad_value(rows[name], row_lines[name], name, source)
-        if not np.isfinite(arr).all():
+        if not (np.abs(arr) <= MAX_VALUE).all():
             _bad_value(rows[name], row_lines[name], name, source)
         idx = np.asarray(row_frames[name], dtype=int)
         full = np.zeros((n, counts[name]))

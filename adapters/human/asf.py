@@ -25,6 +25,9 @@ from .skeleton import AsfSkeleton, Bone
 from .text import read_text, tokenized_lines
 
 METRES_PER_LOCAL_UNIT = 0.0254  # CMU: local length units are inches
+#: Longest bone accepted, metres: longer is a unit mistake or a broken file, and the
+#: arm's forward kinematics would overflow.
+MAX_BONE_METRES = 10.0
 ROTATION_DOFS = ("rx", "ry", "rz")
 TRANSLATION_DOFS = ("tx", "ty", "tz")
 DOF_TOKENS = ROTATION_DOFS + TRANSLATION_DOFS + ("l",)
@@ -223,6 +226,12 @@ class _Parser:
         (length,) = _numbers(tokens, 1, self.source, line, f"length of {name!r}")
         if length < 0:
             self.fail(f"bone {name!r} has a negative length", line)
+        if self.metres(length) > MAX_BONE_METRES:
+            self.fail(f"bone {name!r}: length {tokens[0]} units of {self.metres(1.0):.6g} m "
+                      f"is over {MAX_BONE_METRES:g} m, longer than any human bone", line)
+        if not math.isfinite(norm):
+            self.fail(f"bone {name!r}: direction {' '.join(fields['direction'][1])} is too "
+                      f"large to normalise", fields["direction"][0])
         if norm < 1e-9 and length > 0:
             self.fail(f"bone {name!r} has a zero direction", fields["direction"][0])
         direction = direction / norm if norm >= 1e-9 else direction

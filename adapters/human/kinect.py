@@ -29,6 +29,9 @@ ACTION3D_JOINTS = ("SHOULDER_RIGHT", "SHOULDER_LEFT", "SHOULDER_CENTER", "SPINE"
 SDK_FROM_ACTION3D = tuple(ACTION3D_JOINTS.index(name) for name in SDK_JOINTS)
 N_JOINTS = 20
 PLAUSIBLE_DEPTH_M = (0.3, 8.0)  # Kinect v1 range is about 0.4-4 m
+#: A coordinate beyond this (metres) is no position a Kinect reports; a tracking glitch
+#: within it is repaired later (cleaning), one beyond it would overflow the statistics.
+MAX_COORDINATE_M = 100.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,22 +84,33 @@ def _rows(text):
 
 
 def _check_depth(joints, lines, source):
+    """InputError unless each frame's median depth is within PLAUSIBLE_DEPTH_M and every
+    coordinate within MAX_COORDINATE_M (naming the frame's line)."""
     z = joints[..., 2]
     present = ~np.isnan(z).all(axis=1)
     if not present.any():
         raise InputError("no frame holds a skeleton", source=source)
     median = np.full(len(z), np.nan)
-    median[present] = np.median(z[present], axis=1)
+    with np.errstate(over="ignore"):  # the middle two of huge depths: inf, refused below
+        median[present] = np.median(z[present], axis=1)
     lo, hi = PLAUSIBLE_DEPTH_M
     bad = present & ~((median > lo) & (median < hi))
     if bad.any():
         k = int(np.argmax(bad))
         raise InputError(f"joint depths around {median[k]:.4g} are not metres in front of a "
                          "Kinect (screen-coordinate file?)", source=source, line=int(lines[k]))
+    with np.errstate(invalid="ignore"):
+        far = np.abs(joints) > MAX_COORDINATE_M  # NaN (no skeleton) is not far
+    if far.any():
+        k, j, c = (int(v) for v in np.argwhere(far)[0])
+        raise InputError(f"{SDK_JOINTS[j]} {'xyz'[c]} = {joints[k, j, c]:.6g} m is no position "
+                         f"a Kinect reports (beyond +-{MAX_COORDINATE_M:g} m)", source=source,
+                         line=int(lines[k]))
 
 
 def _absent(values: np.ndarray) -> bool:
-    return float(np.abs(values).sum()) <= 1e-10
+    with np.errstate(over="ignore"):  # a huge value is present (and refused later)
+        return float(np.abs(values).sum()) <= 1e-10
 
 
 def parse_msrc12(text: str, source) -> KinectSkeletons:
@@ -135,7 +149,8 @@ def parse_action3d(text: str, source) -> KinectSkeletons:
     frames = np.array(values).reshape(-1, N_JOINTS, 4)[:, :, :3]
     joints = frames[:, SDK_FROM_ACTION3D]
     lines = np.array([rows[k * N_JOINTS][0] for k in range(len(frames))])
-    absent = np.abs(joints).sum(axis=(1, 2)) <= 1e-10
+    with np.errstate(over="ignore"):
+        absent = np.abs(joints).sum(axis=(1, 2)) <= 1e-10
     joints[absent] = np.nan
     out = KinectSkeletons(str(source), "msr-action3d", joints, None, lines)
     _check_depth(out.joints, out.lines, source)
