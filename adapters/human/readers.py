@@ -11,14 +11,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .text import read_text
+from .text import cr_lines_to_lf, read_text
+
+BOM = b"\xef\xbb\xbf"  # UTF-8 byte-order mark
 
 
 def _head_lines(head: bytes, count: int = 25) -> list:
     """Up to ``count`` complete non-blank lines of ``head``, split into tokens."""
     if b"\x00" in head:
         return []
-    lines = head.decode("latin-1").split("\n")
+    if head.startswith(BOM):
+        head = head[len(BOM):]
+    lines = cr_lines_to_lf(head.decode("latin-1")).split("\n")
     if len(head) >= 4096 and len(lines) > 1:
         lines = lines[:-1]  # the last line may be cut
     return [line.split() for line in lines if line.strip()][:count]

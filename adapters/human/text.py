@@ -12,8 +12,9 @@ _SEPARATORS = str.maketrans({",": " ", "(": " ", ")": " "})
 def read_text(path) -> str:
     """The file's text; empty, binary or undecodable files raise InputError.
 
-    Accepts ASCII/UTF-8 with CRLF or LF line ends (lines are split on LF
-    and trailing CR counts as white space).
+    Accepts ASCII/UTF-8, with or without a byte-order mark, with CRLF or LF
+    line ends (lines are split on LF and trailing CR counts as white space)
+    or CR alone (old Mac files: each CR becomes LF).
     """
     path = Path(path)
     data = path.read_bytes()
@@ -29,10 +30,16 @@ def decode_text(data: bytes, source) -> str:
         raise InputError("binary file (NUL byte), not a text recording", source=source,
                          line=data.count(b"\n", 0, nul) + 1)
     try:
-        return data.decode("utf-8")
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise InputError(f"not a text file (byte 0x{data[exc.start]:02x} is not UTF-8)",
                          source=source, line=data.count(b"\n", 0, exc.start) + 1) from None
+    return cr_lines_to_lf(text)
+
+
+def cr_lines_to_lf(text: str) -> str:
+    """``text`` with CR line ends made LF when it has no LF at all (else unchanged)."""
+    return text.replace("\r", "\n") if "\n" not in text else text
 
 
 def tokenized_lines(text: str) -> list:
