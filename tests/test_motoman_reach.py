@@ -7,7 +7,7 @@ from stx.adapters.motoman import MotomanHP3JC
 from stx.adapters.motoman.closed_form import HP3JCGeometry
 from stx.adapters.motoman.ik import solve_path
 from stx.adapters.motoman.orientation import tool_down_rotation
-from stx.adapters.motoman.reach import fit_workspace, reach_report
+from stx.adapters.motoman.reach import ReachReport, fit_workspace, reach_report
 from stx.adapters.motoman.workspace import signed_distance
 from stx.core import CartesianPath, Sim3, UnreachableError
 from stx.core.sim3 import rotation_about
@@ -157,3 +157,17 @@ def test_fit_workspace_asks_the_ik_where_the_field_cannot_see_the_wrist_limits()
     expected = fit.scale_factor * (high.positions - fit.centroid) + fit.centroid + fit.shift
     np.testing.assert_allclose(moved.positions, expected, atol=1e-12)
     assert "beyond" in fit.message()
+
+
+def test_with_the_orientation_free_the_report_does_not_suggest_freeing_it():
+    """CMU 07_05 free: 2 points inside the workspace that no tool orientation within the
+    limits serves. The message says so, and suggests --orientation free only where a
+    policy holds the orientation."""
+    free = ReachReport(517, 26, 0.0125, 427, "free", beyond_limits=2, blocking=(("u", 2),))
+    held = ReachReport(517, 26, 0.0125, 427, "source", beyond_limits=2, blocking=(("u", 2),))
+    assert "--orientation free" not in free.message()
+    assert "no tool orientation there that keeps the joints within their limits ('u' at 2 " \
+           "of them)" in free.message()
+    assert "the source tool orientation there needs a joint beyond its limits" in held.message()
+    assert held.message().endswith("--orientation free leaves the orientation open")
+    assert free.message().startswith("24 of 517 points are out of the arm's reach")

@@ -72,10 +72,15 @@ class ReachReport(Reach):
         if self.beyond_limits:
             which = ", ".join(f"{name!r} at {count}" + (" of them" if k == 0 else "")
                               for k, (name, count) in enumerate(self.blocking))
-            parts.append(f"{self.beyond_limits} of {self.frames} points are inside the workspace "
-                         f"but the {self.orientation} tool orientation there needs a joint "
-                         f"beyond its limits{f' ({which})' if which else ''}; "
-                         "--orientation free leaves the orientation open")
+            if self.orientation == "free":  # no orientation to give up: the limits bind
+                parts.append(f"{self.beyond_limits} of {self.frames} points are inside the "
+                             f"workspace but the IK finds no tool orientation there that keeps "
+                             f"the joints within their limits{f' ({which})' if which else ''}")
+            else:
+                parts.append(f"{self.beyond_limits} of {self.frames} points are inside the "
+                             f"workspace but the {self.orientation} tool orientation there "
+                             f"needs a joint beyond its limits{f' ({which})' if which else ''}; "
+                             "--orientation free leaves the orientation open")
         return "; ".join(parts) or f"all {self.frames} points are reachable"
 
     def to_dict(self) -> dict:
