@@ -116,6 +116,8 @@ def _line(text, prefix, nth=0):
     (("rhumerus -28.1507", "rhumerus 1e308"), "rhumerus 1e308", r"beyond \+-1e\+06"),
     (("rradius 99.2521", "rradius -2e6"), "rradius -2e6", r"beyond \+-1e\+06"),
     (("rfingers 7.12502", "rnose 7.12502"), "rnose", "'rnose' is not a moving bone"),
+    (("\n2\r\n", "\n2.5\r\n"), "2.5", "'2.5' is neither a frame number"),
+    (("\n2\r\n", "\ntwo\r\n"), "two", "'two' is neither a frame number"),
 ])
 def test_bad_lines_are_named(small, asf13, change, at, reason):
     bad = small.replace(*change, 1)

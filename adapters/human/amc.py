@@ -235,6 +235,10 @@ def _parse_general(lines, start, dofs, fully, skeleton, source):
             if frame_index < 0:
                 raise InputError(f"expected a frame number, got {head!r}", source=source,
                                  line=lineno)
+            if len(parts) == 1:  # a lone word: a mistyped frame number as likely as a bone
+                raise InputError(f"{head!r} is neither a frame number (an integer) nor a "
+                                 f"moving bone of the skeleton {Path(skeleton.source).name}",
+                                 source=source, line=lineno)
             raise InputError(f"bone {head!r} is not a moving bone of the skeleton "
                              f"{Path(skeleton.source).name}", source=source, line=lineno)
         if frame_index < 0:
