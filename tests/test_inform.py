@@ -195,3 +195,40 @@ def test_implied_timing_matches_the_trajectory(tmp_path):
     lag = t[keep] - back.t
     assert lag.min() >= -1e-9
     assert lag.max() <= 0.01 * np.diff(t[keep]).max()
+
+
+def test_a_split_job_is_written_all_or_nothing(tmp_path):
+    (tmp_path / "SPLIT_2.JBI").mkdir()          # a part that cannot be written
+    with pytest.raises(IsADirectoryError) as err:
+        write_jobs(ROBOT, seven_points(), tmp_path / "SPLIT.JBI", date=DATE, max_points=3)
+    assert err.value.filename == str(tmp_path / "SPLIT_2.JBI")     # the job, not a temporary
+    assert [p.name for p in tmp_path.iterdir()] == ["SPLIT_2.JBI"]  # no main job, no parts
+
+
+def test_a_failed_rewrite_leaves_the_old_split_job_as_it_was(tmp_path, monkeypatch):
+    written = write_jobs(ROBOT, seven_points(), tmp_path / "SPLIT.JBI", date=DATE, max_points=3)
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    replace = os.replace
+
+    def full_disk_at_the_main_job(src, dst):
+        if Path(dst) == written[0]:
+            raise OSError(28, "No space left on device", src)
+        replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", full_disk_at_the_main_job)
+    with pytest.raises(OSError, match="No space") as err:
+        write_jobs(ROBOT, pause(), tmp_path / "SPLIT.JBI", date=datetime(2025, 2, 2),
+                   max_points=2)
+    assert err.value.filename == str(written[0])
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+
+
+def test_a_long_pause_becomes_timers_the_reader_accepts(tmp_path):
+    long_pause = traj([0, 1, 1501, 1502], [[0] * 6, [20, 10, 0, 0, 0, 0], [20, 10, 0, 0, 0, 0],
+                                            [0, 10, 10, 0, -10, 30]])
+    written = write_jobs(ROBOT, long_pause, tmp_path / "WAIT.JBI", date=DATE)
+    timers = [float(line[len("TIMER T="):]) for line in written[0].read_text().splitlines()
+              if line.startswith("TIMER")]
+    assert len(timers) == 3 and max(timers) <= 655.35
+    back = read_program(written[0], ROBOT).trajectory
+    assert 1501.99 <= back.duration <= 1502

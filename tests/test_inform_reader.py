@@ -177,14 +177,19 @@ def test_stx_verify_reports_margins_and_speed_violations(tmp_path):
     assert 0.25 - 1e-9 <= data["margins"]["l"]["velocity_fraction"] < 1     # VJ=25 on L
     assert data["margins"]["s"]["position"] == pytest.approx(np.radians(165 - 22755 / 1137.77))
     np.testing.assert_allclose(data["tool_path"]["start"], [0.405, 0, 0.447], atol=1e-9)
-    # a hand-edited job asking 150 % of the axis speed, and L beyond its limit
-    fast = EXAMPLE.replace("VJ=25.00", "VJ=150.00").replace("-25467", "-127336")
+    # a hand-edited job with L beyond its limit and a MOVL far too fast for the joints
+    fast = EXAMPLE.replace("V=50.0", "V=9000.0").replace("-25467", "-127336")
     (tmp_path / "edited").mkdir()
     result = verify(write(tmp_path / "edited", "XFER01.JBI", fast), "--to", "motoman", "--json")
     assert result.exit_code == 1
     data = json.loads(result.stdout)
     kinds = {(v["kind"], v["joint"]) for v in data["violations"]}
-    assert ("velocity", "l") in kinds and ("position", "l") in kinds
+    assert ("position", "l") in kinds and "velocity" in {kind for kind, _ in kinds}
+    # VJ above 100 % is not a job the NX100 runs: a reader error naming the line
+    edited = write(tmp_path / "edited", "XFER01.JBI", EXAMPLE.replace("VJ=25.00", "VJ=150.00"))
+    result = verify(edited, "--to", "motoman")
+    assert result.exit_code == 2
+    assert result.stderr.strip() == f"Error: {edited}:19: VJ=150.00 is not in 0.01..100"
 
 
 def test_stx_verify_bad_job_is_one_line_exit_2(tmp_path):

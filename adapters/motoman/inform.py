@@ -37,13 +37,16 @@ previous point, so the rounding never accumulates: the job's implied time
 of every point is at most the trajectory's and within one segment's
 rounding of it. A segment that would need more than 100 % at its nominal
 duration is a LimitError and nothing is written. When VJ = 0.01 is still
-too fast (a pause), a ``TIMER T=..`` after the move makes up the time.
+too fast (a pause), a ``TIMER T=..`` after the move makes up the time
+(several, when the pause is longer than MAX_TIMER seconds).
 
 Splitting. More than ``max_points`` positions are split into part jobs
 ``<BASE>_<k>`` (zero-padded, the base shortened to keep 8 characters) and a
 main job ``<NAME>`` that CALLs them in order. Each part starts with the last
 point of the previous one, moved to with PL=0, so that the call boundary is
-a defined stop.
+a defined stop. The main job and its parts are written all-or-nothing
+(:func:`stx.core.atomic.write_files_atomic`): on a failure no new file is
+left behind and files of the same names that existed before are restored.
 """
 
 from __future__ import annotations
@@ -56,7 +59,7 @@ from pathlib import Path
 
 import numpy as np
 
-from stx.core.atomic import write_text_atomic
+from stx.core.atomic import write_files_atomic
 from stx.core.cell import check_program
 from stx.core.errors import InputError, LimitError
 
@@ -65,6 +68,7 @@ MAX_POINTS = 999
 APPROACH_VJ = 10.0        # first move, from wherever the robot stands: slow
 DEFAULT_PL = 3            # blending between interior points
 DEFAULT_TOLERANCE = np.radians(0.05)
+MAX_TIMER = 655.35        # the longest TIMER T= the reader accepts (see inform_reader)
 
 
 def check_job_name(name: str) -> str:
@@ -192,14 +196,23 @@ def _inst_header(date: datetime, comment: str | None) -> list:
     return lines + ["///ATTR SC,RW", "///GROUP1 RB1", "NOP"]
 
 
+def _timers(seconds: float) -> list:
+    """``TIMER`` lines for a pause of ``seconds`` (2 decimals), none longer than MAX_TIMER."""
+    hundredths, lines = round(seconds * 100), []
+    while hundredths > 0:
+        chunk = min(hundredths, round(MAX_TIMER * 100))
+        lines.append(f"TIMER T={chunk / 100:.2f}")
+        hundredths -= chunk
+    return lines
+
+
 def format_job(name: str, pulses, moves, date: datetime, comment: str | None = None) -> str:
     """The text of one job: CRLF line endings, final CRLF."""
     lines = _header(name, pulses) + _inst_header(date, comment)
     for mv in moves:
         pl = "" if mv.pl is None else f" PL={mv.pl}"
         lines.append(f"MOVJ C{mv.point:05d} VJ={mv.vj:.2f}{pl}")
-        if mv.timer:
-            lines.append(f"TIMER T={mv.timer:.2f}")
+        lines += _timers(mv.timer)
     lines.append("END")
     return "\r\n".join(lines) + "\r\n"
 
@@ -284,5 +297,6 @@ def write_jobs(platform, trajectory, destination, name: str | None = None, *,
         texts[part] = format_job(part, pulses[start:end + 1], moves, date, comment)
     if len(ranges) > 1:
         texts = {name: format_main(name, names, date, comment), **texts}
-    written = [write_text_atomic(folder / f"{job}.JBI", text, newline="") for job, text in texts.items()]
-    return written
+    # All files or none: the parts are renamed into place first, the main job that calls them last.
+    files = {folder / f"{job}.JBI": text for job, text in reversed(texts.items())}
+    return write_files_atomic(files, newline="")[::-1]
