@@ -1,6 +1,7 @@
 """INFORM reader, `stx verify` of jobs, and jobs as a source (issue 6, requirement 6)."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -190,6 +191,25 @@ def test_stx_verify_reports_margins_and_speed_violations(tmp_path):
     result = verify(edited, "--to", "motoman")
     assert result.exit_code == 2
     assert result.stderr.strip() == f"Error: {edited}:19: VJ=150.00 is not in 0.01..100"
+
+
+def test_a_violation_names_the_part_job_and_line_it_comes_from(tmp_path):
+    """In a split job the sample numbers run over all parts; each violation also says
+    which file and line made that sample (the MOVJ to the bad point)."""
+    import shutil
+
+    golden = Path(__file__).parent / "data" / "inform"
+    for name in ("SPLIT", "SPLIT_1", "SPLIT_2", "SPLIT_3"):
+        shutil.copy(golden / f"{name}.JBI", tmp_path / f"{name}.JBI")
+    part = tmp_path / "SPLIT_2.JBI"
+    part.write_bytes(part.read_bytes().replace(b"C00001=17067,", b"C00001=999999,"))
+    result = verify(tmp_path / "SPLIT.JBI", "--to", "motoman", "--json")
+    assert result.exit_code == 1
+    (violation,) = json.loads(result.stdout)["violations"][:1]
+    assert (violation["kind"], violation["joint"]) == ("position", "s")
+    assert violation["where"] == "SPLIT_2.JBI:17"           # MOVJ C00001 VJ=9.53 PL=3
+    text = verify(tmp_path / "SPLIT.JBI", "--to", "motoman")
+    assert f"sample {violation['sample']} (SPLIT_2.JBI:17) joint s position" in text.stderr
 
 
 def test_stx_verify_bad_job_is_one_line_exit_2(tmp_path):

@@ -80,6 +80,12 @@ class MotomanController:
         """The joint trajectory an INFORM job implies (positions from pulses, times from VJ)."""
         return read_program(file, self.platform).trajectory
 
+    def read_located(self, file):
+        """``(trajectory, where)``: :meth:`read`'s trajectory and, for each sample, the job
+        file and line of the instruction that made it (``"BOX_4.JBI:1017"``), for reports."""
+        program = read_program(file, self.platform)
+        return program.trajectory, [f"{job}.JBI:{line}" for job, line in program.sources]
+
 
 class InformReader:
     """INFORM jobs (``.JBI``) as a source: the HP3JC's joint motion and tool path."""

@@ -27,8 +27,16 @@ def command(program, platform, as_json, cell, plot, params):
     from stx.core.verification import verify_trajectory
 
     plat = make_platform(platform, params)
-    trajectory = registry().controller(plat).read(program)
+    controller = registry().controller(plat)
+    where = None
+    if hasattr(controller, "read_located"):  # the file and line of each sample
+        trajectory, where = controller.read_located(program)
+    else:
+        trajectory = controller.read(program)
     report = verify_trajectory(plat, trajectory, cell=cell)
+    if where is not None:
+        for v in report.violations:
+            v["where"] = where[v["sample"]]
     data = report.to_dict()
     if plot:
         from stx.core.verification_plot import plot_verification
@@ -52,11 +60,13 @@ def command(program, platform, as_json, cell, plot, params):
                           f"{1000 * report.cell.worst_distance:.1f} mm outside"))
         for v in report.violations[:10]:
             if v["kind"] == "cell":
-                click.echo(f"  violation: position {v['sample']} or the move after it: "
+                at = f" ({v['where']})" if "where" in v else ""
+                click.echo(f"  violation: position {v['sample']}{at} or the move after it: "
                            f"{point_name(v['joint'])} "
                            f"{1000 * v['value']:.1f} mm outside the cell", err=True)
                 continue
-            click.echo(f"  violation: sample {v['sample']} joint {v['joint']} {v['kind']} "
+            at = f" ({v['where']})" if "where" in v else ""
+            click.echo(f"  violation: sample {v['sample']}{at} joint {v['joint']} {v['kind']} "
                        f"{v['value']:.6g} beyond {v['limit']:.6g}", err=True)
     if not report.ok:
         raise click.exceptions.Exit(1)
