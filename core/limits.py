@@ -1,4 +1,16 @@
-"""Per-joint limits: position, velocity, acceleration and jerk (SI: rad, s)."""
+"""Per-joint limits: position, velocity, acceleration and jerk (SI: rad, s).
+
+:data:`PLAUSIBLE` is the range stx accepts for a velocity, acceleration or
+jerk limit a user gives in a ``--limits`` file (``--speed-scale`` has its own
+range, :data:`MIN_SPEED_SCALE`). The floors, 0.01 rad/s, rad/s^2 and rad/s^3, are
+slower than any robot joint is limited to, and keep retiming tractable: the
+retimer checks the motion at 1 kHz, and at the floors 22 waypoints of an
+ordinary arm motion already last 6 minutes (a velocity of 1e-300 rad/s made
+it try to allocate terabytes). The ceilings, 100 rad/s (955 rpm at the
+joint), 10^4 rad/s^2 and 10^6 rad/s^3, are beyond the fastest robot or human
+joints (stx's human arm model goes to 20 rad/s, 400 rad/s^2, 2e4 rad/s^3)
+and keep the squares and cubes the retimer forms far from overflowing.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +20,29 @@ import numpy as np
 
 from .errors import LimitError, ValidationError
 from .validation import check_finite_array
+
+#: (lowest, highest) limit stx accepts from a user, per quantity, SI units
+PLAUSIBLE = {"velocity": (1e-2, 1e2), "acceleration": (1e-2, 1e4), "jerk": (1e-2, 1e6)}
+UNITS = {"velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3"}
+
+
+#: The slowest ``speed_scale`` (:meth:`JointLimits.scaled`): the same motion 100 times
+#: as long. Slower still, a demonstration's retiming would run for hours and its samples
+#: take gigabytes (a scale of 1e-300 tried to allocate terabytes). The command line's
+#: ``--speed-scale`` options take the same range.
+MIN_SPEED_SCALE = 0.01
+
+
+def plausible_range(quantity: str) -> str:
+    """``PLAUSIBLE[quantity]`` in words, e.g. "[0.01, 100] rad/s"."""
+    low, high = PLAUSIBLE[quantity]
+    return f"[{low:g}, {high:g}] {UNITS[quantity]}"
+
+
+def is_plausible(quantity: str, value: float) -> bool:
+    """Whether ``value`` lies within ``PLAUSIBLE[quantity]``."""
+    low, high = PLAUSIBLE[quantity]
+    return low <= value <= high
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,14 +94,16 @@ class JointLimits:
         return len(self.joint_names)
 
     def scaled(self, speed_scale: float) -> "JointLimits":
-        """Velocity, acceleration and jerk scaled by ``speed_scale`` in (0, 1].
+        """Velocity, acceleration and jerk scaled by ``speed_scale`` in [MIN_SPEED_SCALE, 1].
 
         Velocity scales by f, acceleration by f^2 and jerk by f^3, which is
         what slowing the same motion down in time by 1/f does.
         """
         f = float(speed_scale)
-        if not 0 < f <= 1:
-            raise ValidationError(f"speed scale must be in (0, 1], got {speed_scale!r}")
+        if not MIN_SPEED_SCALE <= f <= 1:
+            raise ValidationError(f"speed scale must be in [{MIN_SPEED_SCALE:g}, 1] (at "
+                                  f"{MIN_SPEED_SCALE:g} the motion takes "
+                                  f"{1 / MIN_SPEED_SCALE:g} times as long), got {speed_scale!r}")
         return JointLimits(self.joint_names, self.lower, self.upper,
                            self.velocity * f, self.acceleration * f ** 2, self.jerk * f ** 3)
 

@@ -154,7 +154,7 @@ def test_bad_playback_files_name_the_file_and_line(tmp_path, controller, text, l
 
 
 @pytest.mark.parametrize("doc, message", [
-    ("{not json", "not JSON"),
+    ("{not json", "not valid JSON"),
     ('{"joint_names": ["a"], "points": []}', "are not Baxter's right arm"),
     (json.dumps({"joint_names": [f"right_{j}" for j in BaxterRightArm.joint_names], "points": [
         {"positions": [0.0] * 7, "time_from_start": {"secs": 1, "nsecs": 0}},

@@ -15,21 +15,30 @@ Nothing here is Baxter-specific: any platform and trajectory work. Defaults
   ``counts_per_radian = 2**20 / (2 pi)`` = 166886.05;
 * rate = the platform's ``controller_rate`` (100 Hz for Baxter).
 
+The rate is bounded by what the bus carries: classic CAN runs at most
+1 Mbit/s, and a cycle is ``dof`` RPDOs of 4 data bytes plus a SYNC of none.
+With an 11-bit identifier a frame of n data bytes takes 47 + 8 n bits
+(intermission included) plus at worst (34 + 8 n - 1) // 4 stuff bits: 95
+bits per RPDO and 55 for the SYNC, so Baxter's 7 joints need 720 bits a
+cycle and a 1 Mbit/s bus carries at most 1388 cycles per second
+(:func:`max_rate_hz`; a real bus wants headroom for other traffic). A plan
+holds at most :data:`MAX_CYCLES` cycles (a day at 100 Hz), so that one
+long trajectory at a high rate cannot exhaust the memory.
+
 Units: trajectories in radians and seconds; counts are integers.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import struct
 import time
-from dataclasses import dataclass, replace
-from pathlib import Path
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from stx.core.errors import InputError, LimitError, StxError
+from stx.core.jsonfile import describe, kind, read_json
 from stx.core.trajectory import JointTrajectory
 
 from .playback import check_writable
@@ -38,6 +47,20 @@ SYNC_ID = 0x080
 RPDO_BASE = 0x200
 DEFAULT_COUNTS_PER_RADIAN = 2 ** 20 / (2 * math.pi)
 INT32 = (-2 ** 31, 2 ** 31 - 1)
+BUS_BITRATE = 1_000_000  # bit/s, classic CAN's highest
+MAX_CYCLES = 86400 * 100  # a day at 100 Hz
+
+
+def frame_bits(data_bytes: int) -> int:
+    """Worst-case bits of a classic CAN frame with an 11-bit identifier and
+    ``data_bytes`` data bytes: 47 + 8 n bits with the 3-bit intermission,
+    plus the stuff bits of its 34 + 8 n stuffed bits at worst."""
+    return 47 + 8 * data_bytes + (34 + 8 * data_bytes - 1) // 4
+
+
+def max_rate_hz(dof: int) -> float:
+    """Cycles per second that fill a 1 Mbit/s bus with ``dof`` RPDOs and a SYNC each."""
+    return BUS_BITRATE / (dof * frame_bits(4) + frame_bits(0))
 
 
 @dataclass(frozen=True)
@@ -48,8 +71,9 @@ class CanConfig:
     node_ids : tuple of int (1..127), one per joint
     counts_per_radian : tuple of float (> 0), one per joint; a negative
         value is not allowed: flip a joint's direction on the drive
-    rate_hz : cycles per second
+    rate_hz : cycles per second, at most :func:`max_rate_hz` for the joints
     sync_id, rpdo_base : COB-IDs of the SYNC frame and of RPDO1 (plus node id)
+    source : the JSON file the config was loaded from, if any (for messages)
     """
 
     joint_names: tuple
@@ -58,6 +82,7 @@ class CanConfig:
     rate_hz: float
     sync_id: int = SYNC_ID
     rpdo_base: int = RPDO_BASE
+    source: str | None = field(default=None, compare=False)
 
     def __post_init__(self):
         n = len(self.joint_names)
@@ -65,18 +90,26 @@ class CanConfig:
             raise InputError(f"CAN config needs one node id and one counts_per_radian per joint ({n})")
         for joint, node in zip(self.joint_names, self.node_ids):
             if isinstance(node, bool) or not isinstance(node, int) or not 1 <= node <= 127:
-                raise InputError(f"joint {joint!r}: CANopen node id must be an integer 1..127, got {node!r}")
+                raise InputError(f"joint {joint!r}: CANopen node id must be an integer 1..127, "
+                                 f"got {describe(node)}")
         if len(set(self.node_ids)) != n:
             raise InputError(f"CAN node ids must be distinct, got {list(self.node_ids)}")
         for joint, cpr in zip(self.joint_names, self.counts_per_radian):
-            if not isinstance(cpr, (int, float)) or isinstance(cpr, bool) or not math.isfinite(cpr) or cpr <= 0:
-                raise InputError(f"joint {joint!r}: counts_per_radian must be a positive number, got {cpr!r}")
-        if not isinstance(self.rate_hz, (int, float)) or not math.isfinite(self.rate_hz) or self.rate_hz <= 0:
-            raise InputError(f"CAN rate must be a positive number of Hz, got {self.rate_hz!r}")
+            if not _positive(cpr):
+                raise InputError(f"joint {joint!r}: counts_per_radian must be a positive number, "
+                                 f"got {describe(cpr)}")
+        if not _positive(self.rate_hz):
+            raise InputError(f"CAN rate must be a positive number of Hz, "
+                             f"got {describe(self.rate_hz)}")
+        top = math.floor(max_rate_hz(n))
+        if self.rate_hz > top:
+            raise InputError(f"CAN rate {self.rate_hz:g} Hz is more than a 1 Mbit/s bus carries: "
+                             f"{n} RPDOs and a SYNC take up to {n * frame_bits(4) + frame_bits(0)} "
+                             f"bits a cycle, at most {top} cycles per second")
         ids = [self.rpdo_base + k for k in self.node_ids]
         for name, cob in (("sync_id", self.sync_id), ("rpdo_base", self.rpdo_base)):
             if isinstance(cob, bool) or not isinstance(cob, int) or not 0 < cob <= 0x7FF:
-                raise InputError(f"{name} must be an 11-bit COB-ID, got {cob!r}")
+                raise InputError(f"{name} must be an 11-bit COB-ID, got {describe(cob)}")
         if max(ids) > 0x7FF or self.sync_id in ids:
             raise InputError("RPDO COB-IDs leave the 11-bit range or collide with the SYNC COB-ID")
 
@@ -96,17 +129,15 @@ class CanConfig:
         object of such objects keyed by robot name (``{"baxter": {...}}``),
         of which the platform's is used.
         """
-        config = cls.defaults(platform)
-        try:
-            data = json.loads(Path(path).read_text(encoding="utf-8"))
-        except json.JSONDecodeError as exc:
-            raise InputError(f"not JSON: {exc.msg}", source=path, line=exc.lineno) from None
-        except UnicodeDecodeError:
-            raise InputError("not a text file", source=path) from None
-        if isinstance(data, dict) and platform.name in data and isinstance(data[platform.name], dict):
+        config = replace(cls.defaults(platform), source=str(path))
+        data = read_json(path)
+        if isinstance(data, dict) and platform.name in data:
             data = data[platform.name]
+            if not isinstance(data, dict):
+                raise InputError(f"the value for {platform.name!r} must be an object of CAN "
+                                 f"settings, got {kind(data)}", source=path)
         if not isinstance(data, dict):
-            raise InputError("a CAN config is a JSON object", source=path)
+            raise InputError(f"a CAN config is a JSON object, got {kind(data)}", source=path)
         known = {"node_ids", "counts_per_radian", "rate_hz", "sync_id", "rpdo_base"}
         unknown = sorted(set(data) - known)
         if unknown:
@@ -128,6 +159,16 @@ class CanConfig:
         return {"rate_hz": self.rate_hz, "sync_id": self.sync_id, "rpdo_base": self.rpdo_base,
                 "joints": {j: {"node_id": n, "counts_per_radian": c} for j, n, c in
                            zip(self.joint_names, self.node_ids, self.counts_per_radian)}}
+
+
+def _positive(value) -> bool:
+    """Whether ``value`` is a (non-boolean) number, finite as a float, and > 0."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(value) and value > 0
+    except OverflowError:  # an int too large for a float
+        return False
 
 
 def _per_joint(value, key, config, source) -> tuple:
@@ -154,12 +195,17 @@ class StreamPlan:
     config: CanConfig
 
 
+def cycle_count(duration: float, rate_hz: float) -> int:
+    """Cycles on the period grid within ``duration`` s (without a last partial one)."""
+    return math.floor(duration * rate_hz + 1e-9) + 1
+
+
 def setpoints(trajectory: JointTrajectory, rate_hz: float) -> JointTrajectory:
     """``trajectory`` sampled every 1/rate_hz s from its start (linear
     interpolation), plus its last sample when that falls between cycles."""
     period = 1.0 / rate_hz
     span = trajectory.duration
-    k = np.arange(int(math.floor(span / period + 1e-9)) + 1)
+    k = np.arange(cycle_count(span, rate_hz))
     t = k * period
     if span - t[-1] > 1e-9 * max(1.0, span):
         t = np.append(t, span)
@@ -169,19 +215,34 @@ def setpoints(trajectory: JointTrajectory, rate_hz: float) -> JointTrajectory:
     return JointTrajectory(t, q, trajectory.joint_names)
 
 
-def plan_stream(trajectory: JointTrajectory, platform, config: CanConfig) -> StreamPlan:
+def plan_stream(trajectory: JointTrajectory, platform, config: CanConfig,
+                source=None) -> StreamPlan:
     """Check and encode: LimitError when the trajectory (or its setpoints at the
     stream's rate) breaks the platform's position or velocity limits, or a
-    position does not fit an int32 count."""
+    position does not fit an int32 count (naming the config file, the joint
+    and the cycle); InputError, naming ``source`` (the trajectory's file), when
+    the stream would be more than :data:`MAX_CYCLES` cycles."""
     if tuple(trajectory.joint_names) != tuple(config.joint_names):
         raise InputError(f"trajectory joints {list(trajectory.joint_names)} are not the CAN "
                          f"config's {list(config.joint_names)}")
+    cycles = cycle_count(trajectory.duration, config.rate_hz)
+    if cycles > MAX_CYCLES:
+        raise InputError(f"{trajectory.duration:.6g} s at {config.rate_hz:g} Hz is {cycles} "
+                         f"cycles; a stream holds at most {MAX_CYCLES} (a day at 100 Hz): lower "
+                         "the rate or split the motion", source=source)
     check_writable(trajectory, platform, "to stream the trajectory")
     points = setpoints(trajectory, config.rate_hz)
     check_writable(points, platform, f"to stream the trajectory at {config.rate_hz:g} Hz")
-    raw = np.rint(points.positions * np.asarray(config.counts_per_radian))
-    if (raw < INT32[0]).any() or (raw > INT32[1]).any():
-        raise LimitError("a target position does not fit the drives' int32 encoder counts")
+    cpr = np.asarray(config.counts_per_radian)
+    raw = np.rint(points.positions * cpr)
+    outside = (raw < INT32[0]) | (raw > INT32[1])
+    if outside.any():
+        k, j = (int(v) for v in np.argwhere(outside)[0])
+        where = f"{config.source}: " if config.source else ""
+        raise LimitError(f"{where}joint {config.joint_names[j]!r}: the target "
+                         f"{points.positions[k, j]:.6g} rad at t = {points.t[k]:.3f} s (cycle {k}) "
+                         f"is {raw[k, j]:.6g} counts at counts_per_radian {cpr[j]:g}, beyond the "
+                         f"drives' int32 range [{INT32[0]}, {INT32[1]}]")
     return StreamPlan(points.t, raw.astype(np.int64), config)
 
 

@@ -12,6 +12,16 @@ Python's shortest round-trip repr); grippers in percent, 0 closed to 100
 open. stx moves the right arm; the left arm holds one pose (by default
 ``move_to_neutral``'s) and both grippers hold one value (by default 100.0,
 open, which is also what the playback script needs when there is no gripper).
+
+Bounds the reader (and the writer) hold a file to: at least 2 samples; time
+finite, from 0 s, increasing, and at most :data:`MAX_TIME` (one day; the
+recorder would write 8.6 million rows for it, so a later time is a broken
+cell, not a recording). The playback script sends the left-arm columns to
+the real left arm, so they must keep within the left arm's limits, which are
+the right arm's (the URDF gives both arms the same ranges in joint
+coordinates, shared/reference/baxter.md section 1; the 45 degree mount
+mirrors the arms' frames, not their joint ranges): positions, and the speed
+between consecutive rows, with ``stx verify``'s relative tolerance.
 """
 
 from __future__ import annotations
@@ -24,16 +34,20 @@ import numpy as np
 
 from stx.core.atomic import write_text_atomic
 from stx.core.errors import InputError, LimitError
+from stx.core.jsonfile import describe
 from stx.core.trajectory import JointTrajectory
 from stx.core.verification import verify_trajectory
 
-from .platform import JOINT_NAMES, NEUTRAL
+from .platform import JOINT_NAMES, LOWER, NEUTRAL, UPPER, VELOCITY
 
 ARM_JOINTS = JOINT_NAMES
 COLUMNS = ("time",) + tuple(f"left_{j}" for j in ARM_JOINTS) + ("left_gripper",) \
     + tuple(f"right_{j}" for j in ARM_JOINTS) + ("right_gripper",)
 HEADER = ",".join(COLUMNS)
 TIME_DECIMALS = 6  # %f
+MAX_TIME = 86400.0  # s, one day: the latest time a playback file may hold
+MIN_SAMPLES = 2     # a trajectory is at least a start and an end
+REL_TOL = 1e-6      # of a joint's range or speed limit, as stx.core.verification's
 
 
 def right_arm_names(platform) -> tuple:
@@ -74,6 +88,16 @@ def check_writable(trajectory: JointTrajectory, platform, what: str) -> None:
                          f"{v['value']:.6g} {unit} beyond {v['limit']:.6g} {unit}")
 
 
+def check_extent(t, what: str) -> None:
+    """InputError unless time stamps ``t`` (s) are at least MIN_SAMPLES over at most
+    MAX_TIME: the bounds the readers hold ``what`` (a file about to be written) to."""
+    if len(t) < MIN_SAMPLES:
+        raise InputError(f"{what} needs at least {MIN_SAMPLES} samples, got {len(t)}")
+    if t[-1] - t[0] > MAX_TIME:
+        raise InputError(f"{what} lasts at most {MAX_TIME:g} s (one day), this trajectory "
+                         f"{t[-1] - t[0]:.6g} s")
+
+
 def _pose(values, name: str, platform) -> np.ndarray:
     q = np.asarray(values, dtype=float)
     if q.shape != (platform.dof,) or not np.isfinite(q).all():
@@ -101,6 +125,7 @@ def format_playback(trajectory: JointTrajectory, platform, left=NEUTRAL,
     InputError for samples closer than the 1 microsecond the time column resolves.
     """
     traj = arm_trajectory(trajectory, platform)
+    check_extent(traj.t, "a playback file")
     left_q = _pose(left, "left arm pose", platform)
     grips = (_gripper(left_gripper, "left gripper"), _gripper(right_gripper, "right gripper"))
     t = np.round(traj.t - traj.t[0], TIME_DECIMALS)
@@ -156,9 +181,63 @@ def looks_like_playback(first_line: str) -> bool:
     return "time" in cols and all(f"right_{j}" in cols for j in ARM_JOINTS)
 
 
+def _json_instead(path: Path, first_line: str) -> None:
+    """Raise the JSON reader's error when a file without the CSV header is JSON.
+
+    The controller hands a file to the JSON reader when it starts with ``{``;
+    a .json file holding another JSON value (an array, ``null``) comes here,
+    and deserves a JSON error rather than a list of missing CSV columns.
+    """
+    if path.suffix.lower() == ".json" or first_line.lstrip()[:1] in ("[", "{"):
+        from .ros_json import load_message  # ros_json imports this module
+
+        load_message(path)
+
+
+def _row_values(cells, names, index, path, number) -> list:
+    """The cells of ``index`` as finite floats, the time within [0, MAX_TIME] and the
+    left arm within its limits; InputError or LimitError naming the line."""
+    values = []
+    for k in index:
+        try:
+            values.append(float(cells[k]))
+        except ValueError:
+            raise InputError(f"{names[k]}: {describe(cells[k].strip())} is not a number",
+                             source=path, line=number) from None
+        if not math.isfinite(values[-1]):
+            raise InputError(f"{names[k]}: {values[-1]} is not a finite number",
+                             source=path, line=number)
+    if not 0.0 <= values[0] <= MAX_TIME:
+        raise InputError(f"time {values[0]:.6g} s is not within [0, {MAX_TIME:g}] s (a playback "
+                         "file runs from 0 s for at most a day)", source=path, line=number)
+    for j, (name, lo, hi) in enumerate(zip(ARM_JOINTS, LOWER, UPPER)):
+        q, slack = values[1 + j], REL_TOL * (hi - lo)
+        if not lo - slack <= q <= hi + slack:
+            raise LimitError(f"{path}:{number}: left_{name} {q:.6g} rad is outside the left "
+                             f"arm's limits [{lo:.6g}, {hi:.6g}] rad (the playback script "
+                             "sends the left arm too)")
+    return values
+
+
+def _check_left_speed(t, left, lines, path) -> None:
+    """LimitError naming the line where the left arm first moves faster than its limits."""
+    speed = np.abs(np.diff(left, axis=0)) / np.diff(t)[:, None]
+    over = speed > np.asarray(VELOCITY) * (1 + REL_TOL)
+    if over.any():
+        i, j = (int(v) for v in np.argwhere(over)[0])
+        raise LimitError(f"{path}:{lines[i + 1]}: left_{ARM_JOINTS[j]} moves at "
+                         f"{speed[i, j]:.6g} rad/s since the previous row, beyond the left arm's "
+                         f"{VELOCITY[j]:g} rad/s (the playback script sends the left arm too)")
+
+
 def parse_playback(path) -> PlaybackFile:
-    """Read a playback CSV. InputError (file and line) for a missing column,
-    a short row, a non-numeric or non-finite cell, or time that does not increase."""
+    """Read a playback CSV (the bounds are in the module's docstring).
+
+    InputError (file and line) for a missing column, a short row, a
+    non-numeric or non-finite cell, a time outside [0, MAX_TIME] or not
+    increasing, fewer than 2 rows; LimitError (file and line) for a left-arm
+    position or speed beyond the left arm's limits.
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8-sig")
@@ -170,6 +249,7 @@ def parse_playback(path) -> PlaybackFile:
     names = header_columns(lines[0])
     missing = [c for c in COLUMNS if c not in names]
     if missing:
+        _json_instead(path, lines[0])
         raise InputError(f"missing column{'s' if len(missing) > 1 else ''} "
                          f"{', '.join(missing)} (a Baxter playback file has 17: time, left_s0..left_w2, "
                          "left_gripper, right_s0..right_w2, right_gripper)",
@@ -178,7 +258,7 @@ def parse_playback(path) -> PlaybackFile:
     if dup:
         raise InputError(f"column {dup[0]!r} appears twice", source=path, line=1)
     index = [names.index(c) for c in COLUMNS]
-    rows, prev = [], -math.inf
+    rows, numbers, prev = [], [], -math.inf
     for number, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue
@@ -186,24 +266,20 @@ def parse_playback(path) -> PlaybackFile:
         if len(cells) != len(names):
             raise InputError(f"{len(cells)} values, expected {len(names)} (one per column)",
                              source=path, line=number)
-        values = []
-        for k in index:
-            try:
-                v = float(cells[k])
-            except ValueError:
-                raise InputError(f"{names[k]}: {cells[k].strip()!r} is not a number",
-                                 source=path, line=number) from None
-            if not math.isfinite(v):
-                raise InputError(f"{names[k]}: {v} is not a finite number", source=path, line=number)
-            values.append(v)
+        values = _row_values(cells, names, index, path, number)
         if values[0] <= prev:
             raise InputError(f"time {values[0]:.6f} s does not increase (previous row "
                              f"{prev:.6f} s)", source=path, line=number)
         prev = values[0]
         rows.append(values)
+        numbers.append(number)
     if not rows:
         raise InputError("no data rows after the header", source=path, line=2)
+    if len(rows) < MIN_SAMPLES:
+        raise InputError(f"a trajectory needs at least {MIN_SAMPLES} samples, this file has "
+                         f"{len(rows)} data row", source=path, line=numbers[0])
     data = np.array(rows)
+    _check_left_speed(data[:, 0], data[:, 1:1 + len(ARM_JOINTS)], numbers, path)
     return PlaybackFile(data[:, 0], {c: data[:, k] for k, c in enumerate(COLUMNS) if k},
                         str(path))
 

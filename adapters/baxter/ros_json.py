@@ -13,21 +13,25 @@ Units as in ROS: radians, rad/s, rad/s^2; ``time_from_start`` is seconds
 plus nanoseconds from the first point (0). Velocities and accelerations are
 the trajectory's own (a retimed trajectory has them); when it has none they
 are estimated by central differences (``numpy.gradient``).
+
+The reader holds a file to the playback CSV's bounds: at least 2 points,
+``time_from_start`` increasing and at most one day (``playback.MAX_TIME``).
 """
 
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np
 
 from stx.core.atomic import write_text_atomic
 from stx.core.errors import InputError
+from stx.core.jsonfile import describe, kind, read_json
 from stx.core.trajectory import JointTrajectory
 
-from .playback import arm_trajectory, check_writable, right_arm_names
+from .playback import (MAX_TIME, MIN_SAMPLES, arm_trajectory, check_extent, check_writable,
+                       right_arm_names)
 
 NANO = 1_000_000_000
 
@@ -41,6 +45,7 @@ def to_message(trajectory: JointTrajectory, platform, frame_id: str = "base") ->
     """The JointTrajectory message (a dict) for the right arm; LimitError beyond the limits."""
     traj = arm_trajectory(trajectory, platform)
     t = traj.t - traj.t[0]
+    check_extent(t, "a trajectory JSON")
     stamps = [_duration(v) for v in t]
     as_written = np.array([s["secs"] + s["nsecs"] / NANO for s in stamps])
     if (np.diff(as_written) <= 0).any():
@@ -73,9 +78,14 @@ def _numbers(values, what: str, count: int, source, frame: int) -> list:
         raise InputError(f"{what} must be a list of {count} numbers", source=source, frame=frame)
     out = []
     for v in values:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise InputError(f"{what} has {v!r}, not a finite number", source=source, frame=frame)
-        out.append(float(v))
+        try:
+            x = float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+        except OverflowError:  # an integer beyond float's range
+            x = None
+        if x is None or not np.isfinite(x):
+            raise InputError(f"{what} has {describe(v)}, not a finite number", source=source,
+                             frame=frame)
+        out.append(x)
     return out
 
 
@@ -84,15 +94,33 @@ def _seconds(stamp, source, frame: int) -> float:
         raise InputError("time_from_start must be {secs, nsecs}", source=source, frame=frame)
     secs, nsecs = stamp["secs"], stamp["nsecs"]
     if not all(isinstance(v, int) and not isinstance(v, bool) for v in (secs, nsecs)) \
-            or secs < 0 or not 0 <= nsecs < NANO:
-        raise InputError(f"time_from_start {stamp!r} is not whole secs >= 0 and nsecs in "
-                         f"[0, 1e9)", source=source, frame=frame)
-    return secs + nsecs / NANO
+            or not 0 <= secs <= MAX_TIME or not 0 <= nsecs < NANO:
+        raise InputError(f"time_from_start {{secs: {describe(secs)}, nsecs: {describe(nsecs)}}} "
+                         f"is not whole secs in [0, {MAX_TIME:g}] (a day) and nsecs in [0, 1e9)",
+                         source=source, frame=frame)
+    seconds = secs + nsecs / NANO
+    if seconds > MAX_TIME:
+        raise InputError(f"time_from_start {seconds:.9f} s is beyond {MAX_TIME:g} s (a day)",
+                         source=source, frame=frame)
+    return seconds
 
 
 def looks_like_ros_json(head: bytes) -> bool:
-    text = head.decode("utf-8", "replace").lstrip()
+    """True when a file's first bytes open a JSON object naming Baxter's right-arm joints."""
+    text = head.decode("utf-8", "replace").lstrip("\ufeff \t\r\n")
     return text.startswith("{") and '"joint_names"' in text and '"right_s0"' in text
+
+
+def load_message(path) -> dict:
+    """The JSON object in ``path``, with ``joint_names`` and ``points``; InputError naming
+    the file for anything else (see :func:`stx.core.jsonfile.read_json`)."""
+    msg = read_json(path)
+    if not isinstance(msg, dict):
+        raise InputError(f"expected a JSON object (ROS JointTrajectory) with joint_names and "
+                         f"points, got {kind(msg)}", source=path)
+    if "joint_names" not in msg or "points" not in msg:
+        raise InputError("not a JointTrajectory: needs joint_names and points", source=path)
+    return msg
 
 
 def read_ros_json(path, platform) -> JointTrajectory:
@@ -100,23 +128,16 @@ def read_ros_json(path, platform) -> JointTrajectory:
     dump in the same shape). Joints may come in any order; frames are points,
     numbered from 0 in errors."""
     path = Path(path)
-    try:
-        msg = json.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not a text file ({exc.reason})", source=path) from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"not JSON: {exc.msg}", source=path, line=exc.lineno) from None
-    if not isinstance(msg, dict) or "joint_names" not in msg or "points" not in msg:
-        raise InputError("not a JointTrajectory: needs joint_names and points", source=path)
+    msg = load_message(path)
     names = msg["joint_names"]
     want = right_arm_names(platform)
     if not isinstance(names, list) or sorted(map(str, names)) != sorted(want):
-        raise InputError(f"joint_names {names!r} are not Baxter's right arm {list(want)}",
-                         source=path)
+        raise InputError(f"joint_names {describe(names, 200)} are not Baxter's right arm "
+                         f"{list(want)}", source=path)
     order = [names.index(n) for n in want]
     points = msg["points"]
     if not isinstance(points, list) or not points:
-        raise InputError("points is empty", source=path)
+        raise InputError(f"points must be a non-empty list, got {describe(points)}", source=path)
     t, q, qd, qdd = [], [], [], []
     dof = len(want)
     for i, point in enumerate(points):
@@ -130,6 +151,10 @@ def read_ros_json(path, platform) -> JointTrajectory:
         for key, store in (("velocities", qd), ("accelerations", qdd)):
             values = point.get(key, [])
             store.append(None if values == [] else _numbers(values, key, dof, path, i))
+
+    if len(t) < MIN_SAMPLES:
+        raise InputError(f"a trajectory needs at least {MIN_SAMPLES} points, this file has "
+                         f"{len(t)}", source=path)
 
     def arr(rows):
         return None if any(r is None for r in rows) else np.array(rows)[:, order]

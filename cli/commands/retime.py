@@ -11,12 +11,14 @@ from ..common import echo_json, make_platform, param_option
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
               help="Trajectory CSV to write: t (s), then the joint angles (rad).")
 @click.option("--rate", type=float, default=None, metavar="HZ",
-              help="Samples per second [default: the robot's controller rate].")
+              help="Samples per second, at most 1000 (the rate the motion is checked at) "
+                   "[default: the robot's controller rate].")
 @click.option("--limits", "limits_file", type=click.Path(exists=True, dir_okay=False),
               help='JSON overriding limits per joint: {"joint": {"velocity": .., '
                    '"acceleration": .., "jerk": ..}}, any subset, SI units.')
 @click.option("--speed-scale", type=float, default=1.0, show_default=True, metavar="F",
-              help="Scale velocity by F, acceleration by F^2 and jerk by F^3 (0 < F <= 1).")
+              help="Scale velocity by F, acceleration by F^2 and jerk by F^3 (0.01 <= F <= 1: "
+                   "the motion up to 100 times as long).")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @param_option
 def command(path, robot, output, rate, limits_file, speed_scale, as_json, params):
@@ -29,7 +31,9 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, params
     import math
     import sys
 
+    from stx.core.limits import MIN_SPEED_SCALE
     from stx.core.retiming import retime
+    from stx.core.retiming.check import CHECK_RATE
     from stx.core.retiming.files import (read_limit_overrides, read_waypoints_csv,
                                          waypoint_lines, write_trajectory_csv)
     from stx.core.retiming.retimer import validate
@@ -37,10 +41,14 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, params
     plat = make_platform(robot, params)
     if rate is None:
         rate = float(type(plat).controller_rate)
-    if not (math.isfinite(rate) and rate > 0):
-        raise click.BadParameter(f"{rate!r} is not a positive number of Hz", param_hint="--rate")
-    if not (math.isfinite(speed_scale) and 0 < speed_scale <= 1):
-        raise click.BadParameter(f"{speed_scale!r} is not in (0, 1]", param_hint="--speed-scale")
+    if not (math.isfinite(rate) and 0 < rate <= CHECK_RATE):
+        raise click.BadParameter(f"{rate!r} is not a rate in (0, {CHECK_RATE:g}] Hz (the motion "
+                                 f"is checked at {CHECK_RATE:g} Hz; faster samples would be "
+                                 "unchecked)", param_hint="--rate")
+    if not (math.isfinite(speed_scale) and MIN_SPEED_SCALE <= speed_scale <= 1):
+        raise click.BadParameter(f"{speed_scale!r} is not in [{MIN_SPEED_SCALE:g}, 1] (at "
+                                 f"{MIN_SPEED_SCALE:g} the motion takes {1 / MIN_SPEED_SCALE:g} "
+                                 "times as long)", param_hint="--speed-scale")
     limits = plat.limits
     if limits_file:
         limits = limits.with_overrides(read_limit_overrides(limits_file, limits.joint_names))

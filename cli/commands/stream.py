@@ -40,7 +40,8 @@ def _infer_robot(path):
 @click.option("--interface", required=True, help="python-can interface (socketcan, pcan, virtual, ...).")
 @click.option("--channel", required=True, help="Channel of that interface (can0, PCAN_USBBUS1, ...).")
 @click.option("--rate", type=float, default=None,
-              help="Cycles per second (default: the CAN config's, else the robot's controller rate).")
+              help="Cycles per second, at most what a 1 Mbit/s bus carries (1388 for 7 joints) "
+                   "(default: the CAN config's, else the robot's controller rate).")
 @click.option("--robot", default=None, help="Robot the file is for (default: the one whose controller reads it).")
 @click.option("--can-config", "can_config", type=click.Path(exists=True, dir_okay=False),
               help="JSON: node_ids, counts_per_radian, rate_hz, sync_id, rpdo_base (per robot).")
@@ -60,9 +61,11 @@ def command(trajectory, interface, channel, rate, robot, can_config, realtime, c
     the robot's controller rate. A trajectory beyond the robot's limits, or
     one whose motion leaves the --cell box, is refused before anything is sent.
     """
+    import math
     from dataclasses import replace
 
-    from stx.adapters.baxter.can_stream import CanConfig, open_bus, plan_stream, send_plan
+    from stx.adapters.baxter.can_stream import (CanConfig, max_rate_hz, open_bus, plan_stream,
+                                                send_plan)
     from stx.core.cell import check_program
     from stx.core.errors import LimitError
 
@@ -73,13 +76,19 @@ def command(trajectory, interface, channel, rate, robot, can_config, realtime, c
         plat, traj = _infer_robot(trajectory)
     config = CanConfig.load(can_config, plat) if can_config else CanConfig.defaults(plat)
     if rate is not None:
+        top = math.floor(max_rate_hz(len(config.joint_names)))
+        if not (math.isfinite(rate) and 0 < rate <= top):
+            raise click.BadParameter(f"{rate!r} is not a rate in (0, {top}] Hz (a 1 Mbit/s "
+                                     f"CAN bus carries at most {top} cycles of "
+                                     f"{len(config.joint_names)} RPDOs and a SYNC per second)",
+                                     param_hint="--rate")
         config = replace(config, rate_hz=rate)
     if cell is not None:
         try:
             check_program(plat, traj.positions, cell, "sample")
         except LimitError as exc:
             raise LimitError(f"refusing to stream the trajectory: {exc}") from None
-    plan = plan_stream(traj, plat, config)
+    plan = plan_stream(traj, plat, config, source=trajectory)
     bus = open_bus(interface, channel)
     try:
         if as_json or not realtime:

@@ -42,8 +42,9 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--nnz", type=click.IntRange(min=1), help="Non-zero codes per window.")
 @click.option("--tol", "tol_mm", type=click.FloatRange(min=0, min_open=True),
               help="Coding error tolerance, millimetres.")
-@click.option("--speed-scale", type=click.FloatRange(0, 1, min_open=True), default=1.0,
-              show_default=True, help="Scale the robot's speed limits down.")
+@click.option("--speed-scale", type=click.FloatRange(0.01, 1), default=1.0,  # MIN_SPEED_SCALE
+              show_default=True, help="Scale the robot's speed limits down (at 0.01 the motion "
+                                      "takes 100 times as long).")
 @click.option("--trajectories", type=click.IntRange(min=10), default=10000, show_default=True,
               help="Potential trajectories a dictionary learned on first use is taught with.")
 @click.option("--bases", type=click.IntRange(min=1), default=25, show_default=True,

@@ -3,13 +3,14 @@
 Waypoint CSV: a header naming the robot's joints (any order), then one row
 per waypoint in radians. Trajectory CSV: ``t`` (seconds) and the joint
 names, one row per sample. Limits JSON: ``{joint: {"velocity": ..,
-"acceleration": .., "jerk": ..}}``, any subset, SI units.
+"acceleration": .., "jerk": ..}}``, any subset, SI units, each within
+:data:`stx.core.limits.PLAUSIBLE` (velocity 0.01..100 rad/s, acceleration
+0.01..1e4 rad/s^2, jerk 0.01..1e6 rad/s^3; the module says why).
 """
 
 from __future__ import annotations
 
 import csv
-import json
 import math
 from pathlib import Path
 
@@ -17,6 +18,8 @@ import numpy as np
 
 from ..atomic import atomic_writer
 from ..errors import InputError
+from ..jsonfile import describe, kind, read_json
+from ..limits import UNITS, is_plausible, plausible_range
 
 LIMIT_KEYS = ("velocity", "acceleration", "jerk")
 
@@ -29,12 +32,7 @@ def read_waypoints_csv(path, joint_names) -> np.ndarray:
     """
     path = Path(path)
     names = tuple(joint_names)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise InputError("not a text file", source=path) from None
-    rows = [(i + 1, row) for i, row in enumerate(csv.reader(text.splitlines()))
-            if row and not row[0].lstrip().startswith("#") and any(c.strip() for c in row)]
+    rows = _rows(path)
     if not rows:
         raise InputError("empty file: expected a header of joint names", source=path)
     header_line, header = rows[0]
@@ -58,8 +56,10 @@ def read_waypoints_csv(path, joint_names) -> np.ndarray:
             raise InputError(f"{len(row)} values, expected {len(header)}", source=path, line=line)
         try:
             numbers = [float(c) for c in row]
-        except ValueError as exc:
-            raise InputError(f"not a number: {exc}", source=path, line=line) from None
+        except ValueError:
+            bad = next(c for c in row if not _is_float(c))
+            raise InputError(f"not a number: {describe(bad.strip())}", source=path,
+                             line=line) from None
         bad = [header[k] for k, x in enumerate(numbers) if not math.isfinite(x)]
         if bad:
             raise InputError(f"joint {bad[0]!r} is {row[header.index(bad[0])].strip()} "
@@ -70,39 +70,80 @@ def read_waypoints_csv(path, joint_names) -> np.ndarray:
     return np.array(values, dtype=float)
 
 
+def _is_float(cell: str) -> bool:
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
+
+
+def _rows(path) -> list:
+    """``(line, cells)`` of the CSV's rows that are not blank or ``#`` comments.
+
+    InputError naming the file for bytes that are not UTF-8, and the line
+    for what the csv module refuses (a field over its 128 KiB limit, a NUL).
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        raise InputError("not a text file", source=path) from None
+    reader = csv.reader(text.splitlines())
+    rows = []
+    try:
+        for row in reader:
+            if row and not row[0].lstrip().startswith("#") and any(c.strip() for c in row):
+                rows.append((reader.line_num, row))
+    except csv.Error as exc:
+        raise InputError(f"not a CSV row: {exc}", source=path, line=reader.line_num) from None
+    return rows
+
+
 def waypoint_lines(path) -> list:
     """1-based line number of each waypoint row of a waypoint CSV (for error messages)."""
-    text = Path(path).read_text(encoding="utf-8-sig")
-    lines = [i + 1 for i, row in enumerate(csv.reader(text.splitlines()))
-             if row and not row[0].lstrip().startswith("#") and any(c.strip() for c in row)]
-    return lines[1:]
+    return [line for line, _ in _rows(path)][1:]
 
 
 def read_limit_overrides(path, joint_names) -> dict:
-    """``{joint: {"velocity"|"acceleration"|"jerk": value}}`` from a JSON file, validated."""
+    """``{joint: {"velocity"|"acceleration"|"jerk": value}}`` from a JSON file, validated:
+    InputError naming the file (and the joint and value) for a file that is not a JSON
+    object of such objects, or a value that is not a number within ``PLAUSIBLE``."""
     path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise InputError(f"not valid JSON: {exc.msg}", source=path, line=exc.lineno) from None
+    data = read_json(path)
     if not isinstance(data, dict):
-        raise InputError("expected an object mapping joint names to limits", source=path)
+        raise InputError(f"expected an object mapping joint names to limits, got {kind(data)}",
+                         source=path)
     out = {}
     for joint, spec in data.items():
         if joint not in joint_names:
             raise InputError(f"no joint {joint!r}; joints are {list(joint_names)}", source=path)
         if not isinstance(spec, dict):
-            raise InputError(f"limits of joint {joint!r} must be an object", source=path)
+            raise InputError(f"limits of joint {joint!r} must be an object, got {kind(spec)}",
+                             source=path)
+        out[joint] = {}
         for key, value in spec.items():
             if key not in LIMIT_KEYS:
-                raise InputError(f"joint {joint!r}: unknown limit {key!r} "
+                raise InputError(f"joint {joint!r}: unknown limit {describe(key)} "
                                  f"(use {', '.join(LIMIT_KEYS)})", source=path)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-                    not math.isfinite(value) or value <= 0:
-                raise InputError(f"joint {joint!r}: {key} must be a positive number, "
-                                 f"got {value!r}", source=path)
-        out[joint] = {k: float(v) for k, v in spec.items()}
+            out[joint][key] = _limit_value(value, joint, key, path)
     return out
+
+
+def _limit_value(value, joint: str, key: str, path) -> float:
+    """``value`` as a float within ``PLAUSIBLE[key]``, or InputError naming the joint."""
+    number = None
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        try:
+            number = float(value)
+        except OverflowError:  # an integer beyond float's range
+            pass
+    if number is None or not math.isfinite(number) or number <= 0:
+        raise InputError(f"joint {joint!r}: {key} must be a positive number, "
+                         f"got {describe(value)}", source=path)
+    if not is_plausible(key, number):
+        raise InputError(f"joint {joint!r}: {key} {number:g} {UNITS[key]} is outside "
+                         f"{plausible_range(key)}, the range stx accepts", source=path)
+    return number
 
 
 def write_trajectory_csv(path, trajectory) -> Path:
