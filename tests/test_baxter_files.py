@@ -214,6 +214,15 @@ def test_stx_verify_reads_baxter_files(tmp_path, controller, trajectory):
     result = run("verify", tmp_path / "edited.csv", "--to", "baxter")
     assert result.exit_code == 1 and "VIOLATIONS" in result.stdout
     assert "joint e1 velocity" in result.stderr
+    # the moves into and out of the edited row (line 11: the header is line 1) are too
+    # fast; each violation names the line of the row its move starts at, past a blank
+    # line too (which is no sample)
+    assert "(edited.csv:10) joint e1 velocity" in result.stderr
+    assert "(edited.csv:11) joint e1 velocity" in result.stderr
+    lines.insert(5, "")
+    (tmp_path / "blank.csv").write_text("\n".join(lines) + "\n")
+    data = json.loads(run("verify", tmp_path / "blank.csv", "--to", "baxter", "--json").stdout)
+    assert [v["where"] for v in data["violations"]] == ["blank.csv:11", "blank.csv:12"]
     (tmp_path / "broken.csv").write_text(RECORDER_HEADER + "\n1.0,2.0\n")
     assert_one_line_error(run("verify", tmp_path / "broken.csv", "--to", "baxter"), 2,
                           "broken.csv:2: 2 values, expected 17")

@@ -108,9 +108,16 @@ class BaxterController:
     def read(self, file) -> JointTrajectory:
         """The right arm's trajectory from a playback CSV or a trajectory JSON
         (chosen by content). Bad files raise InputError with file and line."""
+        return self.read_located(file)[0]
+
+    def read_located(self, file):
+        """``(trajectory, where)``: :meth:`read`'s trajectory and where each sample is
+        in the file (``"out.csv:302"``, or ``"out.json: point 300"``), for reports."""
         file = Path(file)
         with open(file, "rb") as handle:
             head = handle.read(4096)
         if looks_like_ros_json(head) or head.lstrip().startswith(b"{"):
-            return read_ros_json(file, self.platform)
-        return parse_playback(file).right_arm(self.platform)
+            trajectory = read_ros_json(file, self.platform)
+            return trajectory, [f"{file.name}: point {i}" for i in range(len(trajectory))]
+        parsed = parse_playback(file)
+        return parsed.right_arm(self.platform), [f"{file.name}:{n}" for n in parsed.lines]

@@ -152,10 +152,11 @@ def write_playback(trajectory: JointTrajectory, destination, platform, **options
 class PlaybackFile:
     """A parsed playback CSV: time (n,), every column by name (n,), line numbers."""
 
-    def __init__(self, t, columns: dict, source: str):
+    def __init__(self, t, columns: dict, source: str, lines=None):
         self.t = t
         self.columns = columns
         self.source = source
+        self.lines = list(range(2, 2 + len(t))) if lines is None else list(lines)
 
     def right_arm(self, platform) -> JointTrajectory:
         q = np.column_stack([self.columns[n] for n in right_arm_names(platform)])
@@ -281,7 +282,7 @@ def parse_playback(path) -> PlaybackFile:
     data = np.array(rows)
     _check_left_speed(data[:, 0], data[:, 1:1 + len(ARM_JOINTS)], numbers, path)
     return PlaybackFile(data[:, 0], {c: data[:, k] for k, c in enumerate(COLUMNS) if k},
-                        str(path))
+                        str(path), numbers)
 
 
 def read_playback(path, platform) -> JointTrajectory:
