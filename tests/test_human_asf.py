@@ -107,8 +107,6 @@ def _line_of(text, needle, nth=0):
     # 1e308 units: the arm's forward kinematics would overflow (11 m: a unit mistake)
     (("length 6.1067", "length 1e308"), "length 1e308", "over 10 m, longer than any human"),
     (("length 6.1067", "length 195"), "length 195", "over 10 m"),
-    (("direction -1 -4.48953e-011 -1.03572e-027", "direction -1e308 -1e308 0"),
-     "direction -1e308 -1e308 0", "too large to normalise"),
     (("direction -1 -4.48953e-011 -1.03572e-027", "direction -1 -4.48953e-011"),
      "direction -1 -4.48953e-011", "needs 3 values"),
     (("rhumerus rradius", "rhumerus rradius rnose"), "rhumerus rradius rnose", "'rnose'"),
@@ -148,3 +146,18 @@ def test_truncated_and_structural_errors(text13):
         parse_asf_text(cycle)
     with pytest.raises(InputError, match="empty"):
         parse_asf_text("# only a comment\n")
+
+
+def test_a_direction_is_normalised_whatever_its_magnitude(text13, asf13):
+    """Only the direction of ``direction`` counts: 1e308 times it is the same bone
+    (squaring it would overflow), and no warning is printed."""
+    import warnings
+
+    huge = text13.replace("direction -1 -4.48953e-011 -1.03572e-027",   # rhumerus
+                          "direction -1e308 0 0", 1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        skeleton = parse_asf_text(huge, "13.asf")
+    np.testing.assert_array_equal(skeleton.bones["rhumerus"].direction, [-1.0, 0.0, 0.0])
+    np.testing.assert_allclose(skeleton.bones["rhumerus"].direction,
+                               asf13.bones["rhumerus"].direction, atol=1e-10)

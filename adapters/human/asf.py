@@ -221,7 +221,7 @@ class _Parser:
         name = tokens[0]
         line, tokens = fields["direction"]
         direction = np.array(_numbers(tokens, 3, self.source, line, f"direction of {name!r}"))
-        norm = float(np.linalg.norm(direction))
+        norm = math.hypot(*direction)  # exact where squaring would overflow (1e308)
         line, tokens = fields["length"]
         (length,) = _numbers(tokens, 1, self.source, line, f"length of {name!r}")
         if length < 0:
@@ -229,9 +229,6 @@ class _Parser:
         if self.metres(length) > MAX_BONE_METRES:
             self.fail(f"bone {name!r}: length {tokens[0]} units of {self.metres(1.0):.6g} m "
                       f"is over {MAX_BONE_METRES:g} m, longer than any human bone", line)
-        if not math.isfinite(norm):
-            self.fail(f"bone {name!r}: direction {' '.join(fields['direction'][1])} is too "
-                      f"large to normalise", fields["direction"][0])
         if norm < 1e-9 and length > 0:
             self.fail(f"bone {name!r} has a zero direction", fields["direction"][0])
         direction = direction / norm if norm >= 1e-9 else direction
