@@ -7,6 +7,8 @@ callers can catch the specific subclasses.
 
 from __future__ import annotations
 
+import re
+
 
 class StxError(Exception):
     """Base class of every error stx raises on purpose."""
@@ -38,7 +40,7 @@ class InputError(StxError, ValueError):
 
     def __init__(self, reason: str, source=None, line: int | None = None,
                  frame: int | None = None):
-        self.reason = reason
+        self.reason = _shortened(reason)
         self.source = None if source is None else str(source)
         self.line = line
         self.frame = frame
@@ -51,6 +53,17 @@ class InputError(StxError, ValueError):
         if self.frame is not None:
             where = f"{where}: frame {self.frame}" if where else f"frame {self.frame}"
         return f"{where}: {self.reason}" if where else self.reason
+
+
+#: A word (no white space) of a message longer than this is cut in the middle: a value
+#: quoted from a broken file can be a megabyte of digits on one line.
+LONGEST_WORD = 200
+
+
+def _shortened(reason: str) -> str:
+    """``reason`` with each word over LONGEST_WORD characters cut to its ends."""
+    return re.sub(r"\S{%d,}" % (LONGEST_WORD + 1),
+                  lambda m: f"{m[0][:60]}...({len(m[0])} characters)...{m[0][-20:]}", reason)
 
 
 class ValidationError(InputError):

@@ -107,7 +107,8 @@ def _line(text, prefix, nth=0):
 
 
 @pytest.mark.parametrize("change, at, reason", [
-    (("rradius 99.2521", "rradius 99.2521 3.0"), "rradius 99.2521 3.0", "has 2 values, expected 1"),
+    (("rradius 99.2521", "rradius 99.2521 3.0"), "rradius 99.2521 3.0",
+     r"has 2 values, expected 1 \(its dofs in 13.asf\)"),
     (("rradius 99.2521", "rradius"), "rradius\r", "has 0 values, expected 1"),
     (("rhumerus -28.1507", "rhumerus abc"), "rhumerus abc", "'abc' is not a number"),
     (("rhumerus -28.1507", "rhumerus nan"), "rhumerus nan", "not finite"),

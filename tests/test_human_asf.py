@@ -107,6 +107,8 @@ def _line_of(text, needle, nth=0):
     # 1e308 units: the arm's forward kinematics would overflow (11 m: a unit mistake)
     (("length 6.1067", "length 1e308"), "length 1e308", "over 10 m, longer than any human"),
     (("length 6.1067", "length 195"), "length 195", "over 10 m"),
+    (("axis 180 30 90   XYZ", "axis 180 1e308 90   XYZ"), "axis 180 1e308", r"angle 1e308 is "
+     r"beyond \+-1e\+06"),
     (("direction -1 -4.48953e-011 -1.03572e-027", "direction -1 -4.48953e-011"),
      "direction -1 -4.48953e-011", "needs 3 values"),
     (("rhumerus rradius", "rhumerus rradius rnose"), "rhumerus rradius rnose", "'rnose'"),

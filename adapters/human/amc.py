@@ -245,7 +245,9 @@ def _parse_general(lines, start, dofs, fully, skeleton, source):
             raise InputError(f"bone {head!r} appears before the first frame number",
                              source=source, line=lineno)
         if len(parts) != count + 1:
-            raise InputError(f"bone {head!r} has {len(parts) - 1} values, expected {count}",
+            per = (f" (the :root order of {Path(skeleton.source).name})" if head == "root"
+                   else f" (its dofs in {Path(skeleton.source).name})")
+            raise InputError(f"bone {head!r} has {len(parts) - 1} values, expected {count}{per}",
                              source=source, line=lineno)
         if last_frame[head] == frame_index:
             raise InputError(f"bone {head!r} appears twice in frame {first_frame + frame_index}",

@@ -28,6 +28,8 @@ METRES_PER_LOCAL_UNIT = 0.0254  # CMU: local length units are inches
 #: Longest bone accepted, metres: longer is a unit mistake or a broken file, and the
 #: arm's forward kinematics would overflow.
 MAX_BONE_METRES = 10.0
+#: Largest axis or root angle accepted, in the file's unit (as the AMC reader's MAX_VALUE).
+MAX_ANGLE = 1e6
 ROTATION_DOFS = ("rx", "ry", "rz")
 TRANSLATION_DOFS = ("tx", "ty", "tz")
 DOF_TOKENS = ROTATION_DOFS + TRANSLATION_DOFS + ("l",)
@@ -140,8 +142,10 @@ class _Parser:
                     self.fail("root axis needs one order token such as XYZ", line)
                 self.root["axis"] = tokens[1]
                 self._check_order(tokens[1], line)
-            elif key in ("position", "orientation"):
-                self.root[key] = _numbers(tokens[1:], 3, self.source, line, f"root {key}")
+            elif key == "orientation":
+                self.root[key] = self.angle_values(tokens[1:], line, "root orientation")
+            elif key == "position":
+                self.root[key] = _numbers(tokens[1:], 3, self.source, line, "root position")
             else:
                 self.fail(f"unknown root field {tokens[0]!r}", line)
 
@@ -204,6 +208,15 @@ class _Parser:
                       else ":hierarchy needs begin ... end", lineno)
 
     # -- assembly -------------------------------------------------------------
+    def angle_values(self, tokens, line: int, what: str) -> list:
+        """Three angles in the file's unit, each within +-MAX_ANGLE (InputError at ``line``)."""
+        values = _numbers(tokens, 3, self.source, line, what)
+        for token, value in zip(tokens, values):
+            if abs(value) > MAX_ANGLE:
+                self.fail(f"{what}: angle {token} is beyond +-{MAX_ANGLE:g} (no bone is "
+                          f"turned that far)", line)
+        return values
+
     def angle(self, value: float) -> float:
         return math.radians(value) if self.angle_unit == "deg" else value
 
@@ -238,8 +251,8 @@ class _Parser:
             if len(tokens) != 4:
                 self.fail(f"axis of {name!r} needs three angles and an order (e.g. XYZ)", line)
             self._check_order(tokens[3], line)
-            angles = [self.angle(v) for v in _numbers(tokens[:3], 3, self.source, line,
-                                                      f"axis of {name!r}")]
+            angles = [self.angle(v) for v in self.angle_values(tokens[:3], line,
+                                                               f"axis of {name!r}")]
             axis = euler_matrix(angles, tokens[3])
         dofs = ()
         if "dof" in fields:

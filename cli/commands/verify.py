@@ -27,7 +27,13 @@ def command(program, platform, as_json, cell, plot, params):
     from stx.core.verification import verify_trajectory
 
     plat = make_platform(platform, params)
-    controller = registry().controller(plat)
+    reg = registry()
+    if not reg.drives(plat.name):
+        robots = ", ".join(sorted(p.name for p in reg.platforms() if reg.drives(p.name)))
+        raise click.BadParameter(f"{plat.name!r} runs no programs to verify (no controller "
+                                 f"drives it); robots with programs: {robots}",
+                                 param_hint="--to")
+    controller = reg.controller(plat)
     where = None
     if hasattr(controller, "read_located"):  # the file and line of each sample
         trajectory, where = controller.read_located(program)
