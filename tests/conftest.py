@@ -1,6 +1,8 @@
-"""Shared fixtures: the real data in ../shared/data (never copied into the repository)."""
+"""Shared fixtures: the real data in ../shared/data (never copied into the repository),
+a virtual CAN channel."""
 
 import os
+import uuid
 from pathlib import Path
 
 import pytest
@@ -17,3 +19,14 @@ def shared_data() -> Path:
             pytest.fail(f"shared data not found at {SHARED_DATA}")
         pytest.skip(f"shared data not found at {SHARED_DATA}")
     return SHARED_DATA
+
+
+@pytest.fixture
+def channel():
+    """``(name, bus)``: a fresh python-can virtual channel and a receiver listening on it."""
+    import can
+
+    name = f"stx-test-{uuid.uuid4().hex[:8]}"
+    bus = can.Bus(interface="virtual", channel=name)
+    yield name, bus
+    bus.shutdown()

@@ -2,7 +2,6 @@
 
 import json
 import struct
-import uuid
 
 import can
 import numpy as np
@@ -15,15 +14,6 @@ from stx.adapters.baxter.can_stream import (DEFAULT_COUNTS_PER_RADIAN, CanConfig
                                             plan_stream)
 from stx.adapters.baxter.controller import BaxterController
 from stx.core import InputError, JointTrajectory, LimitError
-
-
-@pytest.fixture
-def channel():
-    """A fresh virtual channel with a receiver listening on it."""
-    name = f"stx-test-{uuid.uuid4().hex[:8]}"
-    bus = can.Bus(interface="virtual", channel=name)
-    yield name, bus
-    bus.shutdown()
 
 
 def drain(bus) -> list:

@@ -3,7 +3,6 @@ run's cases): limits JSON, CAN config JSON, waypoint CSV cells, --rate, --speed-
 
 import csv
 import json
-import uuid
 
 import can
 import numpy as np
@@ -29,14 +28,6 @@ def waypoints(tmp_path):
     rows = [",".join(repr(float(v)) for v in r) for r in q]
     f.write_text("\n".join([",".join(NAMES)] + rows) + "\n")
     return f
-
-
-@pytest.fixture
-def channel():
-    name = f"stx-bounds-{uuid.uuid4().hex[:8]}"
-    bus = can.Bus(interface="virtual", channel=name)
-    yield name, bus
-    bus.shutdown()
 
 
 @pytest.fixture

@@ -2,9 +2,7 @@
 the left arm's columns, and JSON that is not a JointTrajectory object."""
 
 import json
-import uuid
 
-import can
 import numpy as np
 import pytest
 
@@ -35,15 +33,6 @@ def ros_json(path, stamps, positions=None):
                "time_from_start": {"secs": s, "nsecs": ns}} for k, (s, ns) in enumerate(stamps)]
     path.write_text(json.dumps({"joint_names": RIGHT, "points": points}))
     return path
-
-
-@pytest.fixture
-def channel():
-    """A fresh virtual CAN channel and a receiver on it."""
-    name = f"stx-bounds-{uuid.uuid4().hex[:8]}"
-    bus = can.Bus(interface="virtual", channel=name)
-    yield name, bus
-    bus.shutdown()
 
 
 def received(bus) -> int:
