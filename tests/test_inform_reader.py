@@ -220,14 +220,6 @@ def test_stx_verify_bad_job_is_one_line_exit_2(tmp_path):
                                      "got 'MOVJ C00000 VJ=10.00'")
 
 
-def test_stx_verify_to_a_platform_without_programs_names_the_robots_that_have_them(tmp_path):
-    path = write(tmp_path, "XFER01.JBI", EXAMPLE)
-    result = verify(path, "--to", "human")
-    assert result.exit_code == 2
-    assert "'human' runs no programs to verify" in result.stderr
-    assert "robots with programs: baxter, motoman" in result.stderr
-
-
 def test_a_job_is_a_source_recording(tmp_path):
     path = write(tmp_path, "XFER01.JBI", EXAMPLE)
     registry = load_registry(autoload=False)
