@@ -110,6 +110,9 @@ class Transfer:
         reader = self.registry.reader_for(clip, platform_name=name)
         options = {k: v for k, v in options.items() if v is not None and v is not False}
         recording = reader.read(Path(clip), **options)
+        if len(recording.path) < 2:
+            raise InputError(f"{len(recording.path)} frame: a motion to transfer needs at "
+                             "least 2", source=clip)
         if recording.joints is not None and self.registry.drives(recording.platform):
             check_source_program(recording, self.source_platform(recording))
         return recording

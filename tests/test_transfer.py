@@ -118,6 +118,19 @@ def test_a_source_program_its_own_robot_could_not_run_is_refused(demo_job, home,
     assert not out.exists()
 
 
+def test_a_clip_of_one_frame_is_refused_naming_the_file(home, tmp_path, shared_data):
+    """07_05's header and first frame: inspectable, but no motion to transfer."""
+    cmu = shared_data / "cmu"
+    text = (cmu / "07_05.amc").read_bytes().decode("ascii")
+    one = tmp_path / "one.amc"
+    one.write_bytes(text[:text.index("\n2\r\n") + 1].encode("ascii"))
+    assert run("inspect", one, "--asf", cmu / "07.asf").exit_code == 0
+    result = run("transfer", one, "--asf", cmu / "07.asf", "--to", "motoman", "-o",
+                 tmp_path / "ONE.JBI", *LEARN, env={"STX_HOME": str(home)})
+    assert_one_line_error(result, 2, f"{one}: 1 frame: a motion to transfer needs at least 2")
+    assert not (tmp_path / "ONE.JBI").exists()
+
+
 def test_an_unreachable_path_fails_unless_fitted(home, tmp_path):
     demo = Transfer(store=home, dictionary_params={"n_trajectories": 1000}).load()
     far = demo.path.replace(positions=demo.path.positions * 3.0, orientations=None, landmarks={})
