@@ -191,7 +191,7 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
               name: str = "the robot", hint: str = "",
               reaches: Callable[[CartesianPath], bool] | None = None,
               before: Reach | None = None, progress=None,
-              into: str | None = None) -> tuple[Sim3, IKFit]:
+              into: str | None = None, frame_wise: bool = False) -> tuple[Sim3, IKFit]:
     """``(adjusted Sim3, IKFit)`` such that ``solve`` reaches every frame of ``registered(T)``.
 
     Parameters
@@ -221,6 +221,10 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         Called with the fraction of the search done, in [0, 1].
     into : str, optional
         What the path is fitted into, for the messages (default ``"NAME's workspace"``).
+    frame_wise : bool
+        Whether the IK's verdict on a frame does not depend on the frames before it
+        (a closed-form IK): then the subsample's answers hold for its frames, and where
+        they find no fit the whole path is not searched as well.
 
     Raises UnreachableError if even the smallest path at ``centre`` is out of reach.
     """
@@ -246,11 +250,12 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
     # depends on the frames before (warm starts, redundancy resolution) may miss frames
     # of the subsample it reaches along the whole path (CMU 14_20 on Baxter with the
     # hand's orientation: nothing fits every 38th frame, the whole path fits at 0.99), so
-    # where the subsample finds no fit, the search asks the whole path before giving up.
+    # where the subsample finds no fit, the search asks the whole path before giving up
+    # (unless ``frame_wise``: the HP3JC's closed form would take 25 s more to fail).
     every = max(1, len(as_registered) // SEARCH_FRAMES)
     centroid = as_registered.positions.mean(axis=0)
     centres = np.atleast_2d(np.asarray(centre, dtype=float))
-    rounds = (every, 1) if every > 1 else (1,)
+    rounds = (every, 1) if every > 1 and not frame_wise else (every,)
     for r, step in enumerate(rounds):
         part = None if progress is None else (
             lambda f, r=r: progress((r + f) / len(rounds)))

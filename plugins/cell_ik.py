@@ -35,6 +35,8 @@ class CellIK:
         self.controller = controller
         self.platform = controller.platform
         self.cell = cell
+        # the cell's verdict on a frame is on its joints alone: frame-wise if the IK is
+        self.ik_is_frame_wise = getattr(controller, "ik_is_frame_wise", False)
         self.clearance = clearance
 
     def ik(self, path, orientation: str = "fixed", allow_unreachable: bool = False, **options):

@@ -93,7 +93,7 @@ def fit_by_ik(controller, registered, transform: Sim3, orientation: str,
         if push.any():
             centres.append(points.mean(axis=0) + push)
     return search(solve, registered, transform, np.array(centres), name, hint, reaches, known,
-                  progress, into)
+                  progress, into, frame_wise=getattr(controller, "ik_is_frame_wise", False))
 
 
 def fit_into_cell(solver, path, registered, transform: Sim3, orientation: str,

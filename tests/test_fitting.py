@@ -126,6 +126,12 @@ def test_a_path_the_subsample_misses_is_searched_on_the_whole_path():
     assert robot(registered(sim)).ok and fit.after.ok
     np.testing.assert_allclose(fit.centroid + fit.shift, CENTRE, atol=1e-12)
     assert lengths[1] == 120                  # the subsample was asked first
+    # an IK that declares its verdicts frame-wise (a closed form) is taken at its word
+    # on the subsample: no fit, and no question about the whole path but the first
+    lengths.clear()
+    with pytest.raises(UnreachableError, match="even shrunk 256 times"):
+        fit_by_ik(robot, registered, registration, CENTRE, frame_wise=True)
+    assert lengths.count(1200) == 1 and lengths[0] == 1200
 
 
 def test_a_frame_between_the_subsample_s_is_fitted_by_bisecting_on_the_whole_path():

@@ -33,6 +33,8 @@ class MotomanController:
     formats = (".jbi",)
     #: write() takes ``cell=`` and checks the job's joint moves against it
     checks_cell = True
+    #: the closed-form IK reaches a frame or not whatever the frames before it
+    ik_is_frame_wise = True
 
     def __init__(self, platform):
         self.platform = platform

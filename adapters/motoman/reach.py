@@ -330,7 +330,8 @@ def _refine_by_ik(platform, path, attempts, orientation, fixed_rotation):
     best = None
     for start, margin in attempts:
         try:
-            sim, _ = fit_by_ik(solve, registered, start, centre, platform.name)
+            sim, _ = fit_by_ik(solve, registered, start, centre, platform.name,
+                               frame_wise=True)
         except UnreachableError:
             continue
         if best is None or sim.scale > best[0].scale:
