@@ -35,8 +35,50 @@ def make_platform(name: str, params=()):
     info = reg.platform_info(name)
     try:
         return info.cls(**parse_params(params))
-    except TypeError as exc:
+    except (TypeError, ValueError) as exc:  # an unknown key, or a value of the wrong kind
         raise click.BadParameter(f"platform {info.name!r}: {exc}", param_hint="--param") from None
+
+
+#: Largest coordinate or angle a point given on the command line may have (metres,
+#: radians): a robot cell is metres across; beyond, squares overflow downstream.
+MAX_COORDINATE = 1000.0
+#: Most potential trajectories a dictionary is learned from (50 tool points each; the
+#: thesis uses 10,000): more would take gigabytes.
+MAX_TRAJECTORIES = 100_000
+
+
+class FiniteRange(click.FloatRange):
+    """click.FloatRange that also refuses NaN (which compares with no bound)."""
+
+    def convert(self, value, param, ctx):
+        rv = super().convert(value, param, ctx)
+        if not math.isfinite(rv):
+            self.fail(f"{rv!r} is not a finite number", param, ctx)
+        return rv
+
+
+def plot_path(ctx, param, value):
+    """Click callback for --plot: a .png file in a folder that exists or can be made,
+    checked before any work (so a bad --plot does not leave the main output behind)."""
+    import os
+    from pathlib import Path
+
+    if value is None:
+        return None
+    path = Path(str(value))
+    if not str(value).strip() or path.suffix.lower() != ".png":
+        raise click.BadParameter(f"{str(value)!r} is not a .png file")
+    folder = next((p for p in path.absolute().parents if p.exists()), None)
+    if folder is None or not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        raise click.BadParameter(f"cannot write {value}: {folder} is not a writable folder")
+    return value
+
+
+def nonempty_path(ctx, param, value):
+    """Click callback: an empty path ('') is refused rather than taken as this folder."""
+    if value is not None and not str(value).strip():
+        raise click.BadParameter("an empty path; leave the option out for the default")
+    return value
 
 
 def parse_floats(tokens, count: int | None, what: str, hint: str) -> list:
@@ -51,6 +93,9 @@ def parse_floats(tokens, count: int | None, what: str, hint: str) -> list:
             raise click.BadParameter(f"{p!r} is not a number", param_hint=hint) from None
         if not math.isfinite(v):
             raise click.BadParameter(f"{p!r} is not a finite number", param_hint=hint)
+        if abs(v) > MAX_COORDINATE:
+            raise click.BadParameter(f"{p!r} is beyond +-{MAX_COORDINATE:g} (metres or "
+                                     "radians)", param_hint=hint)
         values.append(v)
     if count is not None and len(values) != count:
         raise click.BadParameter(f"{what} needs {count} values, got {len(values)}", param_hint=hint)

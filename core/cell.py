@@ -28,6 +28,8 @@ import numpy as np
 from .deviation import DENSE_STEP, dense_joint_path
 from .errors import InputError, LimitError
 
+#: Farthest a cell side may be from the robot's base, metres: a cell is metres across.
+MAX_BOUND = 1000.0
 AXES = "xyz"
 #: Frames per forward-kinematics call of a check (its 4x4 frames of every joint).
 CHUNK = 10_000
@@ -69,6 +71,9 @@ class Cell:
             if value is None or not np.isfinite(value):
                 raise InputError(f"{text!r} is not a bound like z>=0.02 or x<=0.6 "
                                  "(x, y or z, >= or <=, metres)", source=source)
+            if abs(value) > MAX_BOUND:
+                raise InputError(f"{text!r}: a cell side {value:g} m from the robot's base "
+                                 f"is beyond +-{MAX_BOUND:g} m", source=source)
             k = AXES.index(match.group(1).lower())
             if match.group(2) == ">=":
                 lower[k] = max(lower[k], value)

@@ -218,6 +218,10 @@ class Transfer:
             solver = CellIK(controller, cell)
         if hasattr(controller, "check_destination"):  # a bad name fails now, not after the work
             controller.check_destination(output, **write_options)
+        if upload:  # so does a bad address (the program would be written, then not sent)
+            from stx.adapters.motoman.upload import parse_ftp_url
+
+            parse_ftp_url(upload)
         source2target, chain_report = self.chain(src_platform, dst_platform, via)
         path = recording.path
         if orientation is None:

@@ -132,7 +132,7 @@ def test_a_waypoint_cell_over_the_csv_field_limit_is_one_line(tmp_path, waypoint
 def test_retime_rate_and_speed_scale_are_bounded(tmp_path, waypoints):
     out = tmp_path / "o.csv"
     result = run("retime", waypoints, "--robot", "baxter", "--rate", "1e12", "-o", out)
-    assert_one_line_error(result, 2, "--rate: 1000000000000.0 is not a rate in (0, 1000] Hz")
+    assert_one_line_error(result, 2, "--rate: 1000000000000.0 is not a rate in [1, 1000] Hz")
     result = run("retime", waypoints, "--robot", "baxter", "--speed-scale", "1e-300", "-o", out)
     assert_one_line_error(result, 2, "--speed-scale: 1e-300 is not in [0.01, 1] (at 0.01 the "
                                      "motion takes 100 times as long)")
@@ -160,7 +160,7 @@ def test_can_rate_is_bounded_by_what_the_bus_carries(tmp_path, channel, motion):
     assert_one_line_error(stream(motion, channel[0], "--can-config", config), 2,
                           f"{config}: CAN rate 1e+12 Hz is more than a 1 Mbit/s bus carries")
     assert_one_line_error(stream(motion, channel[0], "--rate", "1e12"), 2,
-                          "--rate: 1000000000000.0 is not a rate in (0, 1388] Hz")
+                          "--rate: 1000000000000.0 is not a rate in [10, 1388] Hz")
     assert frames(channel[1]) == []
     result = stream(motion, channel[0], "--rate", 1388, "--json")
     assert result.exit_code == 0, result.stderr

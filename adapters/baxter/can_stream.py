@@ -49,6 +49,9 @@ DEFAULT_COUNTS_PER_RADIAN = 2 ** 20 / (2 * math.pi)
 INT32 = (-2 ** 31, 2 ** 31 - 1)
 BUS_BITRATE = 1_000_000  # bit/s, classic CAN's highest
 MAX_CYCLES = 86400 * 100  # a day at 100 Hz
+#: Slowest stream, cycles/s: a drive interpolating between setpoints more than 0.1 s apart
+#: would take each as a jump (CANopen interpolated position runs at 1-10 ms cycles).
+MIN_RATE_HZ = 10.0
 
 
 def frame_bits(data_bytes: int) -> int:
@@ -102,6 +105,9 @@ class CanConfig:
             raise InputError(f"CAN rate must be a positive number of Hz, "
                              f"got {describe(self.rate_hz)}")
         top = math.floor(max_rate_hz(n))
+        if self.rate_hz < MIN_RATE_HZ:
+            raise InputError(f"CAN rate {self.rate_hz:g} Hz is below {MIN_RATE_HZ:g} Hz: a drive "
+                             "would take setpoints that far apart as jumps")
         if self.rate_hz > top:
             raise InputError(f"CAN rate {self.rate_hz:g} Hz is more than a 1 Mbit/s bus carries: "
                              f"{n} RPDOs and a SYNC take up to {n * frame_bits(4) + frame_bits(0)} "

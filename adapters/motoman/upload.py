@@ -26,13 +26,20 @@ class UploadError(StxError):
 
 def parse_ftp_url(url: str) -> dict:
     """``{"host", "port", "user", "password", "folder"}`` from an ftp:// URL."""
-    parts = urlsplit(url)
-    if parts.scheme != "ftp" or not parts.hostname:
+    try:
+        parts = urlsplit(url)
+    except ValueError as exc:  # an unclosed [ of an IPv6 host
+        raise InputError(f"{url!r} is not an ftp://HOST/PATH address ({exc})",
+                         source="--upload") from None
+    if parts.scheme.lower() != "ftp" or not parts.hostname:
         raise InputError(f"{url!r} is not an ftp://HOST/PATH address", source="--upload")
     try:
-        port = parts.port or 21
+        port = parts.port
     except ValueError:
-        raise InputError(f"{url!r} has a bad port", source="--upload") from None
+        port = 0
+    if port is not None and not 1 <= port <= 65535:
+        raise InputError(f"{url!r} has a bad port (1..65535)", source="--upload")
+    port = port or 21
     return {"host": parts.hostname, "port": port,
             "user": unquote(parts.username) if parts.username else DEFAULT_USER,
             "password": unquote(parts.password) if parts.password else "",

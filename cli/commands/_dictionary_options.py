@@ -4,18 +4,23 @@ import sys
 
 import click
 
+from ..common import MAX_TRAJECTORIES, nonempty_path
+
 store_option = click.option(
-    "--store", type=click.Path(file_okay=False), default=None,
+    "--store", type=click.Path(file_okay=False), default=None, callback=nonempty_path,
     help="Store directory for dictionaries (default $STX_HOME, else ~/.cache/stx).")
 
 
 def learning_options(function):
     """--trajectories, --bases, --seed: which dictionary of the platform."""
-    function = click.option("--seed", type=int, default=0, show_default=True,
-                            help="Random seed of the potential trajectories and the weights.")(function)
+    function = click.option("--seed", type=click.IntRange(0, 2 ** 32 - 1), default=0,
+                            show_default=True,
+                            help="Random seed of the potential trajectories and the "
+                                 "weights.")(function)
     function = click.option("--bases", type=click.IntRange(1, 255), default=25, show_default=True,
                             help="Number of bases K.")(function)
-    function = click.option("--trajectories", type=click.IntRange(2), default=10000,
+    function = click.option("--trajectories", type=click.IntRange(2, MAX_TRAJECTORIES),
+                            default=10000,
                             show_default=True,
                             help="Potential trajectories to learn from.")(function)
     return function

@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import echo_json, registry
+from ..common import echo_json, nonempty_path, registry
 from ._registration import progress_bar, transform_lines
 
 
@@ -11,7 +11,7 @@ from ._registration import progress_bar, transform_lines
 @click.option("--to", "target", required=True, metavar="PLATFORM", help="Target platform.")
 @click.option("--via", multiple=True, metavar="PLATFORM",
               help="Pass through this platform (repeatable, in order).")
-@click.option("--store", type=click.Path(file_okay=False),
+@click.option("--store", type=click.Path(file_okay=False), callback=nonempty_path,
               help="stx home holding cached registrations (default $STX_HOME or ~/.cache/stx).")
 @click.option("--no-average", is_flag=True,
               help="Do not make loops of registrations consistent (Sim(3) averaging).")

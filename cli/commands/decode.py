@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import echo_json
+from ..common import FiniteRange, echo_json, plot_path
 from ._dictionary_options import parse_point, store_option
 
 
@@ -12,16 +12,16 @@ from ._dictionary_options import parse_point, store_option
               help="CSV file to write (t,x,y,z; s, m).")
 @click.option("--goal", default=None, metavar="X,Y,Z", help="New goal, metres.")
 @click.option("--start", default=None, metavar="X,Y,Z", help="New start, metres.")
-@click.option("--time-scale", type=click.FloatRange(0, min_open=True), default=1.0,
+@click.option("--time-scale", type=FiniteRange(1e-3, 1e3), default=1.0,
               show_default=True, help="Duration multiplier (2 = half speed).")
-@click.option("--rate", type=click.FloatRange(0, min_open=True), default=None,
+@click.option("--rate", type=FiniteRange(1, 10_000), default=None,
               help="Output rate, Hz (default: the original time stamps).")
 @click.option("--dictionary", "dictionary_file", type=click.Path(exists=True, dir_okay=False),
               default=None, help="Dictionary file (default: found by id in the skill's folder "
                                  "or the store).")
 @store_option
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
-@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+@click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path, default=None,
               help="Draw the decoded path and, with --goal/--start, the moved one.")
 def command(skill_file, output, goal, start, time_scale, rate, dictionary_file, store, as_json,
             plot):

@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import echo_json, make_platform, param_option
+from ..common import FiniteRange, echo_json, make_platform, param_option, plot_path
 from ._dictionary_options import learning_options, obtain_dictionary, store_option
 
 
@@ -32,20 +32,20 @@ def read_path(clip, platform, asf, raw):
               help="Skeleton file for motion capture clips.")
 @click.option("--nnz", type=click.IntRange(0), default=None,
               help="At most K non-zero weights per window.")
-@click.option("--tol", type=click.FloatRange(0, min_open=False), default=None,
+@click.option("--tol", type=FiniteRange(0, 1000), default=None,
               help="Largest RMS error per window, mm (default 1 mm).")
 @click.option("--raw", is_flag=True, help="Code the unfiltered path.")
-@click.option("--window", type=click.FloatRange(0, min_open=True), default=None,
+@click.option("--window", type=FiniteRange(0.01, 3600), default=None,
               help="Window duration, s (default: with --tol the one among 0.2-0.5 s "
                    "that meets it in the fewest bytes; with --nnz 0.3).")
-@click.option("--overlap", type=click.FloatRange(0), default=0.0, show_default=True,
+@click.option("--overlap", type=FiniteRange(0, 3600), default=0.0, show_default=True,
               help="Seconds shared by consecutive windows.")
 @click.option("--dictionary", "dictionary_file", type=click.Path(exists=True, dir_okay=False),
               default=None, help="Use this dictionary file instead of the store's.")
 @learning_options
 @store_option
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
-@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+@click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path, default=None,
               help="Draw original against reconstruction and the error distribution.")
 @param_option
 def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionary_file,

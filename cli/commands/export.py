@@ -2,6 +2,8 @@
 
 import click
 
+from ..common import FiniteRange, plot_path
+
 
 @click.command(name="export")
 @click.argument("clip", type=click.Path(exists=True, dir_okay=False))
@@ -10,12 +12,13 @@ import click
 @click.option("--asf", type=click.Path(exists=True, dir_okay=False),
               help="Skeleton (ASF) of the clip's subject; default: SUBJECT.asf beside an AMC "
                    "clip, else stx's built-in generic adult arm.")
-@click.option("--fps", type=float, help="Frame rate, Hz (default 120 for AMC, 30 for Kinect).")
+@click.option("--fps", type=FiniteRange(1, 10_000),
+              help="Frame rate, Hz (default 120 for AMC, 30 for Kinect).")
 @click.option("--raw", is_flag=True, help="No low-pass filter (glitches are still repaired).")
 @click.option("--all-joints", is_flag=True, help="Also write elbow and wrist columns.")
 @click.option("--format", "format_", metavar="NAME",
               help="Force a reader (amc, msrc12, msr-action3d, msr-daily3d, utkinect).")
-@click.option("--plot", type=click.Path(dir_okay=False), metavar="FILE.png",
+@click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path, metavar="FILE.png",
               help="Draw the hand's 3D path into FILE.png.")
 def command(clip, output, asf, fps, raw, all_joints, format_, plot):
     """Write CLIP's hand path to PATH.csv: header t,x,y,z; seconds and metres in the human

@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import echo_json
+from ..common import FiniteRange, echo_json, plot_path
 
 
 @click.command(name="inspect")
@@ -10,11 +10,12 @@ from ..common import echo_json
 @click.option("--asf", type=click.Path(exists=True, dir_okay=False),
               help="Skeleton (ASF) of the clip's subject; default: SUBJECT.asf beside an AMC "
                    "clip, else stx's built-in generic adult arm.")
-@click.option("--fps", type=float, help="Frame rate, Hz (default 120 for AMC, 30 for Kinect).")
+@click.option("--fps", type=FiniteRange(1, 10_000),
+              help="Frame rate, Hz (default 120 for AMC, 30 for Kinect).")
 @click.option("--raw", is_flag=True, help="No low-pass filter (glitches are still repaired).")
 @click.option("--format", "format_", metavar="NAME",
               help="Force a reader (amc, msrc12, msr-action3d, msr-daily3d, utkinect).")
-@click.option("--plot", type=click.Path(dir_okay=False), metavar="FILE.png",
+@click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path, metavar="FILE.png",
               help="Draw the hand's 3D path into FILE.png.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 def command(clip, asf, fps, raw, format_, plot, as_json):

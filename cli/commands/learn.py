@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import echo_json, make_platform, param_option
+from ..common import echo_json, make_platform, param_option, plot_path
 from ._dictionary_options import learning_options, obtain_dictionary, store_option
 
 
@@ -11,7 +11,7 @@ from ._dictionary_options import learning_options, obtain_dictionary, store_opti
 @learning_options
 @store_option
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
-@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+@click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path, default=None,
               help="Draw the bases and the coding error distribution to FILE.png.")
 @param_option
 def command(platform_name, trajectories, bases, seed, store, as_json, plot, params):

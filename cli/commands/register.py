@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import echo_json, parse_params, registry
+from ..common import echo_json, nonempty_path, parse_params, plot_path, registry
 from ._registration import progress_bar, transform_lines
 
 
@@ -21,10 +21,10 @@ from ._registration import progress_bar, transform_lines
               help="Initial guess: JSON with scale, rotation (3x3), translation (m), or matrix (4x4).")
 @click.option("--init-from-standard", metavar="A,B",
               help="Initial guess from platforms A and B's matched standard motions.")
-@click.option("--store", type=click.Path(file_okay=False),
+@click.option("--store", type=click.Path(file_okay=False), callback=nonempty_path,
               help="stx home holding cached registrations (default $STX_HOME or ~/.cache/stx).")
 @click.option("--recompute", is_flag=True, help="Ignore a cached registration.")
-@click.option("--plot", type=click.Path(dir_okay=False),
+@click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path,
               help="Draw both clouds before and after registration to FILE.png.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 def command(source, target, source_params, target_params, source_cloud, target_cloud,

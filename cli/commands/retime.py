@@ -41,8 +41,8 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, params
     plat = make_platform(robot, params)
     if rate is None:
         rate = float(type(plat).controller_rate)
-    if not (math.isfinite(rate) and 0 < rate <= CHECK_RATE):
-        raise click.BadParameter(f"{rate!r} is not a rate in (0, {CHECK_RATE:g}] Hz (the motion "
+    if not (math.isfinite(rate) and 1 <= rate <= CHECK_RATE):
+        raise click.BadParameter(f"{rate!r} is not a rate in [1, {CHECK_RATE:g}] Hz (the motion "
                                  f"is checked at {CHECK_RATE:g} Hz; faster samples would be "
                                  "unchecked)", param_hint="--rate")
     if not (math.isfinite(speed_scale) and MIN_SPEED_SCALE <= speed_scale <= 1):

@@ -64,8 +64,8 @@ def command(trajectory, interface, channel, rate, robot, can_config, realtime, c
     import math
     from dataclasses import replace
 
-    from stx.adapters.baxter.can_stream import (CanConfig, max_rate_hz, open_bus, plan_stream,
-                                                send_plan)
+    from stx.adapters.baxter.can_stream import (MIN_RATE_HZ, CanConfig, max_rate_hz, open_bus,
+                                                plan_stream, send_plan)
     from stx.core.cell import check_program
     from stx.core.errors import LimitError
 
@@ -77,11 +77,11 @@ def command(trajectory, interface, channel, rate, robot, can_config, realtime, c
     config = CanConfig.load(can_config, plat) if can_config else CanConfig.defaults(plat)
     if rate is not None:
         top = math.floor(max_rate_hz(len(config.joint_names)))
-        if not (math.isfinite(rate) and 0 < rate <= top):
-            raise click.BadParameter(f"{rate!r} is not a rate in (0, {top}] Hz (a 1 Mbit/s "
-                                     f"CAN bus carries at most {top} cycles of "
-                                     f"{len(config.joint_names)} RPDOs and a SYNC per second)",
-                                     param_hint="--rate")
+        if not (math.isfinite(rate) and MIN_RATE_HZ <= rate <= top):
+            raise click.BadParameter(f"{rate!r} is not a rate in [{MIN_RATE_HZ:g}, {top}] Hz (a "
+                                     f"drive takes slower setpoints as jumps; a 1 Mbit/s CAN bus "
+                                     f"carries at most {top} cycles of {len(config.joint_names)} "
+                                     "RPDOs and a SYNC per second)", param_hint="--rate")
         config = replace(config, rate_hz=rate)
     if cell is not None:
         try:

@@ -2,7 +2,8 @@
 
 import click
 
-from ..common import Progress, cell_option, echo_json, parse_floats
+from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress,
+                      cell_option, echo_json, nonempty_path, parse_floats, plot_path)
 
 
 def default_output(clip, controller_suffix: str) -> str:
@@ -28,7 +29,8 @@ def default_output(clip, controller_suffix: str) -> str:
                    "With several clips, a folder.")
 @click.option("--asf", type=click.Path(exists=True, dir_okay=False),
               help="Skeleton of a motion-capture clip (default: the subject's ASF beside it).")
-@click.option("--fps", type=float, help="Frame rate of the clip (AMC: 120 Hz).")
+@click.option("--fps", type=FiniteRange(1, 10_000),
+              help="Frame rate of the clip, Hz (AMC: 120 Hz).")
 @click.option("--raw", is_flag=True, help="Do not low-pass filter the source.")
 @click.option("--direct", is_flag=True, help="Skip the dictionary and DMPs (direct transfer).")
 @click.option("--goal", help="New end point X,Y,Z of the skill, metres in the target's base frame.")
@@ -40,20 +42,22 @@ def default_output(clip, controller_suffix: str) -> str:
               help="Scale and shift the path until the arm reaches all of it (inside the cell).")
 @cell_option
 @click.option("--nnz", type=click.IntRange(min=1), help="Non-zero codes per window.")
-@click.option("--tol", "tol_mm", type=click.FloatRange(min=0, min_open=True),
+@click.option("--tol", "tol_mm", type=FiniteRange(0, 1000, min_open=True),
               help="Coding error tolerance, millimetres.")
-@click.option("--speed-scale", type=click.FloatRange(0.01, 1), default=1.0,  # MIN_SPEED_SCALE
+@click.option("--speed-scale", type=FiniteRange(0.01, 1), default=1.0,  # MIN_SPEED_SCALE
               show_default=True, help="Scale the robot's speed limits down (at 0.01 the motion "
                                       "takes 100 times as long).")
-@click.option("--trajectories", type=click.IntRange(min=10), default=10000, show_default=True,
+@click.option("--trajectories", type=click.IntRange(10, MAX_TRAJECTORIES), default=10000,
+              show_default=True,
               help="Potential trajectories a dictionary learned on first use is taught with.")
-@click.option("--bases", type=click.IntRange(min=1), default=25, show_default=True,
+@click.option("--bases", type=click.IntRange(1, 255), default=25, show_default=True,
               help="Bases of a dictionary learned on first use.")
-@click.option("--store", type=click.Path(file_okay=False),
+@click.option("--store", type=click.Path(file_okay=False), callback=nonempty_path,
               help="Cache of registrations and dictionaries (default $STX_HOME).")
 @click.option("--upload", help="Send the program to ftp://HOST/PATH.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
-@click.option("--plot", type=click.Path(dir_okay=False), help="Draw the paths to FILE.png.")
+@click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path,
+              help="Draw the paths to FILE.png.")
 def command(clips, source, target, output, asf, fps, raw, direct, goal, via, orientation,
             fit_workspace, cell, nnz, tol_mm, speed_scale, trajectories, bases, store,
             upload, as_json, plot):

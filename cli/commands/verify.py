@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import cell_option, echo_json, make_platform, param_option, registry
+from ..common import cell_option, echo_json, make_platform, param_option, plot_path, registry
 
 
 @click.command(name="verify")
@@ -10,7 +10,7 @@ from ..common import cell_option, echo_json, make_platform, param_option, regist
 @click.option("--to", "platform", required=True, help="Platform the program is for.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @cell_option
-@click.option("--plot", type=click.Path(dir_okay=False),
+@click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path,
               help="Draw the tool path and the joint speeds to FILE.png.")
 @param_option
 def command(program, platform, as_json, cell, plot, params):

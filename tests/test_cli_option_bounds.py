@@ -1,0 +1,65 @@
+"""Command-line options out of any sensible range are refused when they are parsed: one
+line naming the option, exit 2, no output (found by fuzzing every option; before, these
+were tracebacks, numpy warnings, or a program written and then the error)."""
+
+import pytest
+
+from clihelpers import assert_one_line_error, run
+
+DEMO = ["transfer", "--from", "human", "--to", "motoman"]
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--tol", "1e308"], "Invalid value for '--tol': 1e+308 is not in the range 0<x<=1000"),
+    (["--tol", "nan"], "Invalid value for '--tol': nan is not a finite number"),
+    (["--speed-scale", "nan"], "'--speed-scale': nan is not a finite number"),
+    (["--bases", str(10 ** 30)], "'--bases': 1000000000000000000000000000000 is not in the "
+                                 "range 1<=x<=255"),
+    (["--trajectories", str(10 ** 30)], "is not in the range 10<=x<=100000"),
+    (["--fps", "1e308"], "'--fps': 1e+308 is not in the range 1<=x<=10000"),
+    (["--goal", "0,0,1e308"], "--goal: '1e308' is beyond +-1000 (metres or radians)"),
+    (["--cell", "z>=1e308"], "--cell: 'z>=1e308': a cell side 1e+308 m from the robot's base "
+                             "is beyond +-1000 m"),
+    (["--store", ""], "'--store': an empty path; leave the option out for the default"),
+    (["--plot", "x.txt"], "'--plot': 'x.txt' is not a .png file"),
+    (["--plot", ""], "'--plot': '' is not a .png file"),
+    (["--upload", "ftp://[::1/x"], "--upload: 'ftp://[::1/x' is not an ftp://HOST/PATH "
+                                   "address (Invalid IPv6 URL)"),
+    (["--upload", "ftp://127.0.0.1:0/x"], "has a bad port (1..65535)"),
+])
+def test_a_transfer_option_out_of_range_fails_before_any_work(tmp_path, extra, message):
+    out = tmp_path / "D.JBI"
+    result = run(*DEMO, "-o", out, *extra, env={"STX_HOME": str(tmp_path / "home")})
+    assert_one_line_error(result, 2, message)
+    assert not out.exists() and not (tmp_path / "home").exists()   # nothing was learned
+
+
+def test_a_plot_into_a_folder_that_cannot_be_written_fails_first(tmp_path):
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    out = tmp_path / "e.csv"
+    result = run("export", "--plot", afile / "p.png", "-o", out)
+    assert_one_line_error(result, 2, f"cannot write {afile / 'p.png'}: {afile} is not a "
+                                     "writable folder")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["encode", "--from", "human", "-o", "s.stx", "--window", "1e-300"],
+     "'--window': 1e-300 is not in the range 0.01<=x<=3600"),
+    (["encode", "--from", "human", "-o", "s.stx", "--seed", "-1"],
+     "'--seed': -1 is not in the range 0<=x<=4294967295"),
+    (["decode", "SKILL", "-o", "d.csv", "--rate", "1e9"],
+     "'--rate': 1000000000.0 is not in the range 1<=x<=10000"),
+    (["decode", "SKILL", "-o", "d.csv", "--time-scale", "1e308"],
+     "'--time-scale': 1e+308 is not in the range 0.001<=x<=1000"),
+    (["fk", "motoman", "0,0,0,0,0,0", "-p", "pulse_signs=abc"],
+     "Invalid value for --param: platform 'motoman'"),
+    (["fk", "motoman", "1e308,0,0,0,0,0"], "'1e308' is beyond +-1000"),
+])
+def test_other_commands_refuse_options_out_of_range(tmp_path, args, message):
+    skill = tmp_path / "s.stx"
+    skill.write_bytes(b"not parsed: the option fails first")
+    args = [str(skill) if a == "SKILL" else a for a in args]
+    result = run(*args, env={"STX_HOME": str(tmp_path / "home")})
+    assert_one_line_error(result, 2, message)
