@@ -63,3 +63,21 @@ def test_other_commands_refuse_options_out_of_range(tmp_path, args, message):
     args = [str(skill) if a == "SKILL" else a for a in args]
     result = run(*args, env={"STX_HOME": str(tmp_path / "home")})
     assert_one_line_error(result, 2, message)
+
+
+@pytest.mark.parametrize("command", [["retime", "WAYPOINTS", "--robot", "baxter"],
+                                     ["export", "WAYPOINTS"], DEMO])
+def test_an_empty_output_path_is_refused(tmp_path, command):
+    """Not '.: Device or resource busy' after the work."""
+    waypoints = tmp_path / "w.csv"
+    waypoints.write_text("s0,s1,e0,e1,w0,w1,w2\n" + "0,0,0,0.5,0,0,0\n" * 2)
+    args = [str(waypoints) if a == "WAYPOINTS" else a for a in command]
+    result = run(*args, "-o", "", env={"STX_HOME": str(tmp_path / "home")})
+    assert_one_line_error(result, 2, "'-o' / '--output': an empty path")
+
+
+def test_stx_alone_prints_its_help():
+    result = run()
+    assert result.exit_code == 2
+    assert result.stderr.startswith("Usage: ") and "[OPTIONS] COMMAND [ARGS]..." in result.stderr
+    assert "Commands:" in result.stderr and "transfer" in result.stderr

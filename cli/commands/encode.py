@@ -2,7 +2,8 @@
 
 import click
 
-from ..common import FiniteRange, echo_json, make_platform, param_option, plot_path
+from ..common import (FiniteRange, echo_json, make_platform, nonempty_path, param_option,
+                      plot_path)
 from ._dictionary_options import learning_options, obtain_dictionary, store_option
 
 
@@ -27,6 +28,7 @@ def read_path(clip, platform, asf, raw):
 @click.argument("clip", type=click.Path(exists=True, dir_okay=False))
 @click.option("--from", "source", required=True, help="Platform the clip belongs to.")
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+              callback=nonempty_path,
               help="Skill file to write (.stx).")
 @click.option("--asf", type=click.Path(exists=True, dir_okay=False), default=None,
               help="Skeleton file for motion capture clips.")

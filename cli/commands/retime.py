@@ -2,13 +2,14 @@
 
 import click
 
-from ..common import echo_json, make_platform, param_option
+from ..common import echo_json, make_platform, nonempty_path, param_option
 
 
 @click.command(name="retime")
 @click.argument("path", type=click.Path(exists=True, dir_okay=False))
 @click.option("--robot", "robot", required=True, help="Platform whose joints and limits apply.")
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+              callback=nonempty_path,
               help="Trajectory CSV to write: t (s), then the joint angles (rad).")
 @click.option("--rate", type=float, default=None, metavar="HZ",
               help="Samples per second, at most 1000 (the rate the motion is checked at) "

@@ -24,7 +24,7 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--from", "source", default="human", show_default=True,
               help="Platform the demonstration is of.")
 @click.option("--to", "target", required=True, help="Platform to write a program for.")
-@click.option("-o", "--output", type=click.Path(),
+@click.option("-o", "--output", type=click.Path(), callback=nonempty_path,
               help="Program file; its suffix picks the format (default from the clip's name). "
                    "With several clips, a folder.")
 @click.option("--asf", type=click.Path(exists=True, dir_okay=False),
