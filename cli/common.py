@@ -31,10 +31,22 @@ def parse_params(values) -> dict:
 
 def make_platform(name: str, params=()):
     """Instantiate platform ``name`` with ``--param`` values; bad parameters are usage errors."""
+    import inspect
+
     reg = registry()
     info = reg.platform_info(name)
+    given = parse_params(params)
+    signature = inspect.signature(info.cls)
+    named = [n for n, p in signature.parameters.items()
+             if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    takes_any = any(p.kind == p.VAR_KEYWORD for p in signature.parameters.values())
+    unknown = sorted(set(given) - set(named))
+    if unknown and not takes_any:
+        raise click.BadParameter(f"platform {info.name!r} has no parameter {unknown[0]!r}; "
+                                 f"its parameters: {', '.join(named) or 'none'}",
+                                 param_hint="--param")
     try:
-        return info.cls(**parse_params(params))
+        return info.cls(**given)
     except (TypeError, ValueError) as exc:  # an unknown key, or a value of the wrong kind
         raise click.BadParameter(f"platform {info.name!r}: {exc}", param_hint="--param") from None
 

@@ -81,3 +81,14 @@ def test_stx_alone_prints_its_help():
     assert result.exit_code == 2
     assert result.stderr.startswith("Usage: ") and "[OPTIONS] COMMAND [ARGS]..." in result.stderr
     assert "Commands:" in result.stderr and "transfer" in result.stderr
+
+
+@pytest.mark.parametrize("param, message", [
+    ("bogus=1", "platform 'motoman' has no parameter 'bogus'; its parameters: base_height, "
+                "flange, tool_length"),
+    ("pulses_per_degree=[NaN,1,1,1,1,1]", "pulses_per_degree must be 6 numbers in (0, 1e6]"),
+    ("tool_length=abc", "tool_length (m) and limit_margin_deg are numbers"),
+])
+def test_a_platform_parameter_of_the_wrong_kind_names_the_parameters(param, message):
+    result = run("fk", "motoman", "0,0,0,0,0,0", "-p", param)
+    assert_one_line_error(result, 2, message)

@@ -72,10 +72,17 @@ class MotomanHP3JC(ChainPlatform):
     def __init__(self, base_height: float = 0.157, flange: float = 0.090,
                  tool_length: float = 0.045, limit_margin_deg: float = 5.0,
                  pulses_per_degree=PULSES_PER_DEGREE, pulse_signs=(1, 1, 1, 1, 1, 1)):
-        ppd = np.asarray(pulses_per_degree, dtype=float)
-        signs = np.asarray(pulse_signs, dtype=float)
-        if ppd.shape != (6,) or (ppd <= 0).any():
-            raise ValidationError("pulses_per_degree must be 6 positive numbers")
+        try:
+            ppd = np.asarray(pulses_per_degree, dtype=float)
+            signs = np.asarray(pulse_signs, dtype=float)
+            base_height, flange, tool_length, limit_margin_deg = (
+                float(v) for v in (base_height, flange, tool_length, limit_margin_deg))
+        except (TypeError, ValueError):
+            raise ValidationError("base_height, flange, tool_length (m) and limit_margin_deg "
+                                  "are numbers; pulses_per_degree and pulse_signs 6 numbers "
+                                  "each") from None
+        if ppd.shape != (6,) or not (np.isfinite(ppd) & (ppd > 0) & (ppd <= 1e6)).all():
+            raise ValidationError("pulses_per_degree must be 6 numbers in (0, 1e6]")
         if signs.shape != (6,) or not np.isin(signs, (-1, 1)).all():
             raise ValidationError("pulse_signs must be 6 values of +1 or -1")
         if not 0 <= limit_margin_deg < 40:
