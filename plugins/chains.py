@@ -119,6 +119,13 @@ def transform_between(registry, source, target, store=None, via: Sequence[str] |
         instances.setdefault(inst.name, inst)
     src_name, dst_name = _instance_name(registry, source), _instance_name(registry, target)
     via = [registry.platform_info(v).name for v in via]
+    for k, name in enumerate(via):
+        if name in (src_name, dst_name):
+            end = "source" if name == src_name else "target"
+            raise InputError(f"--via {name}: it is the chain's {end}; --via names a platform "
+                             "between them")
+        if name in via[:k]:
+            raise InputError(f"--via {name} is given twice: a chain passes a platform once")
     if src_name == dst_name and not via:
         return Sim3.identity(), ChainReport(RegistrationGraph().compose([src_name]))
     store = as_store(store)

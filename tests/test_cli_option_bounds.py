@@ -92,3 +92,18 @@ def test_stx_alone_prints_its_help():
 def test_a_platform_parameter_of_the_wrong_kind_names_the_parameters(param, message):
     result = run("fk", "motoman", "0,0,0,0,0,0", "-p", param)
     assert_one_line_error(result, 2, message)
+
+
+@pytest.mark.parametrize("via, message", [
+    (["motoman"], "--via motoman: it is the chain's target"),
+    (["human"], "--via human: it is the chain's source"),
+    (["baxter", "baxter"], "--via baxter is given twice"),
+])
+def test_a_via_at_an_end_or_twice_is_named(tmp_path, via, message):
+    """Before: 'no chain of registrations joins human to motoman through motoman', while
+    --via motoman --via baxter made the looping path human, baxter, motoman, baxter, motoman."""
+    args = [a for v in via for a in ("--via", v)]
+    result = run("chain", "--from", "human", "--to", "motoman", *args,
+                 env={"STX_HOME": str(tmp_path / "home")})
+    assert_one_line_error(result, 2, message)
+    assert not (tmp_path / "home").exists()
