@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-from stx.core.errors import InputError, LimitError, UnreachableError
+from stx.core.errors import InputError, LimitError, StxError, UnreachableError
 from stx.core.path import CartesianPath
 from stx.core.recording import Recording
 from stx.core.sim3 import Sim3
@@ -296,7 +296,11 @@ class Transfer:
                        "transform": source2target.to_dict(),
                        "outputs": [str(p) for p in outputs]})
         if upload:
-            report["uploaded"] = upload_outputs(outputs, upload)
+            try:
+                report["uploaded"] = upload_outputs(outputs, upload)
+            except StxError as exc:  # the program is good: say where it is
+                names = ", ".join(str(o) for o in outputs)
+                raise type(exc)(f"{exc}; the program is written ({names}), not sent") from None
         return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform)
 
 

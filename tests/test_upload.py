@@ -102,3 +102,12 @@ def test_transfer_uploads_the_jobs_it_wrote(tmp_path, ftp_server):
     report = json.loads(result.stdout)
     assert report["uploaded"] == ["DEMO.JBI"]
     assert (folder / "DEMO.JBI").read_text().splitlines() == out.read_text().splitlines()
+    # a server that refuses the login: the error says the program is written, and where
+    home = {"STX_HOME": str(tmp_path / "home")}
+    result = run("transfer", "--from", "human", "--to", "motoman", "-o", tmp_path / "B.JBI",
+                 "--trajectories", "1000", "--upload", f"ftp://nobody:wrong@127.0.0.1:{port}/JOB",
+                 env=home)
+    assert result.exit_code == 1
+    assert result.stderr.strip().splitlines()[-1].endswith(
+        f"; the program is written ({tmp_path / 'B.JBI'}), not sent")
+    assert (tmp_path / "B.JBI").exists()

@@ -54,7 +54,7 @@ def default_output(clip, controller_suffix: str) -> str:
               help="Bases of a dictionary learned on first use.")
 @click.option("--store", type=click.Path(file_okay=False), callback=nonempty_path,
               help="Cache of registrations and dictionaries (default $STX_HOME).")
-@click.option("--upload", help="Send the program to ftp://HOST/PATH.")
+@click.option("--upload", callback=nonempty_path, help="Send the program to ftp://HOST/PATH.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path,
               help="Draw the paths to FILE.png.")
