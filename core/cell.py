@@ -98,7 +98,15 @@ class Cell:
         return {"lower": side(self.lower), "upper": side(self.upper)}
 
     def shrunk(self, clearance: float) -> "Cell":
-        """The cell with every closed side moved ``clearance`` metres inwards."""
+        """The cell with every closed side moved ``clearance`` metres inwards
+        (InputError, in the user's bounds, if it is narrower than twice that)."""
+        narrow = (self.upper - self.lower) < 2 * clearance
+        if narrow.any():
+            k = int(np.argmax(narrow))
+            raise InputError(f"the cell is {self.upper[k] - self.lower[k]:g} m wide along "
+                             f"{AXES[k]} ({self.describe()}); the arm is kept {clearance * 1000:g} "
+                             f"mm inside its sides, so it must be {2 * clearance * 1000:g} mm "
+                             "wide at least", source="--cell")
         return Cell(self.lower + clearance, self.upper - clearance)
 
     def outside(self, points) -> np.ndarray:

@@ -56,6 +56,13 @@ def test_a_bound_that_does_not_parse_is_named(text):
 def test_an_empty_cell_is_refused():
     with pytest.raises(InputError, match="the cell is empty: z >= 1 and z <= 0 m"):
         Cell.parse(["z>=1", "z<=0"])
+    # narrower than the arm's clearance on both sides: named in the user's bounds, not
+    # as the empty box the clearance would leave (x >= 0.002 and x <= -0.002)
+    with pytest.raises(InputError, match=r"--cell: the cell is 0.003 m wide along x \(x >= 0 m, "
+                                         r"x <= 0.003 m\); the arm is kept 2 mm inside its "
+                                         r"sides, so it must be 4 mm wide at least"):
+        Cell.parse(["x>=0", "x<=0.003"]).shrunk(0.002)
+    assert Cell.parse(["x>=0", "x<=0.004"]).shrunk(0.002).upper[0] == 0.002
 
 
 def test_distance_outside_the_box_by_hand():
