@@ -107,3 +107,20 @@ def test_a_via_at_an_end_or_twice_is_named(tmp_path, via, message):
                  env={"STX_HOME": str(tmp_path / "home")})
     assert_one_line_error(result, 2, message)
     assert not (tmp_path / "home").exists()
+
+
+def test_stream_applies_its_platform_parameters_to_the_robot_it_finds(tmp_path):
+    """Without --robot, -p was ignored (the cell check used the default tool)."""
+    from stx.adapters.baxter.controller import BaxterController
+    from stx.adapters.baxter.platform import BaxterRightArm
+    from baxter_paths import slow_trajectory
+
+    arm = BaxterRightArm()
+    out = BaxterController(arm).write(slow_trajectory(arm), tmp_path / "t.csv")[0]
+    args = ["stream", out, "--interface", "virtual", "--channel", f"stx-p-{tmp_path.name}",
+            "--no-realtime"]
+    assert_one_line_error(run(*args, "-p", "bogus=1"), 2, "platform 'baxter' has no parameter "
+                                                          "'bogus'; its parameters: tool_length")
+    assert_one_line_error(run(*args, "-p", "tool_length=nan"), 2,
+                          "tool_length must be a number in [0, 1) metres, got 'nan'")
+    assert run(*args, "-p", "tool_length=0.1").exit_code == 0

@@ -71,8 +71,10 @@ class BaxterRightArm(ChainPlatform):
     def __init__(self, tool_length: float = 0.229525, frame: str = "base"):
         if frame not in ("base", "s0"):
             raise ValidationError(f"frame must be 'base' or 's0', got {frame!r}")
-        if not 0 <= tool_length < 1:
-            raise ValidationError("tool_length must be in [0, 1) metres")
+        if isinstance(tool_length, bool) or not isinstance(tool_length, (int, float)) \
+                or not 0 <= tool_length < 1:  # a word or NaN, too
+            raise ValidationError(f"tool_length must be a number in [0, 1) metres, "
+                                  f"got {tool_length!r}")
         rows = [(o, tool_length if d is None else d / 1000.0, a / 1000.0, al)
                 for o, d, a, al in DH_TABLE_MM]
         chain = dh_chain(JOINT_NAMES, rows, base=S0_IN_BASE if frame == "base" else None)

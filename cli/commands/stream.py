@@ -74,6 +74,9 @@ def command(trajectory, interface, channel, rate, robot, can_config, realtime, c
         traj = registry().controller(plat).read(trajectory)
     else:
         plat, traj = _infer_robot(trajectory)
+        if params:  # the robot is known now: its model with the -p parameters reads the file
+            plat = make_platform(plat.name, params)
+            traj = registry().controller(plat).read(trajectory)
     config = CanConfig.load(can_config, plat) if can_config else CanConfig.defaults(plat)
     if rate is not None:
         top = math.floor(max_rate_hz(len(config.joint_names)))
