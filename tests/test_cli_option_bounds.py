@@ -124,3 +124,12 @@ def test_stream_applies_its_platform_parameters_to_the_robot_it_finds(tmp_path):
     assert_one_line_error(run(*args, "-p", "tool_length=nan"), 2,
                           "tool_length must be a number in [0, 1) metres, got 'nan'")
     assert run(*args, "-p", "tool_length=0.1").exit_code == 0
+
+
+def test_an_overlap_as_long_as_the_window_is_refused_before_learning(tmp_path, shared_data):
+    cmu = shared_data / "cmu"
+    result = run("encode", cmu / "07_05.amc", "--asf", cmu / "07.asf", "--from", "human",
+                 "-o", tmp_path / "s.stx", "--window", "0.3", "--overlap", "0.3",
+                 env={"STX_HOME": str(tmp_path / "home")})
+    assert_one_line_error(result, 2, "--overlap: 0.3 s is not shorter than the window (0.3 s)")
+    assert not (tmp_path / "home").exists() and not (tmp_path / "s.stx").exists()

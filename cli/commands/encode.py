@@ -67,6 +67,9 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
 
     if nnz is not None and tol is not None:
         raise click.UsageError("give --nnz or --tol, not both")
+    if window is not None and overlap >= window:  # before the dictionary is learned
+        raise click.BadParameter(f"{overlap:g} s is not shorter than the window "
+                                 f"({window:g} s)", param_hint="--overlap")
     plat = make_platform(source, params)
     path = read_path(clip, plat, asf, raw)
     if dictionary_file is not None:
