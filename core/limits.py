@@ -127,10 +127,16 @@ class JointLimits:
                                           f"got {value!r}") from None
         return JointLimits(self.joint_names, **values)
 
+    def outside(self, q, tol: float = 1e-9) -> np.ndarray:
+        """Mask (n, dof): where joint positions ``q`` (n, dof) rad leave the limits by more
+        than ``tol`` rad."""
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        return (q < self.lower - tol) | (q > self.upper + tol)
+
     def check_positions(self, q, tol: float = 1e-9, what: str = "waypoint") -> None:
         """Raise LimitError naming the first sample and joint of ``q`` (n, dof) outside the limits."""
         q = np.atleast_2d(np.asarray(q, dtype=float))
-        bad = (q < self.lower - tol) | (q > self.upper + tol)
+        bad = self.outside(q, tol)
         if bad.any():
             i, j = (int(v) for v in np.argwhere(bad)[0])
             raise LimitError(

@@ -313,7 +313,7 @@ def check_source_program(recording: Recording, platform) -> None:
     """
     limits = platform.limits
     q = recording.joints.positions
-    bad = (q < limits.lower - 1e-9) | (q > limits.upper + 1e-9)
+    bad = limits.outside(q)
     if not bad.any():
         return
     i, j = (int(v) for v in np.argwhere(bad)[0])

@@ -116,7 +116,8 @@ class BaxterController:
         file = Path(file)
         with open(file, "rb") as handle:
             head = handle.read(4096)
-        if looks_like_ros_json(head) or head.lstrip().startswith(b"{"):
+        if file.suffix.lower() == ".json" or looks_like_ros_json(head) \
+                or head.lstrip().startswith(b"{"):  # a .json file gets the JSON reader's errors
             trajectory = read_ros_json(file, self.platform)
             return trajectory, [f"{file.name}: point {i}" for i in range(len(trajectory))]
         parsed = parse_playback(file)

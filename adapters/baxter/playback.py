@@ -182,19 +182,6 @@ def looks_like_playback(first_line: str) -> bool:
     return "time" in cols and all(f"right_{j}" in cols for j in ARM_JOINTS)
 
 
-def _json_instead(path: Path, first_line: str) -> None:
-    """Raise the JSON reader's error when a file without the CSV header is JSON.
-
-    The controller hands a file to the JSON reader when it starts with ``{``;
-    a .json file holding another JSON value (an array, ``null``) comes here,
-    and deserves a JSON error rather than a list of missing CSV columns.
-    """
-    if path.suffix.lower() == ".json" or first_line.lstrip()[:1] in ("[", "{"):
-        from .ros_json import load_message  # ros_json imports this module
-
-        load_message(path)
-
-
 def _row_values(cells, names, index, path, number) -> list:
     """The cells of ``index`` as finite floats, the time within [0, MAX_TIME] and the
     left arm within its limits; InputError or LimitError naming the line."""
@@ -250,7 +237,6 @@ def parse_playback(path) -> PlaybackFile:
     names = header_columns(lines[0])
     missing = [c for c in COLUMNS if c not in names]
     if missing:
-        _json_instead(path, lines[0])
         raise InputError(f"missing column{'s' if len(missing) > 1 else ''} "
                          f"{', '.join(missing)} (a Baxter playback file has 17: time, left_s0..left_w2, "
                          "left_gripper, right_s0..right_w2, right_gripper)",

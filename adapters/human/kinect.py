@@ -83,7 +83,7 @@ def _rows(text):
     return [(k, line.split()) for k, line in enumerate(text.split("\n"), 1) if line.strip()]
 
 
-def _check_depth(joints, lines, source):
+def _check_plausible(joints, lines, source):
     """InputError unless each frame's median depth is within PLAUSIBLE_DEPTH_M and every
     coordinate within MAX_COORDINATE_M (naming the frame's line)."""
     z = joints[..., 2]
@@ -133,7 +133,7 @@ def parse_msrc12(text: str, source) -> KinectSkeletons:
                          source=source, line=lines[k])
     out = KinectSkeletons(str(source), "msrc12", np.array(joints), (stamps - stamps[0]) * 1e-6,
                           np.array(lines))
-    _check_depth(out.joints, out.lines, source)
+    _check_plausible(out.joints, out.lines, source)
     return out
 
 
@@ -153,7 +153,7 @@ def parse_action3d(text: str, source) -> KinectSkeletons:
         absent = np.abs(joints).sum(axis=(1, 2)) <= 1e-10
     joints[absent] = np.nan
     out = KinectSkeletons(str(source), "msr-action3d", joints, None, lines)
-    _check_depth(out.joints, out.lines, source)
+    _check_plausible(out.joints, out.lines, source)
     return out
 
 
@@ -193,7 +193,7 @@ def parse_daily_activity(text: str, source) -> KinectSkeletons:
         raise InputError(f"data after the {n_frames} frames the header announces", source=source,
                          line=rows[k][0])
     out = KinectSkeletons(str(source), "msr-daily3d", np.array(joints), None, np.array(lines))
-    _check_depth(out.joints, out.lines, source)
+    _check_plausible(out.joints, out.lines, source)
     return out
 
 
@@ -225,7 +225,7 @@ def parse_utkinect(text: str, source) -> KinectSkeletons:
     ids = np.array(ids)
     out = KinectSkeletons(str(source), "utkinect", np.array(joints), None, np.array(lines),
                           {"repeated_ids_dropped": repeats}, frame_numbers=ids - ids[0])
-    _check_depth(out.joints, out.lines, source)
+    _check_plausible(out.joints, out.lines, source)
     return out
 
 
