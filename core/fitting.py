@@ -33,6 +33,9 @@ from .sim3 import Sim3
 SHIFTS = (0.0, 0.25, 0.5, 0.75, 1.0)
 #: Bisection steps on the shrink factor (its resolution is 2**-STEPS or finer).
 STEPS = 8
+#: Bisection steps of the least-shift refinement on the whole path, where each question
+#: is about every frame (2.7 s for CMU 13_17 on Baxter): the gap's 1/32.
+REFINE_STEPS = 5
 #: Shrink factors tried for each shift, largest first; the largest that fits is then
 #: refined by bisection towards the one before it. With the tool's orientation held,
 #: what the arm reaches need not grow as the path shrinks (every orientation of the
@@ -124,10 +127,10 @@ def workspace_centre(platform, cell=None) -> np.ndarray:
     return cloud.mean(axis=0)
 
 
-def _boundary(fits_at, good: float, bad: float) -> float:
+def _boundary(fits_at, good: float, bad: float, steps: int = STEPS) -> float:
     """Bisection between ``good`` (where ``fits_at`` holds) and ``bad`` (where it does
-    not), STEPS times: the last value at which it held, within |bad - good| 2**-STEPS."""
-    for _ in range(STEPS):
+    not), ``steps`` times: the last value at which it held, within |bad - good| 2**-steps."""
+    for _ in range(steps):
         mid = 0.5 * (good + bad)
         if fits_at(mid):
             good = mid
@@ -296,16 +299,37 @@ def _verified(fits, transform, centroid, candidates):
     Largest alpha first, then the smallest shift: each is checked on the whole path;
     where frames between the subsample's stay out of reach, the same search down
     SHRINKS on the whole path below it finds how far that shift must shrink, and the
-    best wins."""
-    best = None
+    best wins. Where the path fits unshrunk at a shift but not at a smaller one in the
+    same direction (frames between the subsample's), a bisection on the whole path
+    between the two finds the least shift that fits."""
+    best, missed = None, []
     for alpha, _, shift in sorted(candidates, key=lambda c: (-c[0], c[1])):
         if best is not None and alpha <= best[0]:
             break
         if not fits(adjusted(transform, alpha, centroid, shift), 1):
+            if alpha == 1.0:
+                missed.append(np.asarray(shift, dtype=float))
             alpha = _largest_shrink(lambda a: fits(adjusted(transform, a, centroid, shift), 1),
                                     alpha, None if best is None else best[0])
             if alpha is None or (best is not None and alpha <= best[0]):
                 continue
         if best is None or alpha > best[0]:
             best = (alpha, shift)
+    if best is not None and best[0] == 1.0 and missed:
+        return 1.0, _least_shift(fits, transform, centroid, np.asarray(best[1], float), missed)
     return best
+
+
+def _least_shift(fits, transform, centroid, shift, missed) -> np.ndarray:
+    """The least shift (3,) on the segment from the largest of ``missed`` (shifts at
+    which the whole path does not fit unshrunk) in the direction of ``shift`` (at which
+    it does) to ``shift``, by REFINE_STEPS bisections on the whole path."""
+    norm = float(np.linalg.norm(shift))
+    along = [m for m in missed if np.linalg.norm(m) < norm and
+             np.linalg.norm(np.cross(m, shift)) <= 1e-9 * norm * max(norm, 1e-300)]
+    if not along:
+        return shift
+    start = max(along, key=lambda m: float(np.linalg.norm(m)))
+    x = _boundary(lambda f: fits(adjusted(transform, 1.0, centroid, start + f * (shift - start)),
+                                 1), 1.0, 0.0, REFINE_STEPS)
+    return start + x * (shift - start)

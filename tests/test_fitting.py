@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from stx.core import CartesianPath, Sim3, UnreachableError
-from stx.core.fitting import STEPS, IKFit, Reach, adjusted, fit_by_ik
+from stx.core.fitting import REFINE_STEPS, STEPS, IKFit, Reach, adjusted, fit_by_ik
 
 CENTRE, RADIUS = np.array([0.5, 0.0, 0.3]), 0.2
 
@@ -19,6 +19,15 @@ def ball(path) -> Reach:
 def ellipse(n=100):
     t = np.linspace(0, 2 * np.pi, n)
     return CartesianPath(t, np.column_stack([0.4 * np.cos(t), 0.1 * np.sin(t), np.zeros(n)]))
+
+
+def long_ellipse():
+    """The ellipse of 1,200 frames (the search then looks at every 10th), registered
+    0.32 m from CENTRE: (registration, registered(sim) -> path, registered points (1200, 3))."""
+    path = ellipse(1200)
+    registration = Sim3(1.0, np.eye(3), [0.2, 0.1, 0.0])
+    return (registration, lambda sim: path.transformed(sim, "robot"),
+            registration.apply(path.positions))
 
 
 def test_the_largest_scale_at_the_workspace_centre_by_hand():
@@ -107,11 +116,7 @@ def test_a_path_the_subsample_misses_is_searched_on_the_whole_path():
     (every 10th of 1,200 frames) it reaches none of it, at any scale; along the whole
     path it reaches the ball. The fit is the ball's best scale at its centre (as in the
     first test, by hand), not an error."""
-    t = np.linspace(0, 2 * np.pi, 1200)
-    path = CartesianPath(t, np.column_stack([0.4 * np.cos(t), 0.1 * np.sin(t), np.zeros(1200)]))
-    registration = Sim3(1.0, np.eye(3), [0.2, 0.1, 0.0])
-    registered = lambda sim: path.transformed(sim, "robot")    # noqa: E731
-    points = registration.apply(path.positions)
+    registration, registered, points = long_ellipse()
     best = RADIUS / np.linalg.norm(points - points.mean(axis=0), axis=1).max()
     lengths = []
 
@@ -138,11 +143,7 @@ def test_a_frame_between_the_subsample_s_is_fitted_by_bisecting_on_the_whole_pat
     # 1,200 frames: the search looks at every 10th. Frame 5 (not among them) is out of
     # reach unless the path is shrunk to half the scale the ball alone allows, wherever
     # it is moved: the fit must be that half scale (within the bisection's resolution).
-    t = np.linspace(0, 2 * np.pi, 1200)
-    path = CartesianPath(t, np.column_stack([0.4 * np.cos(t), 0.1 * np.sin(t), np.zeros(1200)]))
-    registration = Sim3(1.0, np.eye(3), [0.2, 0.1, 0.0])
-    registered = lambda sim: path.transformed(sim, "robot")    # noqa: E731
-    points = registration.apply(path.positions)
+    registration, registered, points = long_ellipse()
     tight = 0.5 * RADIUS / np.linalg.norm(points - points.mean(axis=0), axis=1).max()
     span = np.linalg.norm(points[5] - points[600])
 
@@ -172,11 +173,13 @@ def test_a_path_that_fits_unshrunk_is_moved_no_further_than_it_must():
     assert ball(path.transformed(sim, "robot")).ok
 
 
-def test_the_grid_s_shift_stays_a_candidate_when_the_least_one_misses_frames_between():
+def test_the_least_shift_is_found_on_the_whole_path_when_frames_between_need_more():
     """As above, with 1,200 frames (the search looks at every 10th) and frame 5, the
     farthest from the ball's centre, held to 0.17 m of it: at the least shift the
     subsample allows (0.625 of the way: 0.2 m) it is out, at the grid's 0.75 (0.15 m) in.
-    The fit keeps the whole scale and takes the grid's shift."""
+    The fit keeps the whole scale and moves the path as far as frame 5 needs, by hand:
+    |(0.4 (1 - f) + 0.05 cos t5, 0.05 sin t5)| = 0.17, found by bisecting on the whole
+    path between the two (REFINE_STEPS times)."""
     t = np.linspace(0, 2 * np.pi, 1200, endpoint=False)
     circle = np.column_stack([0.05 * np.cos(t), 0.05 * np.sin(t), np.zeros_like(t)])
     path = CartesianPath(t, circle)
@@ -190,8 +193,12 @@ def test_the_grid_s_shift_stays_a_candidate_when_the_least_one_misses_frames_bet
 
     sim, fit = fit_by_ik(robot, lambda s: path.transformed(s, "robot"), registration, CENTRE)
     assert fit.scale_factor == 1.0
-    assert np.linalg.norm(fit.shift) / 0.4 == pytest.approx(0.75, abs=1e-12)
+    least = 1 - (np.sqrt(0.17 ** 2 - (0.05 * np.sin(t[5])) ** 2) - 0.05 * np.cos(t[5])) / 0.4
+    assert 0.69 < least < 0.71                               # between 0.625 and the grid's 0.75
+    moved = np.linalg.norm(fit.shift) / 0.4
+    assert least - 1e-12 <= moved <= least + (0.75 - 0.625) * 2.0 ** -REFINE_STEPS
     assert robot(path.transformed(sim, "robot")).ok
+    np.testing.assert_allclose(np.cross(fit.shift, [1.0, 0.0, 0.0]), 0.0, atol=1e-12)
 
 
 def test_of_several_centres_the_smallest_shift_that_keeps_the_scale_wins():
