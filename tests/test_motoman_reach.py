@@ -111,6 +111,32 @@ def test_fit_workspace_only_shifts_a_small_path_out_of_reach():
     assert fit.scale_factor == 1.0
     assert fit.shift[0] < -0.1                                       # pulled in towards the base
     assert solve_path(ROBOT, small.transformed(adjusted, "motoman"), "free").ok
+    # no further than it must: the farthest point just the margin inside, and 1 % less
+    # shift leaves it short of that
+    def deepest(shift):
+        placed = Sim3(1.0, np.eye(3), registration.translation + shift)
+        return signed_distance(GEOM, small.transformed(placed, "motoman").positions, True).max()
+
+    assert deepest(fit.shift) == pytest.approx(-fit.margin, abs=1e-3)
+    assert deepest(0.99 * fit.shift) > -fit.margin
+
+
+def test_fit_workspace_moves_a_real_clip_no_further_than_the_ik_needs(shared_data):
+    """CMU 07_05 as registered (free orientation): 24 of 517 frames out of reach, by at
+    most 12.5 mm. The field's optimizer alone moved it 993 mm up; the fit moves it by
+    what the field's margin and the IK need, and the IK reaches every frame there."""
+    from stx.plugins.transfer import Transfer
+
+    cmu = shared_data / "cmu"
+    transfer = Transfer()
+    recording = transfer.load(cmu / "07_05.amc", asf=cmu / "07.asf")
+    source = transfer.source_platform(recording)
+    registration, _ = transfer.chain(source, ROBOT)
+    assert not solve_path(ROBOT, recording.path.transformed(registration, "motoman"), "free").ok
+    adjusted, fit = fit_workspace(ROBOT, recording.path, registration, orientation="free")
+    assert fit.scale_factor == 1.0
+    assert 0.005 < np.linalg.norm(fit.shift) < 0.05
+    assert solve_path(ROBOT, recording.path.transformed(adjusted, "motoman"), "free").ok
 
 
 def test_fit_workspace_leaves_a_fitting_path_alone():

@@ -16,7 +16,9 @@ factor ``alpha <= 1`` and shifted by ``delta`` (metres) until every point is
 inside the workspace by ``margin``; it keeps the largest ``alpha`` for
 which some shift works (bisection) and, for that ``alpha``, the shift found
 from no shift by minimizing the squared violations (L-BFGS on the distance
-field). The IK then checks the result; if it still finds frames out of
+field), then scaled back towards no shift as far as the field and the IK
+still take it (the optimizer's step may land far deeper inside than the path
+needs). The IK checks the result; if it still finds frames out of
 reach the margin grows and the fit runs again. The field cannot see whether
 the orientation asked for at a point is within the wrist's limits: if the
 rounds end with frames the IK still refuses, the IK-verdict search of
@@ -182,6 +184,43 @@ class FitReport:
                 "after": self.after.to_dict()}
 
 
+#: Bisection steps of the shift towards none (its resolution is 2**-SHIFT_STEPS of it).
+SHIFT_STEPS = 12
+
+
+def _placed(transform: Sim3, alpha: float, centroid, delta) -> Sim3:
+    """``transform`` shrunk by ``alpha`` about ``centroid`` and moved by ``delta`` (metres)."""
+    return Sim3(alpha * transform.scale, transform.rotation,
+                alpha * (transform.translation - centroid) + centroid + np.asarray(delta))
+
+
+def _field_worst(geom, base, offsets, free, alpha, centroid, margin, delta) -> float:
+    """Largest violation (metres; <= 0: inside by ``margin`` everywhere) of the path shrunk
+    by ``alpha`` about ``centroid`` and moved by ``delta``."""
+    shrunk = alpha * (base - centroid) + centroid + offsets
+    return float((signed_distance(geom, shrunk + delta, free) + margin).max())
+
+
+def _least_shift(placed, solve, inside, delta, result):
+    """``(shift, Sim3, IKResult)``: ``delta`` (3,) metres scaled down to the least fraction
+    at which the field still has the path inside by the margin (``inside(f)``) and the IK
+    (``solve(placed(f))``) still reaches every frame, by SHIFT_STEPS bisections.
+
+    The field's shift only has to end where nothing is violated: L-BFGS's first step
+    along the gradient may land far inside (CMU 07_05 free: 993 mm up, where 11 mm of
+    shift suffice), and every shift beyond the least moves the motion away from where
+    the registration puts it."""
+    lo, hi = 0.0, 1.0
+    for _ in range(SHIFT_STEPS):
+        mid = 0.5 * (lo + hi)
+        found = solve(placed(mid)) if inside(mid) else None
+        if found is not None and found.ok:
+            hi, result = mid, found
+        else:
+            lo = mid
+    return hi * np.asarray(delta), placed(hi), result
+
+
 def _shift_for(geom, base, offsets, free, alpha, centroid, margin, delta0):
     """The shift minimizing the squared violations of the path shrunk by ``alpha``;
     returns (shift, largest violation in metres: <= 0 means it fits)."""
@@ -196,8 +235,7 @@ def _shift_for(geom, base, offsets, free, alpha, centroid, margin, delta0):
 
     res = minimize(objective, np.asarray(delta0, dtype=float), jac=True, method="L-BFGS-B",
                    options={"maxiter": 200, "gtol": 1e-12, "ftol": 1e-15})
-    worst = float((signed_distance(geom, shrunk + res.x, free) + margin).max())
-    return res.x, worst
+    return res.x, _field_worst(geom, base, offsets, free, alpha, centroid, margin, res.x)
 
 
 def _deepest_shift(geom, base, offsets, free, alpha, centroid):
@@ -288,11 +326,16 @@ def fit_workspace(platform, path, transform: Sim3, orientation: str = "free",
     for done in range(rounds):
         report(done / (rounds + 1))
         alpha, delta, centroid = _fit(geom, base, offsets, free, margin)
-        adjusted = Sim3(alpha * transform.scale, transform.rotation,
-                        alpha * (transform.translation - centroid) + centroid + delta)
+        adjusted = _placed(transform, alpha, centroid, delta)
         result = solve_path(platform, path.transformed(adjusted, platform.name), orientation,
                             fixed_rotation)
         if result.ok:
+            delta, adjusted, result = _least_shift(
+                lambda f: _placed(transform, alpha, centroid, f * delta),
+                lambda sim: solve_path(platform, path.transformed(sim, platform.name),
+                                       orientation, fixed_rotation),
+                lambda f: _field_worst(geom, base, offsets, free, alpha, centroid, margin,
+                                       f * delta) <= 0, delta, result)
             report(1.0)
             return adjusted, FitReport(alpha, delta, centroid, margin, adjusted, before,
                                        reach_report(platform, result))
