@@ -7,10 +7,10 @@ asked for: the registered path is shrunk about its centroid by
 a ``centre`` of the workspace; for each ``lam`` in :data:`SHIFTS` a
 search down :data:`SHRINKS`, refined by bisection, finds the largest
 ``alpha`` at which the IK reaches every frame, and the largest ``alpha``
-wins (then the smallest shift; with several centres, each is tried). Once a shift lets
-the path fit unshrunk, a bisection between it and the one before finds the
-least fraction of the way that does. Only the registration's scale and
-translation change, never its rotation.
+wins (then the smallest shift; with several centres, each is tried). At the
+largest ``alpha``, a bisection between the first shift that reached it and
+the one before finds the least fraction of the way that does. Only the
+registration's scale and translation change, never its rotation.
 
 Used by :mod:`stx.plugins.fit` for any controller, and by an adapter whose
 own fit (the HP3JC's distance field) cannot see every limit.
@@ -165,10 +165,13 @@ def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=N
     """``[(alpha, |shift|, shift)]``: for each fraction of :data:`SHIFTS` of the way
     ``towards`` (3,) metres, the largest shrink factor at which ``fits(sim, every)``
     holds (:func:`_largest_shrink`), where it is no smaller than any found before (nor
-    than ``floor``); once the path fits unshrunk, also the least fraction that lets it, by
-    bisection (the grid's shift stays a candidate in case the whole path needs more)."""
+    than ``floor``); then, at the largest factor found, also the least fraction that
+    takes it, by bisection between the grid's fraction that first reached it and the
+    one before (the grid's shift stays a candidate in case the whole path needs more).
+    The search ends at the first fraction at which the path fits unshrunk."""
     distance = float(np.linalg.norm(towards))
     found = []
+    first = None  # where the largest factor so far was first reached
     for done, lam in enumerate(SHIFTS):
         if progress is not None:
             progress(done / len(SHIFTS))
@@ -177,15 +180,16 @@ def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=N
                                                 every), floor=floor)
         if lo is None or (floor is not None and lo < floor):
             continue
+        if not found or lo > floor:
+            first = done
         floor = lo
         found.append((lo, lam * distance, shift))
         if lo == 1.0:
-            if done:
-                least = _boundary(lambda x: fits(adjusted(transform, 1.0, centroid,
-                                                          x * towards), every),
-                                  lam, SHIFTS[done - 1])
-                found.append((1.0, least * distance, least * towards))
             break
+    if first:
+        least = _boundary(lambda x: fits(adjusted(transform, floor, centroid, x * towards),
+                                         every), SHIFTS[first], SHIFTS[first - 1])
+        found.append((floor, least * distance, least * towards))
     return found
 
 

@@ -173,6 +173,39 @@ def test_a_path_that_fits_unshrunk_is_moved_no_further_than_it_must():
     assert ball(path.transformed(sim, "robot")).ok
 
 
+def test_a_shrunk_path_is_moved_no_further_than_its_scale_needs():
+    """A robot that reaches the ball but no path larger than CAP of the ellipse's size (as
+    a held tool orientation can limit it). Every shift from 0.75 of the way on takes the
+    largest scale the cap allows; the fit moves the path the least fraction of the way
+    at which the ball holds it at that scale: by brute force over fractions, to the
+    bisection's resolution (0.25 / 2**STEPS), not the grid's 0.75."""
+    cap = 0.25
+    path = ellipse()
+    registration = Sim3(1.0, np.eye(3), [0.2, 0.1, 0.0])
+    registered = lambda sim: path.transformed(sim, "robot")    # noqa: E731
+    points = registration.apply(path.positions)
+    centroid = points.mean(axis=0)
+    size = np.linalg.norm(points - centroid, axis=1).max()
+
+    def robot(p) -> Reach:
+        reach = ball(p)
+        too_big = np.linalg.norm(p.positions - p.positions.mean(axis=0), axis=1).max() \
+            > cap * size * (1 + 1e-12)
+        return Reach(len(p), reach.unreachable + int(too_big), reach.worst_distance)
+
+    sim, fit = fit_by_ik(robot, registered, registration, CENTRE)
+    assert cap - 0.1 * 2.0 ** -STEPS <= fit.scale_factor <= cap
+    fractions = np.linspace(0.5, 0.75, 20001)
+    inside = [np.linalg.norm(fit.scale_factor * (points - centroid) + centroid
+                             + f * (CENTRE - centroid) - CENTRE, axis=1).max() <= RADIUS
+              for f in fractions]
+    least = fractions[int(np.argmax(inside))]
+    assert 0.5 < least < 0.74                                # short of the grid's 0.75
+    moved = np.linalg.norm(fit.shift) / np.linalg.norm(CENTRE - centroid)
+    assert least - 1.25e-5 <= moved <= least + 0.25 * 2.0 ** -STEPS
+    assert robot(registered(sim)).ok
+
+
 def test_the_least_shift_is_found_on_the_whole_path_when_frames_between_need_more():
     """As above, with 1,200 frames (the search looks at every 10th) and frame 5, the
     farthest from the ball's centre, held to 0.17 m of it: at the least shift the
