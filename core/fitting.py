@@ -127,7 +127,7 @@ def workspace_centre(platform, cell=None) -> np.ndarray:
     return cloud.mean(axis=0)
 
 
-def _boundary(fits_at, good: float, bad: float, steps: int = STEPS) -> float:
+def boundary(fits_at, good: float, bad: float, steps: int = STEPS) -> float:
     """Bisection between ``good`` (where ``fits_at`` holds) and ``bad`` (where it does
     not), ``steps`` times: the last value at which it held, within |bad - good| 2**-steps."""
     for _ in range(steps):
@@ -157,7 +157,7 @@ def _largest_shrink(fits_at, top: float = 1.0, floor: float | None = None) -> fl
         above = alpha
     else:
         return None
-    return alpha if above is None else _boundary(fits_at, alpha, above)
+    return alpha if above is None else boundary(fits_at, alpha, above)
 
 
 def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=None,
@@ -187,7 +187,7 @@ def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=N
         if lo == 1.0:
             break
     if first:
-        least = _boundary(lambda x: fits(adjusted(transform, floor, centroid, x * towards),
+        least = boundary(lambda x: fits(adjusted(transform, floor, centroid, x * towards),
                                          every), SHIFTS[first], SHIFTS[first - 1])
         found.append((floor, least * distance, least * towards))
     return found
@@ -334,6 +334,6 @@ def _least_shift(fits, transform, centroid, shift, missed) -> np.ndarray:
     if not along:
         return shift
     start = max(along, key=lambda m: float(np.linalg.norm(m)))
-    x = _boundary(lambda f: fits(adjusted(transform, 1.0, centroid, start + f * (shift - start)),
+    x = boundary(lambda f: fits(adjusted(transform, 1.0, centroid, start + f * (shift - start)),
                                  1), 1.0, 0.0, REFINE_STEPS)
     return start + x * (shift - start)

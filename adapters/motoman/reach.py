@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from stx.core.errors import UnreachableError
-from stx.core.fitting import Reach, fit_by_ik, workspace_centre
+from stx.core.fitting import Reach, boundary, fit_by_ik, workspace_centre
 from stx.core.path import CartesianPath
 from stx.core.sim3 import Sim3
 
@@ -189,7 +189,10 @@ SHIFT_STEPS = 12
 
 
 def _placed(transform: Sim3, alpha: float, centroid, delta) -> Sim3:
-    """``transform`` shrunk by ``alpha`` about ``centroid`` and moved by ``delta`` (metres)."""
+    """``transform`` shrunk by ``alpha`` about ``centroid`` and moved by ``delta`` (metres).
+
+    The map of :func:`stx.core.fitting.adjusted`, in the arithmetic this fit has always
+    used: the two differ in rounding, and the retimed motion follows the last bit."""
     return Sim3(alpha * transform.scale, transform.rotation,
                 alpha * (transform.translation - centroid) + centroid + np.asarray(delta))
 
@@ -204,21 +207,23 @@ def _field_worst(geom, base, offsets, free, alpha, centroid, margin, delta) -> f
 def _least_shift(placed, solve, inside, delta, result):
     """``(shift, Sim3, IKResult)``: ``delta`` (3,) metres scaled down to the least fraction
     at which the field still has the path inside by the margin (``inside(f)``) and the IK
-    (``solve(placed(f))``) still reaches every frame, by SHIFT_STEPS bisections.
+    (``solve(placed(f))``) still reaches every frame, by SHIFT_STEPS bisections;
+    ``result`` is the IK's answer at the whole ``delta``.
 
     The field's shift only has to end where nothing is violated: L-BFGS's first step
-    along the gradient may land far inside (CMU 07_05 free: 993 mm up, where 11 mm of
-    shift suffice), and every shift beyond the least moves the motion away from where
-    the registration puts it."""
-    lo, hi = 0.0, 1.0
-    for _ in range(SHIFT_STEPS):
-        mid = 0.5 * (lo + hi)
-        found = solve(placed(mid)) if inside(mid) else None
-        if found is not None and found.ok:
-            hi, result = mid, found
-        else:
-            lo = mid
-    return hi * np.asarray(delta), placed(hi), result
+    along the gradient may land far inside (CMU 07_05 free: 993 mm up, where 30 mm of
+    shift suffice with the margin), and every shift beyond the least moves the motion
+    away from where the registration puts it."""
+    answers = {1.0: result}
+
+    def fits(f) -> bool:
+        if not inside(f):
+            return False
+        answers[f] = solve(placed(f))
+        return answers[f].ok
+
+    f = boundary(fits, 1.0, 0.0, SHIFT_STEPS)
+    return f * np.asarray(delta), placed(f), answers[f]
 
 
 def _shift_for(geom, base, offsets, free, alpha, centroid, margin, delta0):
