@@ -6,11 +6,12 @@ import pytest
 from baxter_paths import joint_motion, tool_path
 from stx.adapters.baxter import BaxterRightArm
 from stx.adapters.baxter.ik import BaxterIK
-from stx.adapters.baxter.ik_model import chain_frames, swivel_residual
+from stx.adapters.baxter.ik_model import swivel_residual
 from stx.adapters.baxter.swivel import (arm_points, human_elbow, human_swivel, robot_swivel,
                                         swivel_angle, wrap)
 from stx.core import CartesianPath, InputError, UnreachableError
 from stx.core.kinematics import rot_z
+from stx.core.symbolic_chain import chain_frames
 
 
 @pytest.fixture(scope="module")

@@ -37,6 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from stx.core.symbolic_chain import bounded_step, task_error
+
 #: fk_all frame indices of the points that define Baxter's arm plane
 SHOULDER, ELBOW, WRIST = 1, 3, 5
 #: index of w1, whose zero is the wrist singularity (w0 and w2 aligned), and the
@@ -78,35 +80,6 @@ class Weights:
     damping: float = 1e-9
 
 
-def _rot(axis, angle, ca):
-    """Rotation matrix (SX) about a constant unit ``axis`` by symbolic ``angle``."""
-    c, s = ca.cos(angle), ca.sin(angle)
-    if np.allclose(axis, (0, 0, 1)):
-        return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return ca.DM(np.eye(3)) + s * ca.DM(k) + (1 - c) * ca.DM(k @ k)
-
-
-def chain_frames(chain, q, ca):
-    """Symbolic FK of a :class:`~stx.core.kinematics.SerialChain`.
-
-    Returns (joint positions list of (3,1), joint axes list of (3,1),
-    tool position (3,1), tool rotation (3,3)), base frame.
-    """
-    rot = ca.DM(chain.base[:3, :3])
-    pos = ca.DM(chain.base[:3, 3])
-    origins, axes = [], []
-    for k, joint in enumerate(chain.joints):
-        pos = pos + ca.mtimes(rot, ca.DM(joint.origin[:3, 3]))
-        rot = ca.mtimes(rot, ca.DM(joint.origin[:3, :3]))
-        rot = ca.mtimes(rot, _rot(joint.axis, q[k] + joint.offset, ca))
-        origins.append(pos)
-        axes.append(ca.mtimes(rot, ca.DM(joint.axis)))
-    tool_pos = pos + ca.mtimes(rot, ca.DM(chain.tool[:3, 3]))
-    tool_rot = ca.mtimes(rot, ca.DM(chain.tool[:3, :3]))
-    return origins, axes, tool_pos, tool_rot
-
-
 def swivel_residual(origins, swivel_params, ca):
     """Residual (3,1) pulling Baxter's elbow towards a target swivel angle.
 
@@ -134,44 +107,6 @@ def swivel_residual(origins, swivel_params, ca):
     unit = n / ca.sqrt(ca.dot(n, n) + (STRAIGHT * length) ** 2)
     fade = ca.sqrt(tilt2 / (tilt2 + VERTICAL ** 2))
     return swivel_params[2] * fade * (unit - target_dir)
-
-
-def _cholesky_solve(a, b, ca):
-    """Solve a b-by-columns SPD system with an unrolled Cholesky factorization (SX)."""
-    n = a.shape[0]
-    low = [[None] * n for _ in range(n)]
-    for i in range(n):
-        for j in range(i + 1):
-            acc = a[i, j]
-            for k in range(j):
-                acc = acc - low[i][k] * low[j][k]
-            low[i][j] = ca.sqrt(acc) if i == j else acc / low[j][j]
-    cols = []
-    for c in range(b.shape[1]):
-        y = [None] * n
-        for i in range(n):
-            acc = b[i, c]
-            for k in range(i):
-                acc = acc - low[i][k] * y[k]
-            y[i] = acc / low[i][i]
-        x = [None] * n
-        for i in reversed(range(n)):
-            acc = y[i]
-            for k in range(i + 1, n):
-                acc = acc - low[k][i] * x[k]
-            x[i] = acc / low[i][i]
-        cols.append(ca.vertcat(*x))
-    return ca.horzcat(*cols)
-
-
-def _kkt_step(hess, grad, jac, err, damping, ca):
-    """Step of min 1/2 dq'H dq + g'dq s.t. J dq = e, by the Schur complement."""
-    m = jac.shape[0]
-    sol = _cholesky_solve(hess, ca.horzcat(jac.T, grad), ca)
-    h_jt, h_g = sol[:, :m], sol[:, m]
-    schur = ca.mtimes(jac, h_jt) + damping * ca.DM.eye(m)
-    nu = _cholesky_solve(schur, err + ca.mtimes(jac, h_g), ca)
-    return ca.mtimes(h_jt, nu) - h_g
 
 
 class ProblemModel:
@@ -203,17 +138,7 @@ class ProblemModel:
 
     def task(self, q, target, orientation: bool):
         """(error (3 or 6,1) = target - task(q), Jacobian, origins) for symbolic q."""
-        ca = self.ca
-        origins, axes, p, rot = chain_frames(self.platform.chain, q, self.ca)
-        err = target[0:3] - p
-        cols = [ca.cross(z, p - o) for z, o in zip(axes, origins)]
-        jac = ca.horzcat(*cols)
-        if orientation:
-            rt = ca.reshape(target[3:12], 3, 3)
-            e_rot = 0.5 * sum(ca.cross(rot[:, i], rt[:, i]) for i in range(3))
-            err = ca.vertcat(err, e_rot)
-            jac = ca.vertcat(jac, ca.horzcat(*axes))
-        return err, jac, origins
+        return task_error(self.platform.chain, q, target, orientation, self.ca)
 
     def objective_terms(self, q, anchor, origins, swivel_params):
         """(gradient (dof,1), Gauss-Newton Hessian (dof,dof), value) of H at q."""
@@ -236,24 +161,11 @@ class ProblemModel:
 
     def iteration(self, q, anchor, target, orientation: bool, max_step: float):
         """One bounded SQP iteration: the new q (SX)."""
-        ca = self.ca
-        lb, ub = ca.DM(self.lower), ca.DM(self.upper)
         err, jac, origins = self.task(q, target, orientation)
         grad, hess, _ = self.objective_terms(q, anchor, origins, target[12:15])
-        damping = self.weights.damping + ca.sumsqr(err[0:3]) * 1e-2
-        dq0 = _kkt_step(hess, grad, jac, err, damping, ca)
-        # joints that would leave their range are fixed at the limit; re-solve for the rest
-        trial = q + dq0
-        fixed = ca.logic_or(trial > ub, trial < lb)
-        free = 1 - fixed
-        d_fix = fixed * (ca.fmin(ca.fmax(trial, lb), ub) - q)
-        hess_f = ca.mtimes(ca.mtimes(ca.diag(free), hess), ca.diag(free)) + ca.diag(fixed)
-        grad_f = free * (grad + ca.mtimes(hess, d_fix))
-        jac_f = ca.mtimes(jac, ca.diag(free))
-        dq = free * _kkt_step(hess_f, grad_f, jac_f, err - ca.mtimes(jac, d_fix), damping, ca) \
-            + d_fix
-        scale = ca.fmin(1.0, max_step / (ca.mmax(ca.fabs(dq)) + 1e-300))
-        return ca.fmin(ca.fmax(q + scale * dq, lb), ub)
+        damping = self.weights.damping + self.ca.sumsqr(err[0:3]) * 1e-2
+        return bounded_step(q, err, jac, grad, hess, self.lower, self.upper, damping, max_step,
+                            self.ca)
 
     def build_step(self, orientation: bool, iterations: int, max_step: float = 0.4):
         """CasADi functions of ``iterations`` SQP iterations.
