@@ -20,7 +20,7 @@ responds to the arm's spare freedom (a trap on real motion capture); and
 ``r_swivel`` (3,) pulls the elbow towards a target swivel angle (see
 :mod:`.swivel`), weighted per frame.
 
-:func:`build_step` turns a fixed number of equality-constrained Gauss-Newton
+:meth:`~stx.core.chain_ik.ChainProblem.build_step` turns a fixed number of equality-constrained Gauss-Newton
 (SQP) iterations on that program into one CasADi function: each iteration
 solves the KKT system by a Schur complement with hand-written Cholesky
 factorizations (exact on the constraint, no penalty), then a second pass
@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from stx.core.symbolic_chain import bounded_step, task_error
+from stx.core.chain_ik import ChainProblem
 
 #: fk_all frame indices of the points that define Baxter's arm plane
 SHOULDER, ELBOW, WRIST = 1, 3, 5
@@ -109,8 +109,10 @@ def swivel_residual(origins, swivel_params, ca):
     return swivel_params[2] * fade * (unit - target_dir)
 
 
-class ProblemModel:
-    """Symbolic pieces of the IK problem for one arm model.
+class ProblemModel(ChainProblem):
+    """Symbolic pieces of Baxter's IK problem for one arm model: the chain's
+    problem (:class:`~stx.core.chain_ik.ChainProblem`) with the swivel and
+    wrist terms added to its objective.
 
     Parameters
     ----------
@@ -122,28 +124,12 @@ class ProblemModel:
     N_TARGET = 3 + 9 + 3  # position, rotation (column-major), swivel (cos, sin, sqrt weight)
 
     def __init__(self, platform, weights: Weights = Weights()):
-        import casadi as ca
+        super().__init__(platform, weights, LIMIT_MARGIN)
 
-        self.ca = ca
-        self.platform = platform
-        self.weights = weights
-        self.dof = platform.dof
-        lim = platform.limits
-        #: the joints' whole range, and the working range the fast pass keeps to
-        self.range_lower, self.range_upper = np.asarray(lim.lower), np.asarray(lim.upper)
-        margin = np.minimum(LIMIT_MARGIN, (self.range_upper - self.range_lower) / 4)
-        self.lower, self.upper = self.range_lower + margin, self.range_upper - margin
-        self.mid = np.asarray(platform.home, dtype=float)  # the neutral pose (see above)
-        self.half = (self.range_upper - self.range_lower) / 2
-
-    def task(self, q, target, orientation: bool):
-        """(error (3 or 6,1) = target - task(q), Jacobian, origins) for symbolic q."""
-        return task_error(self.platform.chain, q, target, orientation, self.ca)
-
-    def objective_terms(self, q, anchor, origins, swivel_params):
+    def objective_terms(self, q, anchor, origins, target):
         """(gradient (dof,1), Gauss-Newton Hessian (dof,dof), value) of H at q."""
         ca, w = self.ca, self.weights
-        r_sw = swivel_residual(origins, swivel_params, ca)
+        r_sw = swivel_residual(origins, target[12:15], ca)
         j_sw = ca.jacobian(r_sw, q)
         inv_half2 = ca.DM(1.0 / self.half ** 2)
         bend = q[WRIST_PITCH] / WRIST_STRAIGHT
@@ -158,62 +144,3 @@ class ProblemModel:
             + 0.5 * w.limit * ca.sumsqr((q - ca.DM(self.mid)) / ca.DM(self.half)) \
             + 0.5 * ca.sumsqr(r_sw) + bump
         return grad, hess, value
-
-    def iteration(self, q, anchor, target, orientation: bool, max_step: float):
-        """One bounded SQP iteration: the new q (SX)."""
-        err, jac, origins = self.task(q, target, orientation)
-        grad, hess, _ = self.objective_terms(q, anchor, origins, target[12:15])
-        damping = self.weights.damping + self.ca.sumsqr(err[0:3]) * 1e-2
-        return bounded_step(q, err, jac, grad, hess, self.lower, self.upper, damping, max_step,
-                            self.ca)
-
-    def build_step(self, orientation: bool, iterations: int, max_step: float = 0.4):
-        """CasADi functions of ``iterations`` SQP iterations.
-
-        Returns (refine, advance):
-
-        * ``refine(q_init (dof), anchor (dof), target (15)) -> q (dof)``;
-        * ``advance(x (2 dof) = [q_prev; q_before], target (15)) -> x_next``,
-          warm-started by linear extrapolation ``2 q_prev - q_before``,
-          anchored at ``q_prev``; ``x_next = [q; q_prev]``, made for
-          ``Function.mapaccum`` along a path.
-        """
-        ca, n = self.ca, self.dof
-        q0, anchor = ca.SX.sym("q0", n), ca.SX.sym("anchor", n)
-        target = ca.SX.sym("target", self.N_TARGET)
-        q_sym = ca.SX.sym("q", n)
-        one = ca.Function("iteration", [q_sym, anchor, target],
-                          [self.iteration(q_sym, anchor, target, orientation, max_step)])
-        q = q0
-        for _ in range(iterations):
-            q = one(q, anchor, target)
-        refine = ca.Function("refine", [q0, anchor, target], [q])
-        x = ca.SX.sym("x", 2 * n)
-        guess = ca.fmin(ca.fmax(2 * x[:n] - x[n:], ca.DM(self.lower)), ca.DM(self.upper))
-        q_new = refine(guess, x[:n], target)
-        advance = ca.Function("advance", [x, target], [ca.vertcat(q_new, x[:n])])
-        return refine, advance
-
-    def build_nlp(self, orientation: bool, objective: str = "secondary", options=None):
-        """The same frame problem as an IPOPT ``nlpsol`` with parameters.
-
-        ``objective="secondary"``: minimize H s.t. task(q) = target (the
-        problem the fast step solves). ``objective="distance"``: minimize the
-        task error squared (metres^2, plus rad^2 for orientation) with a tiny
-        pull to the anchor, s.t. the limits only: the closest reachable pose,
-        used to report unreachable frames. Parameters: [target (15); anchor (dof)].
-        ``options`` update the nlpsol/IPOPT options.
-        """
-        ca, n = self.ca, self.dof
-        q = ca.SX.sym("q", n)
-        par = ca.SX.sym("p", self.N_TARGET + n)
-        target, anchor = par[:self.N_TARGET], par[self.N_TARGET:]
-        err, _, origins = self.task(q, target, orientation)
-        _, _, value = self.objective_terms(q, anchor, origins, target[12:15])
-        opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
-                "ipopt.tol": 1e-12, "ipopt.max_iter": 200, **(options or {})}
-        if objective == "secondary":
-            nlp = {"x": q, "p": par, "f": value, "g": err}
-        else:
-            nlp = {"x": q, "p": par, "f": ca.sumsqr(err) + 1e-10 * ca.sumsqr(q - anchor)}
-        return ca.nlpsol(f"baxter_ik_{objective}", "ipopt", nlp, opts)

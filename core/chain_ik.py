@@ -1,0 +1,487 @@
+"""Inverse kinematics of any serial chain along a path (CasADi), with the spare freedom used.
+
+One frame of the path is the nonlinear program
+
+    minimize    H(q) = w_prev/2 |q - q_anchor|^2 + w_limit/2 sum_j ((q_j - c_j) / half_j)^2
+                       (+ a platform's own terms, see :meth:`ChainProblem.objective_terms`)
+    subject to  task(q) = target          (position; orientation too when asked)
+                lower + m <= q <= upper - m        (m: ``limit_margin``; the whole range
+                                                    where the task needs it)
+
+where ``q_anchor`` is the previous frame's solution (continuity) and ``c``
+the platform's ``home`` pose, ``half_j`` each joint's half range: the spare
+freedom keeps the joints near the previous frame and away from their limits.
+
+Speed comes from solving the path in one CasADi call: a few SQP iterations
+per frame (:func:`stx.core.symbolic_chain.bounded_step`), warm-started by
+extrapolating the previous two frames, chained with ``Function.mapaccum``.
+Every frame is then checked with numpy FK; a frame that missed the tolerance
+is refined, then handed to IPOPT (the same problem, inside the margin and
+then in the whole range), and if IPOPT cannot meet the task either the frame
+is unreachable and its distance is the closest pose IPOPT finds within the
+limits.
+
+Orientation policies: ``"free"`` (position only), ``"source"`` (the path's
+per-frame orientations), ``"fixed"`` (one tool orientation held throughout:
+``fixed_rotation`` or the tool's orientation in the home pose).
+Units: radians, metres, seconds. Matrices are column-major inside CasADi parameters.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from .errors import InputError, UnreachableError
+from .path import CartesianPath
+from .symbolic_chain import bounded_step, task_error
+from .trajectory import JointTrajectory
+from .validation import check_rotations
+
+ORIENTATIONS = ("free", "source", "fixed")
+POSITION_TOL = 1e-6      # m; 0.01 mm is what a transfer needs
+ORIENTATION_TOL = 1e-6   # rad
+CHUNK = 512              # frames per mapaccum call
+#: How far (rad) inside its range the IK keeps every joint where the task allows (at
+#: most a quarter of the range): a joint pinned at a limit makes a corner the retimer
+#: must stop at (see the Baxter adapter's figures).
+LIMIT_MARGIN = 0.02
+
+
+@dataclass(frozen=True)
+class ChainWeights:
+    """Weights of the secondary objective (dimensionless per rad^2).
+
+    prev : pull towards the previous frame's configuration
+    limit : pull towards the home pose, well inside every joint's range
+    damping : Tikhonov term on the step and Schur regularization
+    """
+
+    prev: float = 1.0
+    limit: float = 0.005
+    damping: float = 1e-9
+
+
+class IKResult(NamedTuple):
+    """What :meth:`ChainIK.solve` returns; unpacks as ``trajectory, report``.
+
+    trajectory : JointTrajectory
+        Positions (n, dof) rad at the path's time stamps (no velocities: retime it).
+    report : dict
+        JSON-ready: ``frames``, ``orientation``, ``max_position_error`` (m),
+        ``max_orientation_error`` (rad or None), ``max_joint_step`` (rad) and
+        its ``max_joint_step_frame``, ``limit_margin`` (rad, per joint and
+        ``min``), ``refined_frames``, ``ipopt_frames``, ``unreachable_count``,
+        ``reachable_fraction``, ``worst_distance`` (m), ``worst_frame``,
+        ``seconds``; a platform's solver may add its own keys.
+    """
+
+    trajectory: JointTrajectory
+    report: dict
+
+
+class ChainProblem:
+    """Symbolic pieces of one arm model's IK problem.
+
+    Parameters
+    ----------
+    platform : ChainPlatform
+        The arm (its ``chain``, ``limits`` and ``home``).
+    weights : ChainWeights (or a subclass's weights with ``prev``, ``limit``, ``damping``)
+    limit_margin : float
+        rad, see :data:`LIMIT_MARGIN`.
+    """
+
+    #: rows of a frame's parameter column: position (3), rotation (9, column-major)
+    N_TARGET = 3 + 9
+
+    def __init__(self, platform, weights=ChainWeights(), limit_margin: float = LIMIT_MARGIN):
+        import casadi as ca
+
+        self.ca = ca
+        self.platform = platform
+        self.weights = weights
+        self.dof = platform.dof
+        lim = platform.limits
+        #: the joints' whole range, and the working range the fast pass keeps to
+        self.range_lower, self.range_upper = np.asarray(lim.lower), np.asarray(lim.upper)
+        margin = np.minimum(limit_margin, (self.range_upper - self.range_lower) / 4)
+        self.lower, self.upper = self.range_lower + margin, self.range_upper - margin
+        self.mid = np.asarray(platform.home, dtype=float)
+        self.half = (self.range_upper - self.range_lower) / 2
+
+    def task(self, q, target, orientation: bool):
+        """(error (3 or 6,1) = target - task(q), Jacobian, origins) for symbolic q."""
+        return task_error(self.platform.chain, q, target, orientation, self.ca)
+
+    def objective_terms(self, q, anchor, origins, target):
+        """(gradient (dof,1), Gauss-Newton Hessian (dof,dof), value) of H at q.
+
+        ``origins``: the joints' positions (symbolic); ``target``: the frame's
+        whole parameter column, for a subclass's terms beyond the first 12 rows.
+        """
+        ca, w = self.ca, self.weights
+        inv_half2 = ca.DM(1.0 / self.half ** 2)
+        grad = w.prev * (q - anchor) + w.limit * inv_half2 * (q - ca.DM(self.mid))
+        hess = ca.diag(w.prev + w.limit * inv_half2 + w.damping)
+        value = 0.5 * w.prev * ca.sumsqr(q - anchor) \
+            + 0.5 * w.limit * ca.sumsqr((q - ca.DM(self.mid)) / ca.DM(self.half))
+        return grad, hess, value
+
+    def iteration(self, q, anchor, target, orientation: bool, max_step: float):
+        """One bounded SQP iteration: the new q (SX)."""
+        err, jac, origins = self.task(q, target, orientation)
+        grad, hess, _ = self.objective_terms(q, anchor, origins, target)
+        damping = self.weights.damping + self.ca.sumsqr(err[0:3]) * 1e-2
+        return bounded_step(q, err, jac, grad, hess, self.lower, self.upper, damping, max_step,
+                            self.ca)
+
+    def build_step(self, orientation: bool, iterations: int, max_step: float = 0.4):
+        """CasADi functions of ``iterations`` SQP iterations.
+
+        Returns (refine, advance):
+
+        * ``refine(q_init (dof), anchor (dof), target (N_TARGET)) -> q (dof)``;
+        * ``advance(x (2 dof) = [q_prev; q_before], target (N_TARGET)) -> x_next``,
+          warm-started by linear extrapolation ``2 q_prev - q_before``,
+          anchored at ``q_prev``; ``x_next = [q; q_prev]``, made for
+          ``Function.mapaccum`` along a path.
+        """
+        ca, n = self.ca, self.dof
+        q0, anchor = ca.SX.sym("q0", n), ca.SX.sym("anchor", n)
+        target = ca.SX.sym("target", self.N_TARGET)
+        q_sym = ca.SX.sym("q", n)
+        one = ca.Function("iteration", [q_sym, anchor, target],
+                          [self.iteration(q_sym, anchor, target, orientation, max_step)])
+        q = q0
+        for _ in range(iterations):
+            q = one(q, anchor, target)
+        refine = ca.Function("refine", [q0, anchor, target], [q])
+        x = ca.SX.sym("x", 2 * n)
+        guess = ca.fmin(ca.fmax(2 * x[:n] - x[n:], ca.DM(self.lower)), ca.DM(self.upper))
+        q_new = refine(guess, x[:n], target)
+        advance = ca.Function("advance", [x, target], [ca.vertcat(q_new, x[:n])])
+        return refine, advance
+
+    def build_nlp(self, orientation: bool, objective: str = "secondary", options=None):
+        """The same frame problem as an IPOPT ``nlpsol`` with parameters.
+
+        ``objective="secondary"``: minimize H s.t. task(q) = target (the
+        problem the fast step solves). ``objective="distance"``: minimize the
+        task error squared (metres^2, plus rad^2 for orientation) with a tiny
+        pull to the anchor, s.t. the limits only: the closest reachable pose,
+        used to report unreachable frames. Parameters: [target (N_TARGET); anchor (dof)].
+        ``options`` update the nlpsol/IPOPT options.
+        """
+        ca, n = self.ca, self.dof
+        q = ca.SX.sym("q", n)
+        par = ca.SX.sym("p", self.N_TARGET + n)
+        target, anchor = par[:self.N_TARGET], par[self.N_TARGET:]
+        err, _, origins = self.task(q, target, orientation)
+        _, _, value = self.objective_terms(q, anchor, origins, target)
+        opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
+                "ipopt.tol": 1e-12, "ipopt.max_iter": 200, **(options or {})}
+        if objective == "secondary":
+            nlp = {"x": q, "p": par, "f": value, "g": err}
+        else:
+            nlp = {"x": q, "p": par, "f": ca.sumsqr(err) + 1e-10 * ca.sumsqr(q - anchor)}
+        return ca.nlpsol(f"{self.platform.name}_ik_{objective}", "ipopt", nlp, opts)
+
+
+_MODELS: dict = {}
+
+
+class ChainIK:
+    """IK along paths for one arm model (any :class:`~stx.core.platform.ChainPlatform`).
+
+    Parameters
+    ----------
+    platform : ChainPlatform
+    weights : optional
+        Secondary-objective weights (:class:`ChainWeights` by default).
+    iterations : int
+        SQP iterations per frame in the fast pass.
+
+    A platform's solver subclasses it: ``problem_class`` (its
+    :class:`ChainProblem`, with more target rows and objective terms),
+    ``default_weights``, and the hooks :meth:`_fill_targets` and
+    :meth:`_report_more`.
+    """
+
+    problem_class = ChainProblem
+    default_weights = ChainWeights()
+
+    def __init__(self, platform, weights=None, iterations: int = 2):
+        self.platform = platform
+        self.weights = self.default_weights if weights is None else weights
+        self.iterations = int(iterations)
+        models = self._models()
+        key = (type(self).__name__, platform.definition_hash(), self.weights)
+        if key not in models:
+            models[key] = {"model": self.problem_class(platform, self.weights)}
+        self._cache = models[key]
+        self.model = self._cache["model"]
+
+    def _models(self) -> dict:
+        """The cache of compiled models, shared by the solvers of one class."""
+        return _MODELS
+
+    # -- compiled pieces, built once per model and policy -------------------
+    def _functions(self, oriented: bool) -> tuple:
+        key = ("step", oriented, self.iterations)
+        if key not in self._cache:
+            self._cache[key] = self.model.build_step(oriented, self.iterations)
+        return self._cache[key]
+
+    def _chunk(self, oriented: bool, size: int):
+        key = ("chunk", oriented, self.iterations, size)
+        if key not in self._cache:
+            self._cache[key] = self._functions(oriented)[1].mapaccum("path", size)
+        return self._cache[key]
+
+    def _nlp(self, oriented: bool, objective: str):
+        key = ("nlp", oriented, objective)
+        if key not in self._cache:
+            self._cache[key] = self.model.build_nlp(oriented, objective)
+        return self._cache[key]
+
+    # -- targets -------------------------------------------------------------
+    def targets(self, path: CartesianPath, orientation: str = "free", fixed_rotation=None,
+                **options) -> tuple[np.ndarray, bool, dict]:
+        """Parameter columns (N_TARGET, n) for the solver, whether orientation is a
+        task, and what :meth:`_fill_targets` says of the rest (for the report)."""
+        if not isinstance(path, CartesianPath):
+            raise InputError("IK needs a CartesianPath")
+        if path.frame not in ("", self.platform.name):
+            raise InputError(f"the path is in {path.frame}'s frame, not {self.platform.name}'s "
+                             "(map it into the target's base frame first)")
+        if orientation not in ORIENTATIONS:
+            raise InputError(f"orientation must be one of {', '.join(ORIENTATIONS)}, "
+                             f"got {orientation!r}")
+        n = len(path)
+        cols = np.zeros((self.model.N_TARGET, n))
+        cols[0:3] = path.positions.T
+        cols[3:12] = np.eye(3).reshape(9, 1)
+        if orientation == "source":
+            if path.orientations is None:
+                raise InputError("orientation 'source' needs a path with orientations; "
+                                 "this one has none (use 'fixed' or 'free')")
+            cols[3:12] = path.orientations.transpose(0, 2, 1).reshape(n, 9).T  # column-major
+        elif orientation == "fixed":
+            rot = self.platform.fk(self.platform.home)[:3, :3] if fixed_rotation is None else \
+                check_rotations(np.asarray(fixed_rotation, dtype=float).reshape(3, 3),
+                                "fixed_rotation")
+            cols[3:12] = np.asarray(rot).T.reshape(9, 1)
+        notes = self._fill_targets(path, cols, **options)
+        return cols, orientation != "free", notes
+
+    def _fill_targets(self, path, cols, **options) -> dict:
+        """Fill a subclass's rows 12.. of ``cols``; returns report entries. Here: none."""
+        if options:
+            raise InputError(f"{self.platform.name}'s IK takes no option "
+                             f"{', '.join(map(repr, options))}")
+        return {}
+
+    # -- solving ---------------------------------------------------------------
+    def _errors(self, q, cols, oriented):
+        """Position error (n,) m and orientation error (n,) rad of q (n, dof)."""
+        pose = self.platform.fk(q)
+        pos = np.linalg.norm(pose[:, :3, 3] - cols[0:3].T, axis=1)
+        if not oriented:
+            return pos, np.zeros(len(q))
+        target = cols[3:12].T.reshape(-1, 3, 3).transpose(0, 2, 1)
+        cos = (np.einsum("nij,nij->n", pose[:, :3, :3], target) - 1) / 2
+        return pos, np.arccos(np.clip(cos, -1, 1))
+
+    def _ok(self, q, col, oriented) -> bool:
+        pos, rot = self._errors(q[None], col[:, None], oriented)
+        return pos[0] <= POSITION_TOL and rot[0] <= ORIENTATION_TOL
+
+    def _start(self, col, seed, oriented, moving_anchor: bool):
+        """First frame from ``seed``; with a moving anchor the result is the
+        configuration the secondary terms prefer, not the one nearest the seed."""
+        refine = self._functions(oriented)[0]
+        q = np.array(seed, dtype=float)
+        for round_ in range(60):
+            anchor = q if moving_anchor and round_ >= 5 else seed
+            q = np.asarray(refine(q, anchor, col)).ravel()
+        if self._ok(q, col, oriented):
+            return q, 0
+        return self._rescue(col, seed, oriented)
+
+    def _rescue(self, col, anchor, oriented):
+        """IPOPT on one frame: (q, 1) when the task can be met, else (closest q, -1).
+
+        First inside the working range (the limits less the margin), then,
+        where the task cannot be met there, in the joints' whole range: the
+        margin gives way before the frame counts as out of reach, and an
+        unreachable frame's distance is measured within the limits themselves.
+        """
+        model = self.model
+        q, status = self._solve_frame(col, anchor, anchor, oriented, model.lower, model.upper)
+        if status < 0:  # from the closest pose inside the margin: a few iterations
+            q, status = self._solve_frame(col, anchor, q, oriented, model.range_lower,
+                                          model.range_upper)
+        return q, status
+
+    def _solve_frame(self, col, anchor, start, oriented, lower, upper):
+        """IPOPT on one frame within ``lower`` .. ``upper`` (dof,): (q, 1) or (closest q, -1).
+
+        First the closest pose within the bounds (least squares on the task
+        error) from ``start``; when it meets the task, the secondary objective
+        (around ``anchor``) is then optimized from there with the task as a
+        constraint (the problem the fast pass solves).
+        """
+        par = np.concatenate([col, anchor])
+        bounds = dict(lbx=lower, ubx=upper)
+        sol = self._nlp(oriented, "distance")(x0=np.clip(start, lower, upper), p=par, **bounds)
+        q = np.clip(np.asarray(sol["x"]).ravel(), lower, upper)
+        if not self._ok(q, col, oriented):
+            return q, -1
+        m = 6 if oriented else 3
+        sol = self._nlp(oriented, "secondary")(x0=q, p=par, lbg=np.zeros(m), ubg=np.zeros(m),
+                                                **bounds)
+        q_opt = np.clip(np.asarray(sol["x"]).ravel(), lower, upper)
+        return (q_opt if self._ok(q_opt, col, oriented) else q), 1
+
+    def _run(self, cols, q_first, oriented, stop: bool = False):
+        """Solve every frame after the first; returns (Q (n, dof), status (n,)):
+        0 fast pass, 2 refined, 1 IPOPT, -1 unreachable. With ``stop`` it returns
+        at the first unreachable frame, both arrays cut after it."""
+        n = cols.shape[1]
+        refine = self._functions(oriented)[0]
+        q_all = np.empty((n, self.model.dof))
+        status = np.zeros(n, dtype=int)
+        q_all[0] = q_first
+        state = np.concatenate([q_first, q_first])
+        pos, size = 1, CHUNK
+        while pos < n:
+            take = min(size, n - pos)
+            block = cols[:, pos:pos + take]
+            if take < size:  # pad with the last target; the extra frames are dropped
+                block = np.hstack([block, np.repeat(block[:, -1:], size - take, axis=1)])
+            x = np.asarray(self._chunk(oriented, size)(state, block))[:self.model.dof, :take].T
+            e_pos, e_rot = self._errors(x, cols[:, pos:pos + take], oriented)
+            bad = np.flatnonzero((e_pos > POSITION_TOL) | (e_rot > ORIENTATION_TOL))
+            good = take if bad.size == 0 else int(bad[0])
+            q_all[pos:pos + good] = x[:good]
+            pos += good
+            if bad.size:
+                i, anchor = pos, q_all[pos - 1]
+                q = x[good]
+                for _ in range(8):
+                    q = np.asarray(refine(q, anchor, cols[:, i])).ravel()
+                if self._ok(q, cols[:, i], oriented):
+                    q_all[i], status[i] = q, 2
+                else:
+                    q_all[i], status[i] = self._rescue(cols[:, i], anchor, oriented)
+                    if stop and status[i] < 0:
+                        return q_all[:i + 1], status[:i + 1]
+                pos += 1
+                size = 1  # after a failure, grow the block again: 1, 2, 4, ...
+            else:
+                size = min(CHUNK, 2 * size)
+            previous = q_all[pos - 2] if pos >= 2 else q_all[pos - 1]
+            state = np.concatenate([q_all[pos - 1], previous])
+        return q_all, status
+
+    def reaches(self, path: CartesianPath, orientation: str = "free", start=None,
+                fixed_rotation=None, **options) -> bool:
+        """Whether :meth:`solve` would reach every frame of ``path`` (same arguments).
+
+        The same computation, stopped at the first frame it cannot reach (the
+        frames before it are solved exactly as :meth:`solve` does), so a path
+        far out of reach costs one IPOPT rescue instead of one per frame.
+        """
+        cols, oriented, _ = self.targets(path, orientation, fixed_rotation, **options)
+        q_first, status0 = self._first(cols, start, oriented)
+        if status0 < 0:
+            return False
+        _, status = self._run(cols, q_first, oriented, stop=True)
+        return len(status) == cols.shape[1] and bool((status[1:] >= 0).all())
+
+    def _first(self, cols, start, oriented):
+        """``(q (dof,), status)`` of the first frame, from ``start`` or the home pose."""
+        if start is not None:
+            start = np.asarray(start, dtype=float)
+            if start.shape != (self.model.dof,) or not np.isfinite(start).all():
+                raise InputError(f"start must be {self.model.dof} finite joint angles (rad)")
+            self.platform.limits.check_positions(start, what="starting configuration")
+        seed = self.platform.home if start is None else start
+        return self._start(cols[:, 0], np.asarray(seed, dtype=float), oriented,
+                           moving_anchor=start is None)
+
+    def solve(self, path: CartesianPath, orientation: str = "free", start=None,
+              fixed_rotation=None, allow_unreachable: bool = False, **options) -> IKResult:
+        """Joint trajectory that follows ``path`` (metres, the platform's base frame).
+
+        Parameters
+        ----------
+        path : CartesianPath
+            Tool targets (n, 3); orientations (n, 3, 3) for ``"source"``.
+        orientation : {"free", "source", "fixed"}
+        start : array (dof,), optional
+            Starting configuration (rad); the first frame stays near it. By
+            default the first frame starts from the home pose and settles
+            where the secondary terms prefer.
+        fixed_rotation : array (3, 3), optional
+            Tool orientation for ``"fixed"`` (columns: tool axes in the base frame).
+        allow_unreachable : bool
+            False: raise UnreachableError (its message gives the count and the
+            worst distance, its ``report`` attribute the report) when frames
+            cannot be reached. True: return the closest poses within the
+            limits for them, counted in the report.
+        options : a subclass's own (see :meth:`_fill_targets`).
+        """
+        started = time.perf_counter()
+        cols, oriented, notes = self.targets(path, orientation, fixed_rotation, **options)
+        q_first, status0 = self._first(cols, start, oriented)
+        q_all, status = self._run(cols, q_first, oriented)
+        status[0] = status0
+        self.platform.limits.check_positions(q_all, tol=1e-12, what="IK frame")  # clipped
+        report = self._report(q_all, cols, oriented, status, orientation, notes)
+        report["seconds"] = time.perf_counter() - started
+        if report["unreachable_count"] and not allow_unreachable:
+            raise self._unreachable(report, path)
+        trajectory = JointTrajectory(path.t, q_all, self.platform.joint_names)
+        return IKResult(trajectory, report)
+
+    def _report(self, q_all, cols, oriented, status, orientation, notes) -> dict:
+        e_pos, e_rot = self._errors(q_all, cols, oriented)
+        unreachable = status < 0
+        steps = np.abs(np.diff(q_all, axis=0)).max(axis=1) if len(q_all) > 1 else np.zeros(1)
+        lim = self.platform.limits
+        margin = np.minimum(q_all - lim.lower, lim.upper - q_all).min(axis=0)
+        report = {
+            "frames": len(q_all), "orientation": orientation, **notes,
+            "max_position_error": float(e_pos[~unreachable].max(initial=0.0)),
+            "max_orientation_error": float(e_rot[~unreachable].max(initial=0.0)) if oriented else None,
+            "max_joint_step": float(steps.max()), "max_joint_step_frame": int(np.argmax(steps)) + 1,
+            "limit_margin": {**{n: float(m) for n, m in zip(lim.joint_names, margin)},
+                             "min": float(margin.min())},
+            "refined_frames": int((status == 2).sum()), "ipopt_frames": int((status == 1).sum()),
+            "unreachable_count": int(unreachable.sum()),
+            "reachable_fraction": float(1 - unreachable.mean()),
+            "worst_distance": float(e_pos[unreachable].max(initial=0.0)),
+            "worst_frame": int(np.flatnonzero(unreachable)[np.argmax(e_pos[unreachable])])
+            if unreachable.any() else None,
+        }
+        report.update(self._report_more(q_all, cols))
+        return report
+
+    def _report_more(self, q_all, cols) -> dict:
+        """A subclass's own report entries, from the solution (n, dof). Here: none."""
+        return {}
+
+    def _unreachable(self, report, path) -> UnreachableError:
+        i = report["worst_frame"]
+        err = UnreachableError(
+            f"{report['unreachable_count']} of {report['frames']} path points are out of "
+            f"{self.platform.name}'s reach: worst {1000 * report['worst_distance']:.1f} mm at "
+            f"frame {i} (t = {path.t[i]:.3f} s, target "
+            f"{' '.join(f'{v:.3f}' for v in path.positions[i])} m)")
+        err.report = report
+        return err
