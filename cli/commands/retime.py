@@ -35,8 +35,7 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, params
     from stx.core.limits import MIN_SPEED_SCALE
     from stx.core.retiming import retime
     from stx.core.retiming.check import CHECK_RATE
-    from stx.core.retiming.files import (read_limit_overrides, read_waypoints_csv,
-                                         waypoint_lines, write_trajectory_csv)
+    from stx.core.retiming.files import read_columns, read_limit_overrides, write_trajectory_csv
     from stx.core.retiming.retimer import validate
 
     plat = make_platform(robot, params)
@@ -54,8 +53,8 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, params
     if limits_file:
         limits = limits.with_overrides(read_limit_overrides(limits_file, limits.joint_names))
     limits = limits.scaled(speed_scale)
-    waypoints = read_waypoints_csv(path, limits.joint_names)
-    validate(waypoints, limits, source=path, lines=waypoint_lines(path))
+    waypoints, lines = read_columns(path, limits.joint_names, "joints")
+    validate(waypoints, limits, source=path, lines=lines)
 
     with click.progressbar(length=1000, label="retiming", file=sys.stderr,
                            show_eta=False) as bar:

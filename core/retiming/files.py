@@ -24,33 +24,56 @@ from ..limits import UNITS, is_plausible, plausible_range
 LIMIT_KEYS = ("velocity", "acceleration", "jerk")
 
 
-def read_waypoints_csv(path, joint_names) -> np.ndarray:
-    """Waypoints (n, dof) in the order of ``joint_names`` from a CSV file, radians.
+def read_trajectory_csv(path, joint_names):
+    """``(JointTrajectory, lines)`` from a trajectory CSV (what :func:`write_trajectory_csv`
+    writes: ``t`` in seconds, then the joints in radians, any column order); ``lines``
+    (n,) are the 1-based lines of the samples, for reports. InputError naming the file
+    and line as :func:`read_columns` does, and for time stamps that do not increase."""
+    from ..trajectory import JointTrajectory
 
-    Raises InputError naming the file and line for a missing or unknown
-    column, a row of the wrong length, or a value that is not a finite number.
+    values, lines = read_columns(path, ("t",) + tuple(joint_names))
+    if len(values) < 2:
+        raise InputError(f"a trajectory needs at least two samples, got {len(values)}",
+                         source=path)
+    t = values[:, 0]
+    back = np.flatnonzero(np.diff(t) <= 0)
+    if back.size:
+        i = int(back[0]) + 1
+        raise InputError(f"t = {t[i]:.6f} s does not increase (previous {t[i - 1]:.6f} s)",
+                         source=path, line=lines[i])
+    return JointTrajectory(t, values[:, 1:], tuple(joint_names)), lines
+
+
+def read_columns(path, names, what: str = "columns"):
+    """``(values (n, k), lines (n,))``: the CSV's rows in the order of the columns
+    ``names`` (k), and each row's 1-based line; ``what`` names the columns in errors.
+
+    The header must name exactly those columns (any order); InputError naming
+    the file and line for a missing, unknown or repeated column, a row of the
+    wrong length, or a value that is not a finite number.
     """
     path = Path(path)
-    names = tuple(joint_names)
+    names = tuple(names)
     rows = _rows(path)
     if not rows:
-        raise InputError("empty file: expected a header of joint names", source=path)
+        raise InputError(f"empty file: expected a header of {what} {', '.join(names)}",
+                         source=path)
     header_line, header = rows[0]
     header = [h.strip() for h in header]
     unknown = [h for h in header if h not in names]
     if unknown or len(set(header)) != len(header) or set(header) != set(names):
         missing = [n for n in names if n not in header]
-        what = []
+        wrong = []
         if unknown:
-            what.append(f"unknown column(s) {unknown}")
+            wrong.append(f"unknown column(s) {unknown}")
         if missing:
-            what.append(f"missing joint(s) {missing}")
+            wrong.append(f"missing {what} {missing}")
         if len(set(header)) != len(header):
-            what.append("repeated columns")
-        raise InputError(f"header must name the joints {list(names)}: " + ", ".join(what),
+            wrong.append("repeated columns")
+        raise InputError(f"header must name the {what} {list(names)}: " + ", ".join(wrong),
                          source=path, line=header_line)
     order = [header.index(n) for n in names]
-    values = []
+    values, lines = [], []
     for line, row in rows[1:]:
         if len(row) != len(header):
             raise InputError(f"{len(row)} values, expected {len(header)}", source=path, line=line)
@@ -62,12 +85,11 @@ def read_waypoints_csv(path, joint_names) -> np.ndarray:
                              line=line) from None
         bad = [header[k] for k, x in enumerate(numbers) if not math.isfinite(x)]
         if bad:
-            raise InputError(f"joint {bad[0]!r} is {row[header.index(bad[0])].strip()} "
+            raise InputError(f"{what[:-1]} {bad[0]!r} is {row[header.index(bad[0])].strip()} "
                              f"(not a finite number)", source=path, line=line)
         values.append([numbers[k] for k in order])
-    if len(values) < 2:
-        raise InputError(f"retiming needs at least two waypoints, got {len(values)}", source=path)
-    return np.array(values, dtype=float)
+        lines.append(line)
+    return np.array(values, dtype=float).reshape(len(values), len(names)), lines
 
 
 def _is_float(cell: str) -> bool:
@@ -97,11 +119,6 @@ def _rows(path) -> list:
     except csv.Error as exc:
         raise InputError(f"not a CSV row: {exc}", source=path, line=reader.line_num) from None
     return rows
-
-
-def waypoint_lines(path) -> list:
-    """1-based line number of each waypoint row of a waypoint CSV (for error messages)."""
-    return [line for line, _ in _rows(path)][1:]
 
 
 def read_limit_overrides(path, joint_names) -> dict:
