@@ -2,7 +2,8 @@
 
 The message's fields, as ``rospy_message_converter`` or ``rosbridge`` spell
 them, so a few lines of Python on the robot's side turn the file into a
-``FollowJointTrajectory`` goal for ``robot/limb/right/follow_joint_trajectory``::
+``FollowJointTrajectory`` goal for ``robot/limb/right/follow_joint_trajectory``; the format itself is
+:mod:`stx.core.ros_trajectory`'s, with Baxter's file names (``right_s0``...)::
 
     {"header": {"seq": 0, "stamp": {"secs": 0, "nsecs": 0}, "frame_id": "base"},
      "joint_names": ["right_s0", ..., "right_w2"],
@@ -20,89 +21,31 @@ The reader holds a file to the playback CSV's bounds: at least 2 points,
 
 from __future__ import annotations
 
-import json
+from functools import partial
 from pathlib import Path
 
-import numpy as np
-
-from stx.core.atomic import write_text_atomic
-from stx.core.errors import InputError
-from stx.core.jsonfile import describe, kind, read_json
+from stx.core import ros_trajectory
 from stx.core.trajectory import JointTrajectory
 
-from .playback import (MAX_TIME, MIN_SAMPLES, arm_trajectory, check_extent, check_writable,
-                       right_arm_names)
-
-NANO = 1_000_000_000
-
-
-def _duration(seconds: float) -> dict:
-    ns = int(round(seconds * NANO))
-    return {"secs": ns // NANO, "nsecs": ns % NANO}
+from .playback import arm_trajectory, check_writable, right_arm_names
 
 
 def to_message(trajectory: JointTrajectory, platform, frame_id: str = "base") -> dict:
     """The JointTrajectory message (a dict) for the right arm; LimitError beyond the limits."""
-    traj = arm_trajectory(trajectory, platform)
-    t = traj.t - traj.t[0]
-    check_extent(t, "a trajectory JSON")
-    stamps = [_duration(v) for v in t]
-    as_written = np.array([s["secs"] + s["nsecs"] / NANO for s in stamps])
-    if (np.diff(as_written) <= 0).any():
-        raise InputError("two samples are closer than a nanosecond")
-    check_writable(JointTrajectory(as_written, traj.positions, traj.joint_names,
-                                   traj.velocities), platform, "to write the trajectory JSON")
-    if traj.velocities is not None:
-        vel = traj.velocities
-    else:
-        vel = np.gradient(traj.positions, t, axis=0) if len(t) > 1 else np.zeros_like(traj.positions)
-    if traj.accelerations is not None:
-        acc = traj.accelerations
-    else:
-        acc = np.gradient(vel, t, axis=0) if len(t) > 1 else np.zeros_like(vel)
-    points = [{"positions": [float(v) for v in q], "velocities": [float(v) for v in qd],
-               "accelerations": [float(v) for v in qdd], "effort": [], "time_from_start": s}
-              for q, qd, qdd, s in zip(traj.positions, vel, acc, stamps)]
-    return {"header": {"seq": 0, "stamp": {"secs": 0, "nsecs": 0}, "frame_id": frame_id},
-            "joint_names": list(right_arm_names(platform)), "points": points}
+    check = partial(_check, platform=platform)
+    return ros_trajectory.to_message(arm_trajectory(trajectory, platform),
+                                     right_arm_names(platform), frame_id, check=check)
+
+
+def _check(as_written: JointTrajectory, platform) -> None:
+    check_writable(as_written, platform, "to write the trajectory JSON")
 
 
 def write_ros_json(trajectory: JointTrajectory, destination, platform, indent=None) -> Path:
     """Write the JSON file atomically; returns its path."""
-    text = json.dumps(to_message(trajectory, platform), indent=indent) + "\n"
-    return write_text_atomic(destination, text, newline="\n")
-
-
-def _numbers(values, what: str, count: int, source, frame: int) -> list:
-    if not isinstance(values, list) or len(values) != count:
-        raise InputError(f"{what} must be a list of {count} numbers", source=source, frame=frame)
-    out = []
-    for v in values:
-        try:
-            x = float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
-        except OverflowError:  # an integer beyond float's range
-            x = None
-        if x is None or not np.isfinite(x):
-            raise InputError(f"{what} has {describe(v)}, not a finite number", source=source,
-                             frame=frame)
-        out.append(x)
-    return out
-
-
-def _seconds(stamp, source, frame: int) -> float:
-    if not isinstance(stamp, dict) or not {"secs", "nsecs"} <= set(stamp):
-        raise InputError("time_from_start must be {secs, nsecs}", source=source, frame=frame)
-    secs, nsecs = stamp["secs"], stamp["nsecs"]
-    if not all(isinstance(v, int) and not isinstance(v, bool) for v in (secs, nsecs)) \
-            or not 0 <= secs <= MAX_TIME or not 0 <= nsecs < NANO:
-        raise InputError(f"time_from_start {{secs: {describe(secs)}, nsecs: {describe(nsecs)}}} "
-                         f"is not whole secs in [0, {MAX_TIME:g}] (a day) and nsecs in [0, 1e9)",
-                         source=source, frame=frame)
-    seconds = secs + nsecs / NANO
-    if seconds > MAX_TIME:
-        raise InputError(f"time_from_start {seconds:.9f} s is beyond {MAX_TIME:g} s (a day)",
-                         source=source, frame=frame)
-    return seconds
+    return ros_trajectory.write_ros_json(arm_trajectory(trajectory, platform), destination,
+                                         right_arm_names(platform), indent,
+                                         check=partial(_check, platform=platform))
 
 
 def looks_like_ros_json(head: bytes) -> bool:
@@ -111,53 +54,8 @@ def looks_like_ros_json(head: bytes) -> bool:
     return text.startswith("{") and '"joint_names"' in text and '"right_s0"' in text
 
 
-def load_message(path) -> dict:
-    """The JSON object in ``path``, with ``joint_names`` and ``points``; InputError naming
-    the file for anything else (see :func:`stx.core.jsonfile.read_json`)."""
-    msg = read_json(path)
-    if not isinstance(msg, dict):
-        raise InputError(f"expected a JSON object (ROS JointTrajectory) with joint_names and "
-                         f"points, got {kind(msg)}", source=path)
-    if "joint_names" not in msg or "points" not in msg:
-        raise InputError("not a JointTrajectory: needs joint_names and points", source=path)
-    return msg
-
-
 def read_ros_json(path, platform) -> JointTrajectory:
-    """The trajectory in a JSON file :func:`write_ros_json` writes (or ROS tools
-    dump in the same shape). Joints may come in any order; frames are points,
-    numbered from 0 in errors."""
-    path = Path(path)
-    msg = load_message(path)
-    names = msg["joint_names"]
-    want = right_arm_names(platform)
-    if not isinstance(names, list) or sorted(map(str, names)) != sorted(want):
-        raise InputError(f"joint_names {describe(names, 200)} are not Baxter's right arm "
-                         f"{list(want)}", source=path)
-    order = [names.index(n) for n in want]
-    points = msg["points"]
-    if not isinstance(points, list) or not points:
-        raise InputError(f"points must be a non-empty list, got {describe(points)}", source=path)
-    t, q, qd, qdd = [], [], [], []
-    dof = len(want)
-    for i, point in enumerate(points):
-        if not isinstance(point, dict) or "positions" not in point:
-            raise InputError("point has no positions", source=path, frame=i)
-        t.append(_seconds(point.get("time_from_start"), path, i))
-        if i and t[-1] <= t[-2]:
-            raise InputError(f"time_from_start {t[-1]:.9f} s does not increase "
-                             f"(previous {t[-2]:.9f} s)", source=path, frame=i)
-        q.append(_numbers(point["positions"], "positions", dof, path, i))
-        for key, store in (("velocities", qd), ("accelerations", qdd)):
-            values = point.get(key, [])
-            store.append(None if values == [] else _numbers(values, key, dof, path, i))
-
-    if len(t) < MIN_SAMPLES:
-        raise InputError(f"a trajectory needs at least {MIN_SAMPLES} points, this file has "
-                         f"{len(t)}", source=path)
-
-    def arr(rows):
-        return None if any(r is None for r in rows) else np.array(rows)[:, order]
-
-    return JointTrajectory(np.array(t), np.array(q)[:, order], platform.joint_names,
-                           arr(qd), arr(qdd))
+    """The right arm's trajectory in a JSON file :func:`write_ros_json` writes (or ROS
+    tools dump in the same shape); see :func:`stx.core.ros_trajectory.read_ros_json`."""
+    return ros_trajectory.read_ros_json(path, right_arm_names(platform), platform.joint_names,
+                                        arm="Baxter's right arm")
