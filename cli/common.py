@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 
 import click
 
@@ -157,7 +158,7 @@ class Progress:
         if self._bar is None or label != self._label:
             self.close()
             self._bar = click.progressbar(length=max(int(total), 1), label=label or "working",
-                                          file=click.get_text_stream("stderr"))
+                                          file=sys.stderr)
             self._bar.__enter__()
             self._label, self._done = label, 0
         self._bar.update(max(int(done) - self._done, 0))

@@ -41,6 +41,14 @@ class ChainPlatform:
     #: Hz at which the platform's controller takes setpoints; retimed
     #: trajectories are sampled at this rate unless asked otherwise.
     controller_rate: ClassVar[float] = 100.0
+    #: Whether the platform runs programs. One with no controller of its own is
+    #: then driven by the generic one (``stx.adapters.generic``: the chain IK,
+    #: trajectory CSV and ROS JSON); a human arm is not.
+    programmable: ClassVar[bool] = True
+    #: For the default standard motions: the joint whose frame origin is the
+    #: shoulder, and the horizontal direction the arm calls ahead (base frame).
+    shoulder_joint: ClassVar[int] = 1
+    ahead: ClassVar[tuple] = (1.0, 0.0, 0.0)
 
     def __init__(self, chain: SerialChain, limits: JointLimits, parameters: dict, home=None):
         if chain.joint_names != tuple(self.joint_names) or limits.joint_names != chain.joint_names:
@@ -71,7 +79,13 @@ class ChainPlatform:
         return potential_trajectories(self, n, samples, seed=seed)
 
     def standard_motions(self) -> Mapping[str, JointTrajectory]:
-        return {}
+        """The shared gestures (:mod:`stx.core.registration.motions`) for registration: by
+        default built from the chain (:mod:`stx.core.registration.chain_motions`), once."""
+        if "_standard_motions" not in self.__dict__:
+            from .registration.chain_motions import chain_standard_motions
+
+            self._standard_motions = chain_standard_motions(self)
+        return dict(self._standard_motions)
 
     def definition(self) -> dict:
         return {"name": self.name, "parameters": self.parameters,

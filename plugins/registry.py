@@ -169,20 +169,27 @@ class Registry:
 
     # -- controllers --------------------------------------------------------
     def drives(self, name: str) -> bool:
-        """Whether a controller drives the platform called ``name`` (it runs programs)."""
-        return name in self._table("stx_controllers", "platform_name", "controller")
+        """Whether a controller drives the platform called ``name`` (it runs programs):
+        its own, or the generic one of a programmable chain platform."""
+        if name in self._table("stx_controllers", "platform_name", "controller"):
+            return True
+        return bool(getattr(self.platform_info(name).cls, "programmable", False))
 
     def controller(self, platform):
-        """The controller of ``platform`` (an instance, or a name for the default model)."""
+        """The controller of ``platform`` (an instance, or a name for the default model):
+        the one a plugin provides for it, else, for a programmable platform with a
+        serial chain, the generic :class:`~stx.adapters.generic.controller.ChainController`."""
         if isinstance(platform, str):
             platform = self.platform(platform)
         table = self._table("stx_controllers", "platform_name", "controller")
-        try:
-            cls = table[platform.name][0]
-        except KeyError:
-            raise InputError(f"no controller drives platform {platform.name!r} "
-                             "(it has no program writer)") from None
-        return cls(platform)
+        if platform.name in table:
+            return table[platform.name][0](platform)
+        if getattr(platform, "programmable", False) and hasattr(platform, "chain"):
+            from stx.adapters.generic.controller import ChainController
+
+            return ChainController(platform)
+        raise InputError(f"no controller drives platform {platform.name!r} "
+                         "(it has no program writer)")
 
     # -- registration pairs -------------------------------------------------
     def registration_pairs(self) -> list:

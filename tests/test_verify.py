@@ -68,6 +68,7 @@ def test_cli_verify(tmp_path, twolink_env):
 
 def test_cli_verify_without_controller(tmp_path):
     f = write(tmp_path / "x.csv", [(0, 0, 0)])
-    result = CliRunner().invoke(main, ["verify", str(f), "--to", "ur5"])
-    assert result.exit_code == 2 and "'ur5' runs no programs to verify" in result.stderr
-    assert "robots with programs: baxter, motoman" in result.stderr
+    result = CliRunner().invoke(main, ["verify", str(f), "--to", "human"])
+    assert result.exit_code == 2 and "'human' runs no programs to verify" in result.stderr
+    # the UR5 plugin brings no controller: the generic one drives it
+    assert "robots with programs: baxter, motoman, ur5" in result.stderr

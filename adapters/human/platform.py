@@ -84,6 +84,7 @@ class HumanArm(ChainPlatform):
     description = ("Human right arm from an ASF skeleton (CMU mocap, Kinect v1), 9 dofs, "
                    "frame at the clavicle")
     controller_rate = 120.0  # CMU's capture rate
+    programmable = False     # a person runs no programs
 
     def __init__(self, asf=None):
         skeleton = load_skeleton(asf)

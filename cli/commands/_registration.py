@@ -1,6 +1,7 @@
 """Helpers shared by ``stx register`` and ``stx chain`` (not a command)."""
 
 import contextlib
+import sys
 
 import click
 
@@ -14,7 +15,7 @@ def progress_bar(label: str):
     def progress(done, total, what):
         if state["bar"] is None:
             state["bar"] = stack.enter_context(click.progressbar(
-                length=total, label=label, file=click.get_text_stream("stderr"),
+                length=total, label=label, file=sys.stderr,
                 item_show_func=lambda item: item))
         bar = state["bar"]
         bar.update(max(0, done - state["done"]), what)

@@ -1,5 +1,7 @@
 """``stx stream``: send a trajectory file's setpoints to CAN-bus drives (CANopen style)."""
 
+import sys
+
 import click
 
 from ..common import cell_option, echo_json, make_platform, param_option, registry
@@ -98,7 +100,7 @@ def command(trajectory, interface, channel, rate, robot, can_config, realtime, c
             report = send_plan(plan, bus, realtime=realtime)
         else:
             with click.progressbar(length=len(plan.t), label=f"streaming to {interface}:{channel}",
-                                   file=click.get_text_stream("stderr")) as bar:
+                                   file=sys.stderr) as bar:
                 report = send_plan(plan, bus, realtime=realtime, on_cycle=lambda k: bar.update(1))
     finally:
         bus.shutdown()

@@ -32,6 +32,8 @@ class UR5(ChainPlatform):
     joint_names = JOINT_NAMES
     description = "Universal Robots UR5, 6 joints (example third-party plugin)"
     controller_rate = 125.0  # CB3 real-time interface
+    # with every joint at zero the DH model's arm lies straight along -x: that is ahead
+    ahead = (-1.0, 0.0, 0.0)
 
     def __init__(self):
         dof = len(JOINT_NAMES)
