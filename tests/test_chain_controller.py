@@ -140,7 +140,7 @@ def test_a_broken_trajectory_csv_names_its_line(ur5, tmp_path):
 
 def test_cli_transfers_the_built_in_demonstration_to_the_ur5_and_verifies_it(home, tmp_path):
     out = tmp_path / "demo.json"
-    report = run_json("transfer", "--to", "ur5", "-o", out)
+    report = run_json("transfer", "--to", "ur5", "-o", out, "--trajectories", "1000")
     assert report["path"] == ["human", "baxter", "ur5"]  # the pair the UR5 plugin declares
     assert report["reachable_fraction"] == 1.0 and report["outputs"] == [str(out)]
     assert report["max_deviation"] < 0.002  # metres, the program's tool path

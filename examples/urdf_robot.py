@@ -1,0 +1,79 @@
+"""Transfer a demonstration to a robot known only by its URDF file.
+
+    python examples/urdf_robot.py ROBOT.urdf [CLIP.amc] [--asf FILE] [--name NAME]
+                                  [--tip LINK] [--ahead X,Y,Z] [--out FILE]
+                                  [--orientation source|fixed|free] [--trajectories N]
+
+The robot becomes an stx platform (:class:`stx.core.urdf_platform.UrdfPlatform`:
+the file's chain, joint limits and speeds), registered onto Baxter by the
+standard motions stx builds from its chain, and driven by the generic
+controller: the program is a trajectory CSV (or, with ``--out X.json``, a ROS
+JointTrajectory). For example the ROS-Industrial Motoman MH5::
+
+    python examples/urdf_robot.py ../shared/data/robots/motoman_mh5/mh5.urdf --out mh5.csv
+
+Without a clip it transfers stx's built-in demonstration (a human wiping a
+window). Registrations and dictionaries are cached under $STX_HOME.
+"""
+
+import argparse
+from pathlib import Path
+
+from stx.core.urdf_platform import UrdfPlatform
+from stx.plugins import hookimpl
+from stx.plugins.registry import load_registry
+from stx.plugins.transfer import Transfer
+
+
+def urdf_plugin(urdf, name, tip=None, ahead=(1.0, 0.0, 0.0)):
+    """A plugin object providing the platform ``name`` from ``urdf``, paired with Baxter."""
+    platform = type(name.upper(), (UrdfPlatform,), {
+        "name": name, "description": f"{name} from {Path(urdf).name}", "urdf": str(urdf),
+        "tip_link": tip, "ahead": tuple(ahead)})
+
+    class Plugin:
+        @hookimpl
+        def stx_platforms(self):
+            return [platform]
+
+        @hookimpl
+        def stx_registration_pairs(self):
+            return [(name, "baxter")]
+
+    return Plugin()
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("urdf", help="the robot's URDF file")
+    parser.add_argument("clip", nargs="?", help="a CMU AMC clip (default: the built-in demonstration)")
+    parser.add_argument("--asf", help="the clip's ASF skeleton")
+    parser.add_argument("--name", default="urdf_robot", help="the platform's name")
+    parser.add_argument("--tip", help="the tool link (default: the end of the longest chain)")
+    parser.add_argument("--ahead", default="1,0,0",
+                        help="the arm's forward direction in its base frame, X,Y,Z")
+    parser.add_argument("--out", default="robot.csv", help="the program (.csv or .json)")
+    parser.add_argument("--trajectories", type=int, default=10000,
+                        help="potential trajectories for dictionaries learned on first use")
+    parser.add_argument("--orientation", choices=("source", "fixed", "free"),
+                        help="the tool's orientation (default: the hand's, when the source has it)")
+    args = parser.parse_args(argv)
+    ahead = [float(v) for v in args.ahead.split(",")]
+
+    registry = load_registry(plugins=[(args.name, urdf_plugin(args.urdf, args.name, args.tip,
+                                                              ahead))])
+    stx = Transfer(registry, dictionary_params={"n_trajectories": args.trajectories})
+    recording = stx.load(args.clip, platform="human", asf=args.asf)
+    result = stx.run(recording, args.name, Path(args.out), orientation=args.orientation,
+                     fit_workspace=True)
+    r = result.report
+    print(f"{r['frames']} frames via {' -> '.join(r['path'])}, reached "
+          f"{100 * r['reachable_fraction']:.1f} %, time scale {r['time_scale']:.2f}, "
+          f"max deviation {1000 * r['max_deviation']:.2f} mm, wrote {', '.join(r['outputs'])}")
+    if "fit_workspace" in r:
+        print("  ", r["fit_workspace"]["message"])
+    return result
+
+
+if __name__ == "__main__":
+    main()

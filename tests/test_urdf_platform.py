@@ -1,0 +1,85 @@
+"""A robot known only by its URDF (the ROS-Industrial Motoman MH5 in ../shared/data) is an stx
+platform with a subclass of a few lines, and a transfer target through the generic controller."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from stx.core.registration.chain_motions import arm_frame
+from stx.core.urdf import read_urdf_arm
+from stx.core.urdf_platform import ACCELERATION_TIME, JERK_TIME, UrdfPlatform
+from stx.plugins.registry import load_registry
+from stx.plugins.testing import check_platform_class, check_skeleton
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def mh5_file(shared_data):
+    return shared_data / "robots" / "motoman_mh5" / "mh5.urdf"
+
+
+@pytest.fixture(scope="module")
+def MH5(mh5_file):
+    class MH5(UrdfPlatform):
+        name = "mh5"
+        description = "Yaskawa Motoman MH5 (ROS-Industrial URDF)"
+        urdf = mh5_file
+
+    return MH5
+
+
+def test_the_platform_is_the_file_s_chain_and_limits(MH5, mh5_file):
+    check_platform_class(MH5)
+    robot = MH5()
+    check_skeleton(robot)
+    assert robot.joint_names == ("joint_s", "joint_l", "joint_u", "joint_r", "joint_b", "joint_t")
+    # README section 3b, from the file
+    np.testing.assert_allclose(robot.limits.lower, [-2.9671, -1.1345, -1.0122, -3.3161, -2.1817,
+                                                    -6.2831])
+    np.testing.assert_allclose(robot.limits.velocity, [2.96, 2.96, 2.96, 3.48, 3.48, 6.97])
+    # no acceleration or jerk in a URDF: full speed in 0.375 s, full acceleration in 0.1 s
+    np.testing.assert_allclose(robot.limits.acceleration, robot.limits.velocity / ACCELERATION_TIME)
+    np.testing.assert_allclose(robot.limits.jerk, robot.limits.acceleration / JERK_TIME)
+    q = np.random.default_rng(3).uniform(robot.limits.lower, robot.limits.upper, (50, 6))
+    np.testing.assert_allclose(robot.fk(q), read_urdf_arm(mh5_file).chain.fk(q), atol=1e-15)
+    assert robot.definition()["parameters"]["tip_link"] == "link_t"
+
+
+def test_its_standard_motions_come_from_its_chain(MH5):
+    robot = MH5()
+    _, shoulder, ahead, length = arm_frame(robot)
+    # the L axis: 88 mm ahead of the S axis, 330 mm up (joint_l's origin in the file)
+    np.testing.assert_allclose(shoulder, [0.088, 0.0, 0.33], atol=1e-9)
+    # from L to the flange stretched: 0.4 (L-U) + ~0.304 (U to flange, the forearm's offsets)
+    assert 0.69 < length < 0.72
+    motions = robot.standard_motions()
+    assert set(motions) == {"sweep", "reach", "raise"}
+    for motion in motions.values():
+        robot.limits.check_positions(motion.positions)
+
+
+def test_the_example_transfers_the_demonstration_to_it_and_the_program_verifies(
+        mh5_file, tmp_path, monkeypatch):
+    monkeypatch.setenv("STX_HOME", str(tmp_path / "home"))
+    out = tmp_path / "mh5.csv"
+    done = subprocess.run([sys.executable, str(REPO / "examples" / "urdf_robot.py"), str(mh5_file),
+                           "--name", "mh5", "--out", str(out), "--trajectories", "1000"],
+                          capture_output=True, text=True, env=dict(os.environ))
+    assert done.returncode == 0, done.stderr
+    assert "via human -> baxter -> mh5, reached 100.0 %" in done.stdout
+    sys.path.insert(0, str(REPO / "examples"))
+    try:
+        from urdf_robot import urdf_plugin
+    finally:
+        sys.path.remove(str(REPO / "examples"))
+    registry = load_registry(plugins=[("mh5", urdf_plugin(mh5_file, "mh5"))])
+    controller = registry.controller("mh5")
+    from stx.core.verification import verify_trajectory
+
+    program = controller.read(out)
+    assert verify_trajectory(controller.platform, program).ok and len(program) > 100
