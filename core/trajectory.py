@@ -71,3 +71,19 @@ class JointTrajectory:
             return self.positions[:, self.joint_names.index(joint)]
         except ValueError:
             raise ValidationError(f"no joint {joint!r}; joints are {list(self.joint_names)}") from None
+
+    def reordered(self, joint_names, what: str | None = None) -> "JointTrajectory":
+        """The same motion with its columns in the order of ``joint_names`` (the same
+        joints, any order), derivatives too; ValidationError naming ``what`` (the joints
+        wanted, e.g. ``"ur5's"``) otherwise."""
+        want = tuple(joint_names)
+        if sorted(self.joint_names) != sorted(want):
+            raise ValidationError(f"trajectory joints {list(self.joint_names)} are not "
+                                  f"{what or 'the joints'} {list(want)}")
+        order = [self.joint_names.index(j) for j in want]
+
+        def pick(a):
+            return None if a is None else a[:, order]
+
+        return JointTrajectory(self.t, self.positions[:, order], want, pick(self.velocities),
+                               pick(self.accelerations))

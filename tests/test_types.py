@@ -79,6 +79,20 @@ def make_limits():
     return JointLimits(("a", "b"), [-1, -2], [1, 2], [1, 2], [3, 4], [10, 20])
 
 
+def test_joint_trajectory_reordered_moves_every_column_with_its_joint():
+    t = np.array([0.0, 1.0])
+    q = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+    traj = JointTrajectory(t, q, ("a", "b", "c"), 10 * q, 100 * q)
+    back = traj.reordered(("c", "a", "b"))
+    assert back.joint_names == ("c", "a", "b")
+    np.testing.assert_array_equal(back.positions, [[3.0, 1.0, 2.0], [6.0, 4.0, 5.0]])
+    np.testing.assert_array_equal(back.velocities, 10 * back.positions)
+    np.testing.assert_array_equal(back.accelerations, 100 * back.positions)
+    with pytest.raises(ValidationError, match=r"trajectory joints \['a', 'b', 'c'\] are not "
+                                              r"ur5's \['a', 'b', 'd'\]"):
+        traj.reordered(("a", "b", "d"), "ur5's")
+
+
 def test_limits_validation_and_scaling():
     lim = make_limits()
     with pytest.raises(ValidationError, match="joint 'b': lower limit"):

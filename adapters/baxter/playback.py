@@ -61,19 +61,12 @@ def arm_trajectory(trajectory: JointTrajectory, platform) -> JointTrajectory:
     Accepts the platform's names (``s0``...) or the files' (``right_s0``...),
     in any order; anything else is an InputError.
     """
-    names = tuple(trajectory.joint_names)
-    want = tuple(platform.joint_names)
-    bare = tuple(n[len("right_"):] if n.startswith("right_") else n for n in names)
-    if sorted(bare) != sorted(want):
-        raise InputError(f"trajectory joints {list(names)} are not {platform.name}'s right arm "
-                         f"{list(want)}")
-    order = [bare.index(j) for j in want]
-
-    def pick(a):
-        return None if a is None else a[:, order]
-
-    return JointTrajectory(trajectory.t, trajectory.positions[:, order], want,
-                           pick(trajectory.velocities), pick(trajectory.accelerations))
+    bare = tuple(n[len("right_"):] if n.startswith("right_") else n
+                 for n in trajectory.joint_names)
+    if sorted(bare) != sorted(platform.joint_names):
+        raise InputError(f"trajectory joints {list(trajectory.joint_names)} are not "
+                         f"{platform.name}'s right arm {list(platform.joint_names)}")
+    return trajectory.replace(joint_names=bare).reordered(platform.joint_names)
 
 
 def check_writable(trajectory: JointTrajectory, platform, what: str) -> None:

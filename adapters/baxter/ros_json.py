@@ -1,22 +1,9 @@
-"""A joint trajectory as JSON shaped like ROS ``trajectory_msgs/JointTrajectory``.
-
-The message's fields, as ``rospy_message_converter`` or ``rosbridge`` spell
-them, so a few lines of Python on the robot's side turn the file into a
-``FollowJointTrajectory`` goal for ``robot/limb/right/follow_joint_trajectory``; the format itself is
-:mod:`stx.core.ros_trajectory`'s, with Baxter's file names (``right_s0``...)::
-
-    {"header": {"seq": 0, "stamp": {"secs": 0, "nsecs": 0}, "frame_id": "base"},
-     "joint_names": ["right_s0", ..., "right_w2"],
-     "points": [{"positions": [...], "velocities": [...], "accelerations": [...],
-                 "effort": [], "time_from_start": {"secs": 0, "nsecs": 10000000}}, ...]}
-
-Units as in ROS: radians, rad/s, rad/s^2; ``time_from_start`` is seconds
-plus nanoseconds from the first point (0). Velocities and accelerations are
-the trajectory's own (a retimed trajectory has them); when it has none they
-are estimated by central differences (``numpy.gradient``).
-
-The reader holds a file to the playback CSV's bounds: at least 2 points,
-``time_from_start`` increasing and at most one day (``playback.MAX_TIME``).
+"""Baxter's trajectory JSON: a ROS ``trajectory_msgs/JointTrajectory``
+(:mod:`stx.core.ros_trajectory`) with Baxter's file names (``right_s0``...), which a few
+lines of Python on the robot's side turn into a ``FollowJointTrajectory`` goal for
+``robot/limb/right/follow_joint_trajectory``. Writing refuses a trajectory beyond
+the arm's limits; reading holds a file to at least 2 points, ``time_from_start``
+increasing and at most one day.
 """
 
 from __future__ import annotations

@@ -100,7 +100,7 @@ class ChainController:
 
         destination = Path(destination)
         self.check_destination(destination, **options)
-        trajectory = self._in_joint_order(trajectory)
+        trajectory = trajectory.reordered(self.platform.joint_names, f"{self.platform.name}'s")
         report = verify_trajectory(self.platform, trajectory)
         if not report.ok:
             v = report.violations[0]
@@ -113,19 +113,6 @@ class ChainController:
         if destination.suffix.lower() == ".csv":
             return [write_trajectory_csv(destination, trajectory)]
         return [write_ros_json(trajectory, destination, self.platform.joint_names, **options)]
-
-    def _in_joint_order(self, trajectory: JointTrajectory) -> JointTrajectory:
-        names, want = tuple(trajectory.joint_names), tuple(self.platform.joint_names)
-        if sorted(names) != sorted(want):
-            raise InputError(f"trajectory joints {list(names)} are not {self.platform.name}'s "
-                             f"{list(want)}")
-        order = [names.index(j) for j in want]
-
-        def pick(a):
-            return None if a is None else a[:, order]
-
-        return JointTrajectory(trajectory.t, trajectory.positions[:, order], want,
-                               pick(trajectory.velocities), pick(trajectory.accelerations))
 
     def check_destination(self, destination, **options) -> None:
         """InputError now if :meth:`write` would refuse ``destination`` (its suffix, or an
