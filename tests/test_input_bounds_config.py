@@ -160,7 +160,8 @@ def test_can_rate_is_bounded_by_what_the_bus_carries(tmp_path, channel, motion):
     assert_one_line_error(stream(motion, channel[0], "--can-config", config), 2,
                           f"{config}: CAN rate 1e+12 Hz is more than a 1 Mbit/s bus carries")
     assert_one_line_error(stream(motion, channel[0], "--rate", "1e12"), 2,
-                          "--rate: 1000000000000.0 is not a rate in [10, 1388] Hz")
+                          "--rate: CAN rate 1e+12 Hz is more than a 1 Mbit/s bus carries: 7 "
+                          "RPDOs and a SYNC take up to 720 bits a cycle, at most 1388 cycles")
     assert frames(channel[1]) == []
     result = stream(motion, channel[0], "--rate", 1388, "--json")
     assert result.exit_code == 0, result.stderr

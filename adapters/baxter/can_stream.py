@@ -66,6 +66,22 @@ def max_rate_hz(dof: int) -> float:
     return BUS_BITRATE / (dof * frame_bits(4) + frame_bits(0))
 
 
+def rate_problem(rate, dof: int) -> str | None:
+    """Why ``rate`` (cycles per second) is no CAN rate for ``dof`` joints, or None: it must
+    be a number from MIN_RATE_HZ to what a 1 Mbit/s bus carries (:func:`max_rate_hz`)."""
+    if not _positive(rate):
+        return f"CAN rate must be a positive number of Hz, got {describe(rate)}"
+    top = math.floor(max_rate_hz(dof))
+    if rate < MIN_RATE_HZ:
+        return (f"CAN rate {rate:g} Hz is below {MIN_RATE_HZ:g} Hz: a drive would take "
+                "setpoints that far apart as jumps")
+    if rate > top:
+        return (f"CAN rate {rate:g} Hz is more than a 1 Mbit/s bus carries: {dof} RPDOs and a "
+                f"SYNC take up to {dof * frame_bits(4) + frame_bits(0)} bits a cycle, at most "
+                f"{top} cycles per second")
+    return None
+
+
 @dataclass(frozen=True)
 class CanConfig:
     """How joints map onto the bus.
@@ -101,17 +117,9 @@ class CanConfig:
             if not _positive(cpr):
                 raise InputError(f"joint {joint!r}: counts_per_radian must be a positive number, "
                                  f"got {describe(cpr)}")
-        if not _positive(self.rate_hz):
-            raise InputError(f"CAN rate must be a positive number of Hz, "
-                             f"got {describe(self.rate_hz)}")
-        top = math.floor(max_rate_hz(n))
-        if self.rate_hz < MIN_RATE_HZ:
-            raise InputError(f"CAN rate {self.rate_hz:g} Hz is below {MIN_RATE_HZ:g} Hz: a drive "
-                             "would take setpoints that far apart as jumps")
-        if self.rate_hz > top:
-            raise InputError(f"CAN rate {self.rate_hz:g} Hz is more than a 1 Mbit/s bus carries: "
-                             f"{n} RPDOs and a SYNC take up to {n * frame_bits(4) + frame_bits(0)} "
-                             f"bits a cycle, at most {top} cycles per second")
+        problem = rate_problem(self.rate_hz, n)
+        if problem:
+            raise InputError(problem)
         ids = [self.rpdo_base + k for k in self.node_ids]
         for name, cob in (("sync_id", self.sync_id), ("rpdo_base", self.rpdo_base)):
             if isinstance(cob, bool) or not isinstance(cob, int) or not 0 < cob <= 0x7FF:

@@ -63,11 +63,10 @@ def command(trajectory, interface, channel, rate, robot, can_config, realtime, c
     the robot's controller rate. A trajectory beyond the robot's limits, or
     one whose motion leaves the --cell box, is refused before anything is sent.
     """
-    import math
     from dataclasses import replace
 
-    from stx.adapters.baxter.can_stream import (MIN_RATE_HZ, CanConfig, max_rate_hz, open_bus,
-                                                plan_stream, send_plan)
+    from stx.adapters.baxter.can_stream import (CanConfig, open_bus, plan_stream, rate_problem,
+                                                send_plan)
     from stx.core.cell import check_program
     from stx.core.errors import LimitError
 
@@ -81,12 +80,9 @@ def command(trajectory, interface, channel, rate, robot, can_config, realtime, c
             traj = registry().controller(plat).read(trajectory)
     config = CanConfig.load(can_config, plat) if can_config else CanConfig.defaults(plat)
     if rate is not None:
-        top = math.floor(max_rate_hz(len(config.joint_names)))
-        if not (math.isfinite(rate) and MIN_RATE_HZ <= rate <= top):
-            raise click.BadParameter(f"{rate!r} is not a rate in [{MIN_RATE_HZ:g}, {top}] Hz (a "
-                                     f"drive takes slower setpoints as jumps; a 1 Mbit/s CAN bus "
-                                     f"carries at most {top} cycles of {len(config.joint_names)} "
-                                     "RPDOs and a SYNC per second)", param_hint="--rate")
+        problem = rate_problem(rate, len(config.joint_names))
+        if problem:
+            raise click.BadParameter(problem, param_hint="--rate")
         config = replace(config, rate_hz=rate)
     if cell is not None:
         try:
