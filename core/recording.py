@@ -47,3 +47,14 @@ class Recording:
             raise ValidationError(f"recording has {len(self.path)} path samples but "
                                   f"{len(self.joints)} joint samples")
         object.__setattr__(self, "notes", MappingProxyType(dict(self.notes)))
+
+    @classmethod
+    def of_program(cls, trajectory: JointTrajectory, platform, source: str,
+                   notes: Mapping) -> "Recording":
+        """A robot program as a source: ``platform``'s joint motion and its tool path
+        (with orientations) by forward kinematics in the platform's base frame; the notes
+        gain ``platform_parameters``, which rebuild the model."""
+        poses = platform.fk(trajectory.positions)
+        path = CartesianPath(trajectory.t, poses[:, :3, 3], poses[:, :3, :3], platform.name)
+        notes = {**notes, "platform_parameters": dict(platform.parameters)}
+        return cls(platform.name, path, trajectory, source, notes)

@@ -127,8 +127,15 @@ class Registry:
 
     # -- readers ------------------------------------------------------------
     def readers(self) -> list:
-        """Reader classes, in registration order."""
-        return [cls for cls, _, _ in self._table("stx_readers", "name", "reader").values()]
+        """Reader classes, in registration order, then one for the programs of each
+        platform the generic controller drives (:mod:`stx.adapters.generic.readers`)."""
+        own = [cls for cls, _, _ in self._table("stx_readers", "name", "reader").values()]
+        generic = [info.cls for info in self.platforms() if self._generic(info.cls)]
+        if generic:
+            from stx.adapters.generic.readers import program_reader
+
+            own += [program_reader(cls) for cls in generic]
+        return own
 
     def reader_for(self, path, platform_name: str | None = None, format: str | None = None):
         """A reader instance for the file at ``path``, chosen by content.
@@ -168,12 +175,29 @@ class Registry:
         return claiming[0]
 
     # -- controllers --------------------------------------------------------
+    def _generic(self, platform_cls) -> bool:
+        """Whether the generic controller drives platforms of this class: programmable,
+        and no plugin's controller drives it."""
+        own = self._table("stx_controllers", "platform_name", "controller")
+        return bool(getattr(platform_cls, "programmable", False)) and platform_cls.name not in own
+
     def drives(self, name: str) -> bool:
         """Whether a controller drives the platform called ``name`` (it runs programs):
         its own, or the generic one of a programmable chain platform."""
         if name in self._table("stx_controllers", "platform_name", "controller"):
             return True
-        return bool(getattr(self.platform_info(name).cls, "programmable", False))
+        return self._generic(self.platform_info(name).cls)
+
+    def program_formats(self, name: str) -> tuple:
+        """The program suffixes of the controller that drives ``name`` (none: ())."""
+        own = self._table("stx_controllers", "platform_name", "controller")
+        if name in own:
+            return tuple(own[name][0].formats)
+        if self._generic(self.platform_info(name).cls):
+            from stx.adapters.generic.controller import ChainController
+
+            return ChainController.formats
+        return ()
 
     def controller(self, platform):
         """The controller of ``platform`` (an instance, or a name for the default model):

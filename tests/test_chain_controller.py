@@ -148,3 +148,33 @@ def test_cli_transfers_the_built_in_demonstration_to_the_ur5_and_verifies_it(hom
     assert checked["ok"] and checked["frames"] > 100
     assert_one_line_error(run("transfer", "--to", "ur5", "-o", tmp_path / "demo.JBI"), 2,
                           "ur5 programs are .csv or .json files, not '.jbi'")
+
+
+def test_a_generic_program_is_a_source_for_another_robot(ur5, home, tmp_path):
+    from stx.adapters.generic.readers import program_reader
+
+    controller = ChainController(ur5)
+    t, q = joint_motion(ur5, n=300, seconds=6.0)
+    trajectory = controller.retime(JointTrajectory(t, q, ur5.joint_names))
+    csv, js = (controller.write(trajectory, tmp_path / name)[0] for name in ("p.csv", "p.json"))
+    reader = program_reader(UR5)()
+    for path in (csv, js):
+        assert reader.claims(path, path.read_bytes()[:4096])
+        recording = load_registry().reader_for(path, platform_name="ur5").read(path)
+        assert recording.platform == "ur5" and len(recording.path) == len(trajectory)
+        # the tool path is the program's, by forward kinematics
+        np.testing.assert_allclose(recording.path.positions,
+                                   ur5.tool_positions(trajectory.positions), atol=1e-9)
+    other = tmp_path / "baxter.csv"
+    other.write_text("time,right_s0,right_s1\n0,0,0\n")
+    assert not reader.claims(other, other.read_bytes())
+    report = run_json("transfer", js, "--from", "ur5", "--to", "baxter", "-o", tmp_path / "b.csv",
+                      "--trajectories", "1000", "--orientation", "free", "--fit-workspace")
+    assert report["path"] == ["ur5", "baxter"] and report["frames"] == len(trajectory)
+    assert report["outputs"] == [str(tmp_path / "b.csv")] and report["max_deviation"] < 0.002
+
+
+def test_stx_platforms_says_which_programs_each_runs():
+    listed = {p["name"]: p for p in run_json("platforms")["platforms"]}
+    assert listed["ur5"]["programs"] == [".csv", ".json"]  # the generic controller's
+    assert listed["motoman"]["programs"] == [".jbi"] and listed["human"]["programs"] == []

@@ -11,19 +11,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from stx.core.path import CartesianPath
 from stx.core.recording import Recording
 
 from .playback import looks_like_playback, parse_playback
 from .ros_json import looks_like_ros_json, read_ros_json
-
-
-def recording_from(trajectory, platform, source: str, notes: dict) -> Recording:
-    """A Recording of Baxter's own motion: joints and tool path (with orientations)."""
-    poses = platform.fk(trajectory.positions)
-    path = CartesianPath(trajectory.t, poses[:, :3, 3], poses[:, :3, :3], platform.name)
-    notes = {**notes, "platform_parameters": dict(platform.parameters)}
-    return Recording(platform.name, path, trajectory, source, notes)
 
 
 def _platform(platform):
@@ -48,7 +39,7 @@ class BaxterPlaybackReader:
     def read(self, path, platform=None, **options) -> Recording:
         platform = _platform(platform)
         parsed = parse_playback(path)
-        return recording_from(parsed.right_arm(platform), platform, str(path), parsed.notes())
+        return Recording.of_program(parsed.right_arm(platform), platform, str(path), parsed.notes())
 
 
 class BaxterTrajectoryJsonReader:
@@ -64,5 +55,5 @@ class BaxterTrajectoryJsonReader:
     def read(self, path, platform=None, **options) -> Recording:
         platform = _platform(platform)
         trajectory = read_ros_json(path, platform)
-        return recording_from(trajectory, platform, str(path),
+        return Recording.of_program(trajectory, platform, str(path),
                               {"format": "baxter-json", "samples": len(trajectory)})

@@ -8,13 +8,16 @@ from ..common import echo_json, registry
 @click.command(name="platforms")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 def command(as_json):
-    """List platforms: name, aliases, joints and the distribution providing each."""
-    infos = registry().platforms()
+    """List platforms: name, aliases, joints, the distribution providing each and the
+    program files it runs."""
+    reg = registry()
+    infos = reg.platforms()
     if as_json:
         echo_json({"platforms": [
             {"name": i.name, "aliases": list(i.aliases), "joints": list(i.joint_names),
              "dof": len(i.joint_names), "description": i.description,
-             "distribution": i.distribution} for i in infos]})
+             "distribution": i.distribution, "programs": list(reg.program_formats(i.name))}
+            for i in infos]})
         return
     for i in infos:
         aliases = f" (alias {', '.join(i.aliases)})" if i.aliases else ""
@@ -22,3 +25,5 @@ def command(as_json):
                    f"{','.join(i.joint_names)} [{i.distribution}]")
         if i.description:
             click.echo(f"    {i.description}")
+        formats = reg.program_formats(i.name)
+        click.echo(f"    programs: {' '.join(formats)}" if formats else "    runs no programs")
