@@ -83,3 +83,36 @@ def test_the_example_transfers_the_demonstration_to_it_and_the_program_verifies(
 
     program = controller.read(out)
     assert verify_trajectory(controller.platform, program).ok and len(program) > 100
+
+
+def test_baxter_from_its_urdf_registers_onto_baxter_s_own_model_as_the_identity(
+        shared_data, tmp_path):
+    """Two models of one arm: the URDF's (standard motions built from its chain) and the
+    thesis's DH model (Baxter's own motions). Their tool points differ by 0.07 mm (the upper
+    arm, see test_urdf.py), so the registration must come out as the identity."""
+    from stx.plugins.transfer import Transfer
+
+    class BaxterFromUrdf(UrdfPlatform):
+        name = "baxter_urdf"
+        description = "Baxter's right arm from its URDF"
+        urdf = shared_data / "robots" / "baxter" / "baxter.urdf"
+        tip_link = "right_hand"
+
+    class Plugin:
+        from stx.plugins import hookimpl
+
+        @hookimpl
+        def stx_platforms(self):
+            return [BaxterFromUrdf]
+
+        @hookimpl
+        def stx_registration_pairs(self):
+            return [("baxter_urdf", "baxter")]
+
+    registry = load_registry(plugins=[("baxter_urdf", Plugin())])
+    transform, _ = Transfer(registry, store=tmp_path).chain(registry.platform("baxter"),
+                                                            registry.platform("baxter_urdf"))
+    assert transform.scale == pytest.approx(1.0, abs=1e-3)
+    angle = np.degrees(np.arccos(np.clip((np.trace(transform.rotation) - 1) / 2, -1, 1)))
+    assert angle < 0.05  # degrees
+    assert np.linalg.norm(transform.translation) < 1e-3  # metres
