@@ -28,7 +28,8 @@ class CellIK:
 
     Has the controller's ``platform``, ``ik(path, orientation=...,
     allow_unreachable=...)`` with the controller's report plus ``cell`` (the
-    :class:`~stx.core.cell.CellReport` as a dict), and ``cell``.
+    :class:`~stx.core.cell.CellReport` as a dict), ``reaches(path, orientation=...)``
+    (the same verdict, sooner), and ``cell``.
     """
 
     def __init__(self, controller, cell: Cell, clearance: float = CLEARANCE):
@@ -60,3 +61,14 @@ class CellIK:
             error.report = report
             raise error
         return joints, report
+
+    def reaches(self, path, orientation: str = "fixed", **options) -> bool:
+        """Whether :meth:`ik` reaches every frame of ``path`` inside the cell: the
+        controller's own ``reaches`` first, when it has one (it may stop at the first
+        frame out of the arm's reach, where ``ik`` would solve them all), then the cell
+        on the IK's frames."""
+        if hasattr(self.controller, "reaches") and \
+                not self.controller.reaches(path, orientation=orientation, **options):
+            return False
+        _, report = self.ik(path, orientation=orientation, allow_unreachable=True, **options)
+        return report["unreachable_count"] == 0

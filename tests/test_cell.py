@@ -156,6 +156,27 @@ def test_cell_ik_counts_the_frames_that_leave_the_cell(registry, motoman):
     assert inside["unreachable_count"] == 0 and inside["cell"]["outside"] == 0
 
 
+def test_cell_ik_reaches_gives_the_verdict_of_its_ik(registry):
+    """On Baxter (a controller with its own ``reaches``): a path inside the cell, one the
+    arm reaches but that leaves the cell, and one beyond the arm: ``reaches`` says what
+    ``ik`` does (the fit's yes-or-no questions; it stops at the first frame out of reach)."""
+    baxter = registry.platform("baxter")
+    ik = CellIK(registry.controller(baxter), Cell.parse(["z>=0.1"]))
+    t = np.linspace(0, 1, 21)
+    tool = baxter.tool_positions(baxter.home)
+
+    def line(dz, dx=0.0):
+        return CartesianPath(t, tool + np.outer(np.linspace(0, 1, 21), [dx, 0.0, dz]), None,
+                             "baxter")
+
+    assert tool[2] > 0.2
+    for path, inside in ((line(0.05), True), (line(-(tool[2] - 0.05)), False),
+                         (line(0.0, 1.5), False)):
+        _, report = ik.ik(path, orientation="free", allow_unreachable=True)
+        assert (report["unreachable_count"] == 0) == inside
+        assert ik.reaches(path, orientation="free") == inside
+
+
 def test_the_writers_refuse_a_motion_that_leaves_the_cell(registry, motoman, tmp_path):
     from stx.core.trajectory import JointTrajectory
 
