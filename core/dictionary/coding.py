@@ -72,6 +72,7 @@ class SparseCoder:
 
     def code(self, x, nnz: int | None = None, tol: float | None = None) -> np.ndarray:
         """Code one window ``x`` (n_features,); returns weights (n_atoms,) of ``atoms``."""
+        from sklearn import config_context
         from sklearn.linear_model import lars_path_gram
 
         if (nnz is None) == (tol is None):
@@ -89,8 +90,11 @@ class SparseCoder:
             err2 = xx - 2 * weights @ xy + weights @ self.gram @ weights
             if err2 > allowed + ROUNDING * xx:   # no breakpoint can meet the tolerance
                 return weights / self.norms
-        _, _, path = lars_path_gram(xy, self.gram, n_samples=x.size, method="lasso",
-                                    max_iter=4 * K)
+        # the arrays are ours and checked: scikit-learn's own validation of them would
+        # cost a tenth of the coding (CMU 13_17: 1.30 s -> 1.15 s)
+        with config_context(skip_parameter_validation=True):
+            _, _, path = lars_path_gram(xy, self.gram, n_samples=x.size, method="lasso",
+                                        max_iter=4 * K)
         supports = path[:, 1:].T != 0                       # (breakpoints, K)
         weights, err2 = self._refits(supports, xy, xx)
         best = np.zeros(K)
