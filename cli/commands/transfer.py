@@ -67,7 +67,8 @@ def command(clips, source, target, output, asf, fps, raw, direct, goal, via, ori
     with DMPs, mapped through the chain of registrations into the target's
     base frame, solved by IK, retimed within the target's joint limits and
     written as the target's program (INFORM jobs for motoman, a
-    joint_recorder CSV or ROS trajectory JSON for baxter). Dictionaries and
+    joint_recorder CSV or ROS trajectory JSON for baxter, a trajectory CSV or
+    ROS JSON for a plugin's robot with no controller of its own). Dictionaries and
     registrations are computed on first use and cached. Several clips are
     transferred one after the other, each program in its own folder under
     -o (default: here), named after the clip.
