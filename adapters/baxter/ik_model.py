@@ -20,12 +20,13 @@ responds to the arm's spare freedom (a trap on real motion capture); and
 ``r_swivel`` (3,) pulls the elbow towards a target swivel angle (see
 :mod:`.swivel`), weighted per frame.
 
-:meth:`~stx.core.chain_ik.ChainProblem.build_step` turns a fixed number of equality-constrained Gauss-Newton
-(SQP) iterations on that program into one CasADi function: each iteration
-solves the KKT system by a Schur complement with hand-written Cholesky
-factorizations (exact on the constraint, no penalty), then a second pass
-with the joints that would leave their limits fixed at the limit (a one-step
-active set), then clips to the limits. :meth:`~stx.core.chain_ik.ChainProblem.build_nlp` states the same
+:meth:`~stx.core.chain_ik.ChainProblem.build_step` turns a fixed number of
+equality-constrained Gauss-Newton (SQP) iterations on that program into one
+CasADi function: each iteration solves the KKT system by a Schur complement
+with hand-written Cholesky factorizations (exact on the constraint, no
+penalty), then a second pass with the joints that would leave their limits
+fixed at the limit (a one-step active set), then clips to the limits.
+:meth:`~stx.core.chain_ik.ChainProblem.build_nlp` states the same
 program for IPOPT, which checks frames the fast step leaves unsolved.
 
 Units: radians, metres. Matrices are column-major inside CasADi parameters.
