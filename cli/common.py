@@ -10,10 +10,17 @@ import click
 
 
 def registry():
-    """The plugin registry (built-ins and installed plugins)."""
+    """The plugin registry (built-ins and installed plugins), one per command: a URDF
+    file named as a platform becomes one in it, for the rest of the command."""
     from stx.plugins.registry import load_registry
 
-    return load_registry()
+    context = click.get_current_context(silent=True)
+    if context is None:
+        return load_registry()
+    meta = context.find_root().meta
+    if "stx.registry" not in meta:
+        meta["stx.registry"] = load_registry()
+    return meta["stx.registry"]
 
 
 def parse_params(values) -> dict:

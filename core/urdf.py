@@ -43,6 +43,8 @@ class UrdfArm:
         Speed limits, rad/s, from ``<limit velocity=>``.
     base_link, tip_link, source : str
         Link names and the file's path.
+    robot : str
+        The ``<robot name=...>`` (empty if it has none).
     """
 
     chain: SerialChain
@@ -52,6 +54,7 @@ class UrdfArm:
     base_link: str
     tip_link: str
     source: str
+    robot: str = ""
 
 
 class _Urdf:
@@ -80,6 +83,7 @@ class _Urdf:
         robot = next(iter(self.lines))  # the first element started: the document's root
         if robot.tag != "robot":
             raise self.error(f"the root element is <{robot.tag}>, not <robot>", robot)
+        self.robot = robot.get("name", "")
         self.links = {}
         for element in robot.findall("link"):
             name = element.get("name")
@@ -249,4 +253,4 @@ def read_urdf_arm(path, base_link: str | None = None, tip_link: str | None = Non
         raise urdf.error(f"no revolute joint between {base_link!r} and {tip_link!r}")
     lower, upper, velocity = (frozen(v) for v in zip(*limits))
     return UrdfArm(SerialChain(joints, base=base, tool=pending), lower, upper, velocity,
-                   base_link, tip_link, urdf.source)
+                   base_link, tip_link, urdf.source, urdf.robot)

@@ -72,5 +72,5 @@ class UrdfPlatform(ChainPlatform):
             np.broadcast_to(np.asarray(self.jerk, dtype=float), (dof,))
         limits = JointLimits(arm.chain.joint_names, arm.lower, arm.upper, velocity,
                              acceleration, jerk)
-        super().__init__(arm.chain, limits, {"urdf": str(arm.source), "base_link": arm.base_link,
-                                             "tip_link": arm.tip_link})
+        # no parameters: the class is the model (its chain and limits are the definition)
+        super().__init__(arm.chain, limits, {})

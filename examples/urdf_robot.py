@@ -5,9 +5,10 @@
                                   [--orientation source|fixed|free] [--trajectories N]
 
 The robot becomes an stx platform (:class:`stx.core.urdf_platform.UrdfPlatform`:
-the file's chain, joint limits and speeds), registered onto Baxter by the
-standard motions stx builds from its chain, and driven by the generic
-controller: the program is a trajectory CSV (or, with ``--out X.json``, a ROS
+the file's chain, joint limits and speeds; :func:`stx.plugins.urdf.urdf_plugin`),
+registered onto Baxter by the standard motions stx builds from its chain, and
+driven by the generic controller (``stx transfer --to ROBOT.urdf`` does the same
+from the command line): the program is a trajectory CSV (or, with ``--out X.json``, a ROS
 JointTrajectory). For example the ROS-Industrial Motoman MH5::
 
     python examples/urdf_robot.py ../shared/data/robots/motoman_mh5/mh5.urdf --out mh5.csv
@@ -19,28 +20,9 @@ window). Registrations and dictionaries are cached under $STX_HOME.
 import argparse
 from pathlib import Path
 
-from stx.core.urdf_platform import UrdfPlatform
-from stx.plugins import hookimpl
 from stx.plugins.registry import load_registry
 from stx.plugins.transfer import Transfer
-
-
-def urdf_plugin(urdf, name, tip=None, ahead=(1.0, 0.0, 0.0)):
-    """A plugin object providing the platform ``name`` from ``urdf``, paired with Baxter."""
-    platform = type(name.upper(), (UrdfPlatform,), {
-        "name": name, "description": f"{name} from {Path(urdf).name}", "urdf": str(urdf),
-        "tip_link": tip, "ahead": tuple(ahead)})
-
-    class Plugin:
-        @hookimpl
-        def stx_platforms(self):
-            return [platform]
-
-        @hookimpl
-        def stx_registration_pairs(self):
-            return [(name, "baxter")]
-
-    return Plugin()
+from stx.plugins.urdf import urdf_plugin
 
 
 def main(argv=None):
@@ -48,7 +30,7 @@ def main(argv=None):
     parser.add_argument("urdf", help="the robot's URDF file")
     parser.add_argument("clip", nargs="?", help="a CMU AMC clip (default: the built-in demonstration)")
     parser.add_argument("--asf", help="the clip's ASF skeleton")
-    parser.add_argument("--name", default="urdf_robot", help="the platform's name")
+    parser.add_argument("--name", help="the platform's name (default: the file's robot name)")
     parser.add_argument("--tip", help="the tool link (default: the end of the longest chain)")
     parser.add_argument("--ahead", default="1,0,0",
                         help="the arm's forward direction in its base frame, X,Y,Z")
@@ -60,11 +42,13 @@ def main(argv=None):
     args = parser.parse_args(argv)
     ahead = [float(v) for v in args.ahead.split(",")]
 
-    registry = load_registry(plugins=[(args.name, urdf_plugin(args.urdf, args.name, args.tip,
-                                                              ahead))])
+    # the same as naming the file where a platform goes (Transfer().run(..., "ROBOT.urdf")),
+    # with a name and an ahead of one's choice
+    plugin = urdf_plugin(Path(args.urdf), args.tip, args.name, ahead)
+    registry = load_registry(plugins=[(plugin.platform_name, plugin)])
     stx = Transfer(registry, dictionary_params={"n_trajectories": args.trajectories})
     recording = stx.load(args.clip, platform="human", asf=args.asf)
-    result = stx.run(recording, args.name, Path(args.out), orientation=args.orientation,
+    result = stx.run(recording, plugin.platform_name, Path(args.out), orientation=args.orientation,
                      fit_workspace=True)
     r = result.report
     print(f"{r['frames']} frames via {' -> '.join(r['path'])}, reached "

@@ -114,12 +114,37 @@ class Registry:
         return out
 
     def platform_info(self, name: str) -> PlatformInfo:
+        """The platform called ``name`` (or an alias); a URDF file's name
+        (``PATH.urdf[#TIP]``) becomes a platform on first use (:mod:`.urdf`)."""
         table = self._platform_table()
         try:
             return table[name.lower()]
         except KeyError:
-            known = ", ".join(sorted(i.name for i in self.platforms()))
-            raise InputError(f"unknown platform {name!r}; known platforms: {known}") from None
+            pass
+        from .urdf import is_urdf_name
+
+        if is_urdf_name(name):
+            platform_name = self._urdf_platform(name)
+            return self._platform_table()[platform_name]
+        known = ", ".join(sorted(i.name for i in self.platforms()))
+        raise InputError(f"unknown platform {name!r}; known platforms: {known}")
+
+    def _urdf_platform(self, name: str) -> str:
+        """The platform name of the URDF file ``name``, registering its plugin once."""
+        from .urdf import split_name, urdf_plugin
+
+        file, tip = split_name(name)
+        known = self._cache.setdefault("urdf files", {})
+        key = (str(file), tip)
+        if key not in known:
+            plugin = urdf_plugin(file, tip, taken=set(self._platform_table()))
+            self.manager.register(plugin, name=f"urdf:{file}#{tip or ''}")
+            self.distributions[f"urdf:{file}#{tip or ''}"] = f"URDF {file.name}"
+            urdf_files = self._cache["urdf files"]
+            self._cache.clear()  # the tables now hold the new platform and its pair
+            self._cache["urdf files"] = {**urdf_files, key: plugin.platform_name}
+            known = self._cache["urdf files"]
+        return known[key]
 
     def platform(self, name: str, **parameters):
         """An instance of the platform called ``name`` (or an alias), with ``parameters``."""

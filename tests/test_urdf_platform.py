@@ -14,6 +14,7 @@ from stx.core.urdf import read_urdf_arm
 from stx.core.urdf_platform import ACCELERATION_TIME, JERK_TIME, UrdfPlatform
 from stx.plugins.registry import load_registry
 from stx.plugins.testing import check_platform_class, check_skeleton
+from stx.plugins.urdf import urdf_plugin
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -47,7 +48,7 @@ def test_the_platform_is_the_file_s_chain_and_limits(MH5, mh5_file):
     np.testing.assert_allclose(robot.limits.jerk, robot.limits.acceleration / JERK_TIME)
     q = np.random.default_rng(3).uniform(robot.limits.lower, robot.limits.upper, (50, 6))
     np.testing.assert_allclose(robot.fk(q), read_urdf_arm(mh5_file).chain.fk(q), atol=1e-15)
-    assert robot.definition()["parameters"]["tip_link"] == "link_t"
+    assert robot.arm.tip_link == "link_t" and robot.definition()["parameters"] == {}
 
 
 def test_its_standard_motions_come_from_its_chain(MH5):
@@ -72,12 +73,7 @@ def test_the_example_transfers_the_demonstration_to_it_and_the_program_verifies(
                           capture_output=True, text=True, env=dict(os.environ))
     assert done.returncode == 0, done.stderr
     assert "via human -> baxter -> mh5, reached 100.0 %" in done.stdout
-    sys.path.insert(0, str(REPO / "examples"))
-    try:
-        from urdf_robot import urdf_plugin
-    finally:
-        sys.path.remove(str(REPO / "examples"))
-    registry = load_registry(plugins=[("mh5", urdf_plugin(mh5_file, "mh5"))])
+    registry = load_registry(plugins=[("mh5", urdf_plugin(mh5_file, name="mh5"))])
     controller = registry.controller("mh5")
     from stx.core.verification import verify_trajectory
 
@@ -116,3 +112,25 @@ def test_baxter_from_its_urdf_registers_onto_baxter_s_own_model_as_the_identity(
     angle = np.degrees(np.arccos(np.clip((np.trace(transform.rotation) - 1) / 2, -1, 1)))
     assert angle < 0.05  # degrees
     assert np.linalg.norm(transform.translation) < 1e-3  # metres
+
+
+def test_a_urdf_file_is_a_platform_on_the_command_line(mh5_file, shared_data, tmp_path,
+                                                       monkeypatch):
+    from clihelpers import assert_one_line_error, run, run_json
+
+    monkeypatch.setenv("STX_HOME", str(tmp_path / "home"))
+    fk = run_json("fk", mh5_file, "0,0,0,0,0,0")
+    assert fk["platform"] == "motoman_mh5"  # the file's <robot name>
+    np.testing.assert_allclose(fk["position"], [0.4795, 0.0, 0.6799], atol=1e-9)
+    out = tmp_path / "mh5.json"
+    report = run_json("transfer", "--to", mh5_file, "-o", out, "--trajectories", "1000")
+    assert report["path"] == ["human", "baxter", "motoman_mh5"]
+    assert report["reachable_fraction"] == 1.0 and report["max_deviation"] < 0.002
+    assert run_json("verify", out, "--to", mh5_file)["ok"]
+    baxter = shared_data / "robots" / "baxter" / "baxter.urdf"
+    assert_one_line_error(run("fk", baxter, "0,0,0,0,0,0,0"), 2,
+                          "2 tip links below 'base' tie (left_gripper, right_gripper): name one "
+                          "as baxter.urdf#LINK")
+    # Baxter's robot name is taken by the built-in platform
+    assert run_json("fk", f"{baxter}#right_hand", "0,0,0,0,0,0,0")["platform"] == "urdf_baxter"
+    assert_one_line_error(run("fk", tmp_path / "none.urdf", "0"), 2, "no URDF file")

@@ -3,7 +3,7 @@
 import click
 
 from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress,
-                      cell_option, echo_json, nonempty_path, parse_floats, plot_path)
+                      cell_option, echo_json, nonempty_path, parse_floats, plot_path, registry)
 
 
 def default_output(clip, controller_suffix: str) -> str:
@@ -86,7 +86,7 @@ def command(clips, source, target, output, asf, fps, raw, direct, goal, via, ori
     from stx.plugins.transfer import Transfer
 
     progress = Progress()
-    transfer = Transfer(store=store, progress=progress,
+    transfer = Transfer(registry(), store=store, progress=progress,
                         dictionary_params={"n_trajectories": trajectories, "n_bases": bases})
     target_name = transfer.registry.platform_info(target).name
     goal_point = None if goal is None else parse_floats([goal], 3, "--goal", "--goal")
