@@ -8,7 +8,7 @@ import numpy as np
 
 from .cell import Cell, CellReport
 from .deviation import dense_joint_path
-from .errors import ValidationError
+from .errors import LimitError, ValidationError
 from .trajectory import JointTrajectory
 
 
@@ -116,3 +116,15 @@ def _cell_violations(platform, q, cell: Cell, violations: list) -> CellReport:
         violations.append({"sample": int(i), "joint": names[worst_point[k]], "kind": "cell",
                            "value": float(worst[k]), "limit": 0.0})
     return cell.report(names, depth, platform.name)
+
+
+def check_writable(trajectory: JointTrajectory, platform, what: str) -> None:
+    """Raise LimitError ("refusing WHAT: ...") when ``trajectory`` breaks the
+    platform's position or velocity limits (the check ``stx verify`` makes)."""
+    report = verify_trajectory(platform, trajectory)
+    if not report.ok:
+        v = report.violations[0]
+        unit = "rad" if v["kind"] == "position" else "rad/s"
+        raise LimitError(f"refusing {what}: {len(report.violations)} limit violations, "
+                         f"first at sample {v['sample']}: joint {v['joint']} {v['kind']} "
+                         f"{v['value']:.6g} {unit} beyond {v['limit']:.6g} {unit}")

@@ -65,6 +65,7 @@ class Registry:
         self.manager = manager
         self.distributions = dict(distributions)
         self._cache: dict[str, dict] = {}
+        self._urdf_files: dict[tuple, str] = {}  # (file, tip) -> its platform's name
 
     def _results(self, hook_name: str) -> Iterable[tuple[str, list]]:
         """(plugin name, result) of each implementation of a hook, in registration order."""
@@ -134,17 +135,14 @@ class Registry:
         from .urdf import split_name, urdf_plugin
 
         file, tip = split_name(name)
-        known = self._cache.setdefault("urdf files", {})
         key = (str(file), tip)
-        if key not in known:
+        if key not in self._urdf_files:
             plugin = urdf_plugin(file, tip, taken=set(self._platform_table()))
             self.manager.register(plugin, name=f"urdf:{file}#{tip or ''}")
             self.distributions[f"urdf:{file}#{tip or ''}"] = f"URDF {file.name}"
-            urdf_files = self._cache["urdf files"]
             self._cache.clear()  # the tables now hold the new platform and its pair
-            self._cache["urdf files"] = {**urdf_files, key: plugin.platform_name}
-            known = self._cache["urdf files"]
-        return known[key]
+            self._urdf_files[key] = plugin.platform_name
+        return self._urdf_files[key]
 
     def platform(self, name: str, **parameters):
         """An instance of the platform called ``name`` (or an alias), with ``parameters``."""
@@ -155,12 +153,14 @@ class Registry:
         """Reader classes, in registration order, then one for the programs of each
         platform the generic controller drives (:mod:`stx.adapters.generic.readers`)."""
         own = [cls for cls, _, _ in self._table("stx_readers", "name", "reader").values()]
-        generic = [info.cls for info in self.platforms() if self._generic(info.cls)]
-        if generic:
-            from stx.adapters.generic.readers import program_reader
+        if "program readers" not in self._cache:
+            generic = [info.cls for info in self.platforms() if self._generic(info.cls)]
+            if generic:
+                from stx.adapters.generic.readers import program_reader
 
-            own += [program_reader(cls) for cls in generic]
-        return own
+                generic = [program_reader(cls) for cls in generic]
+            self._cache["program readers"] = generic
+        return own + self._cache["program readers"]
 
     def reader_for(self, path, platform_name: str | None = None, format: str | None = None):
         """A reader instance for the file at ``path``, chosen by content.

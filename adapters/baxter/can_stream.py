@@ -40,8 +40,8 @@ import numpy as np
 from stx.core.errors import InputError, LimitError, StxError
 from stx.core.jsonfile import describe, kind, read_json
 from stx.core.trajectory import JointTrajectory
+from stx.core.verification import check_writable
 
-from .playback import check_writable
 
 SYNC_ID = 0x080
 RPDO_BASE = 0x200

@@ -36,7 +36,7 @@ from stx.core.atomic import write_text_atomic
 from stx.core.errors import InputError, LimitError
 from stx.core.jsonfile import describe
 from stx.core.trajectory import JointTrajectory
-from stx.core.verification import verify_trajectory
+from stx.core.verification import check_writable
 
 from .platform import JOINT_NAMES, LOWER, NEUTRAL, UPPER, VELOCITY
 
@@ -67,18 +67,6 @@ def arm_trajectory(trajectory: JointTrajectory, platform) -> JointTrajectory:
         raise InputError(f"trajectory joints {list(trajectory.joint_names)} are not "
                          f"{platform.name}'s right arm {list(platform.joint_names)}")
     return trajectory.replace(joint_names=bare).reordered(platform.joint_names)
-
-
-def check_writable(trajectory: JointTrajectory, platform, what: str) -> None:
-    """Raise LimitError ("refusing WHAT: ...") when ``trajectory`` breaks the
-    platform's position or velocity limits (the check ``stx verify`` makes)."""
-    report = verify_trajectory(platform, trajectory)
-    if not report.ok:
-        v = report.violations[0]
-        unit = "rad" if v["kind"] == "position" else "rad/s"
-        raise LimitError(f"refusing {what}: {len(report.violations)} limit violations, "
-                         f"first at sample {v['sample']}: joint {v['joint']} {v['kind']} "
-                         f"{v['value']:.6g} {unit} beyond {v['limit']:.6g} {unit}")
 
 
 def check_extent(t, what: str) -> None:

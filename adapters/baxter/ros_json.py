@@ -13,8 +13,9 @@ from pathlib import Path
 
 from stx.core import ros_trajectory
 from stx.core.trajectory import JointTrajectory
+from stx.core.verification import check_writable
 
-from .playback import arm_trajectory, check_writable, right_arm_names
+from .playback import arm_trajectory, right_arm_names
 
 
 def to_message(trajectory: JointTrajectory, platform, frame_id: str = "base") -> dict:

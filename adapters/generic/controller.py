@@ -22,10 +22,10 @@ from pathlib import Path
 
 from stx.core.cell import check_program
 from stx.core.chain_ik import ChainIK, IKResult
-from stx.core.errors import InputError, LimitError
+from stx.core.errors import InputError
 from stx.core.path import CartesianPath
 from stx.core.trajectory import JointTrajectory
-from stx.core.verification import verify_trajectory
+from stx.core.verification import check_writable
 
 
 class ChainController:
@@ -101,14 +101,7 @@ class ChainController:
         destination = Path(destination)
         self.check_destination(destination, **options)
         trajectory = trajectory.reordered(self.platform.joint_names, f"{self.platform.name}'s")
-        report = verify_trajectory(self.platform, trajectory)
-        if not report.ok:
-            v = report.violations[0]
-            unit = "rad" if v["kind"] == "position" else "rad/s"
-            raise LimitError(f"refusing to write {destination.name}: {len(report.violations)} "
-                             f"limit violations, first at sample {v['sample']}: joint "
-                             f"{v['joint']} {v['kind']} {v['value']:.6g} {unit} beyond "
-                             f"{v['limit']:.6g} {unit}")
+        check_writable(trajectory, self.platform, f"to write {destination.name}")
         check_program(self.platform, trajectory.positions, cell, "sample")
         if destination.suffix.lower() == ".csv":
             return [write_trajectory_csv(destination, trajectory)]

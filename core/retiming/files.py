@@ -20,6 +20,7 @@ from ..atomic import atomic_writer
 from ..errors import InputError
 from ..jsonfile import describe, kind, read_json
 from ..limits import UNITS, is_plausible, plausible_range
+from ..trajectory import JointTrajectory
 
 LIMIT_KEYS = ("velocity", "acceleration", "jerk")
 
@@ -29,8 +30,6 @@ def read_trajectory_csv(path, joint_names):
     writes: ``t`` in seconds, then the joints in radians, any column order); ``lines``
     (n,) are the 1-based lines of the samples, for reports. InputError naming the file
     and line as :func:`read_columns` does, and for time stamps that do not increase."""
-    from ..trajectory import JointTrajectory
-
     values, lines = read_columns(path, ("t",) + tuple(joint_names))
     if len(values) < 2:
         raise InputError(f"a trajectory needs at least two samples, got {len(values)}",
