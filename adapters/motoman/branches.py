@@ -342,7 +342,14 @@ def choose_branches(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarray,
     frames = np.arange(n)
     span = geom.upper - geom.lower
     seen = set()
-    for b0 in starts:
+    # A path's invalid frames are at least those whose candidate is not ok (its R and T
+    # windings can only add more): try the starts fewest-first and stop at the first
+    # whose floor already exceeds the best path's count, which is the sort's first key.
+    floor = (~ok[frames[:, None], paths[:, 4 * starts]]).sum(axis=0)
+    for i in np.lexsort((starts, floor)):
+        b0 = starts[i]
+        if candidates and floor[i] > min(c[0][0] for c in candidates):
+            break
         br = paths[:, 4 * b0]                           # start state: b0, no velocity
         if br.tobytes() in seen:      # starts that merge into the same path
             continue
