@@ -29,6 +29,18 @@ ROTATING = ("revolute", "continuous")
 CONTINUOUS_LIMIT = 2 * np.pi
 
 
+class TiedTipsError(InputError):
+    """Several leaves below link ``base`` tie for the default tip link: ``tips``."""
+
+    def __init__(self, base: str, tips, source=None):
+        self.base, self.tips = base, tuple(tips)
+        super().__init__(f"{self.tips_tie()}: give tip_link", source)
+
+    def tips_tie(self) -> str:
+        """What ties, e.g. ``2 tip links below 'base' tie (left_gripper, right_gripper)``."""
+        return f"{len(self.tips)} tip links below {self.base!r} tie ({', '.join(self.tips)})"
+
+
 @dataclass(frozen=True, eq=False)
 class UrdfArm:
     """One serial chain of a URDF, base link to tip link.
@@ -187,8 +199,7 @@ class _Urdf:
         best = max(key for key, _ in leaves)
         tips = sorted(link for key, link in leaves if key == best)
         if len(tips) > 1:
-            raise self.error(f"{len(tips)} tip links below {base!r} tie ({', '.join(tips)}): "
-                             f"give tip_link")
+            raise TiedTipsError(base, tips, self.source)
         return tips[0]
 
 
@@ -204,7 +215,7 @@ def read_urdf_arm(path, base_link: str | None = None, tip_link: str | None = Non
     defaults to the leaf below the base whose path has the most movable
     (non-fixed) joints; among ties, the most revolute and continuous ones; among
     those, the most joints of all. Leaves that still tie (Baxter's two arms)
-    raise InputError: give ``tip_link``. The tip must lie below the base.
+    raise TiedTipsError: give ``tip_link``. The tip must lie below the base.
 
     ``revolute`` joints take ``<limit lower upper velocity>`` (absent lower or
     upper: 0); ``continuous`` joints get [-2 pi, 2 pi] rad (CONTINUOUS_LIMIT)

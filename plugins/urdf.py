@@ -41,16 +41,14 @@ def platform_class(file, tip=None, name=None, ahead=(1.0, 0.0, 0.0), taken=()) -
     """A :class:`UrdfPlatform` subclass for ``file`` (its chain to ``tip``), called ``name``
     (default: the robot's name in the file, made a valid platform name, ``urdf_`` before it
     when it is one of ``taken``)."""
-    from stx.core.urdf import read_urdf_arm
+    from stx.core.urdf import TiedTipsError, read_urdf_arm
     from stx.core.urdf_platform import UrdfPlatform
 
     try:
         arm = read_urdf_arm(file, tip_link=tip)
-    except InputError as exc:
-        if tip is None and "tie" in exc.reason:  # several arms: say how to choose one
-            raise InputError(f"{exc.reason.replace(': give tip_link', '')}: name one as "
-                             f"{Path(file).name}#LINK", exc.source, exc.line) from None
-        raise
+    except TiedTipsError as exc:  # several arms: say how to choose one
+        raise InputError(f"{exc.tips_tie()}: name one as {Path(file).name}#LINK",
+                         exc.source) from None
     if name is None:
         name = re.sub(r"[^a-z0-9_]+", "_", (arm.robot or Path(file).stem).lower()).strip("_")
         name = name or "robot"

@@ -8,7 +8,7 @@ import pytest
 from stx.adapters.baxter.platform import DH_TABLE_MM, JOINT_NAMES, S0_IN_BASE, BaxterRightArm
 from stx.core.errors import InputError
 from stx.core.kinematics import dh_chain
-from stx.core.urdf import CONTINUOUS_LIMIT, read_urdf_arm, urdf_links
+from stx.core.urdf import CONTINUOUS_LIMIT, TiedTipsError, read_urdf_arm, urdf_links
 
 # -- helpers -----------------------------------------------------------------
 
@@ -90,6 +90,9 @@ def test_baxter_links_and_default_tip(baxter_file):
     assert len(links) == 49 and links[0] == "base" and "right_hand" in links
     # both grippers end a 7-revolute chain of the same depth: no unique default tip
     fails(baxter_file, None, "left_gripper, right_gripper", "tip_link")
+    with pytest.raises(TiedTipsError) as tie:
+        read_urdf_arm(baxter_file)
+    assert (tie.value.base, tie.value.tips) == ("base", ("left_gripper", "right_gripper"))
     assert read_urdf_arm(baxter_file, tip_link="right_gripper").chain.dof == 7
 
 
