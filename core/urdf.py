@@ -12,6 +12,7 @@ expat parses, and gives each element's line for the error messages.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement
@@ -20,13 +21,23 @@ from xml.parsers import expat
 import numpy as np
 
 from .errors import InputError
+from .limits import PLAUSIBLE
 from .kinematics import RevoluteJoint, SerialChain, homogeneous, rot_x, rot_y, rot_z
 from .validation import frozen
 
 MOVABLE = ("revolute", "continuous", "prismatic", "floating", "planar")
 ROTATING = ("revolute", "continuous")
-#: position limits, rad, given to a ``continuous`` joint (two turns either way)
+#: position limits, rad, given to a ``continuous`` joint (one turn either way)
 CONTINUOUS_LIMIT = 2 * np.pi
+#: the largest |position limit| (rad) of a ``revolute`` joint stx takes: two turns
+#: either way (a FANUC LR Mate's J6 turns 720 degrees either way)
+REVOLUTE_LIMIT = 4 * np.pi
+#: the largest ``<origin xyz>`` component (m) stx takes: more than any robot's link,
+#: and far enough from overflow for the squares forward kinematics and registration form
+LONGEST_ORIGIN = 100.0
+#: a joint name on the arm's path: it names a column of the CSV and JSON programs
+#: stx writes (ROS names: letters, digits and ``_``; also ``/``, ``.`` and ``-``)
+JOINT_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_/.\-]*")
 
 
 class TiedTipsError(InputError):
@@ -52,7 +63,8 @@ class UrdfArm:
     lower, upper : ndarray, shape (dof,)
         Position limits, rad, from ``<limit lower= upper=>``.
     velocity : ndarray, shape (dof,)
-        Speed limits, rad/s, from ``<limit velocity=>``.
+        Speed limits, rad/s, from ``<limit velocity=>`` (at most 100 rad/s: a larger
+        value is a placeholder, and is taken as 100).
     base_link, tip_link, source : str
         Link names and the file's path.
     robot : str
@@ -162,6 +174,9 @@ class _Urdf:
         """``<origin xyz rpy>`` as (4, 4); rpy turns about fixed X, Y, Z: Rz(y) Ry(p) Rx(r)."""
         element, what = joint.find("origin"), f"joint {joint.get('name')!r}: <origin>"
         xyz = self.numbers(element, "xyz", (0.0, 0.0, 0.0), what)
+        if np.abs(xyz).max() > LONGEST_ORIGIN:
+            raise self.error(f"{what} xyz has a component of {np.abs(xyz).max():g} m, more "
+                             f"than {LONGEST_ORIGIN:g} m", element)
         roll, pitch, yaw = self.numbers(element, "rpy", (0.0, 0.0, 0.0), what)
         return homogeneous(rot_z(yaw) @ rot_y(pitch) @ rot_x(roll), xyz)
 
@@ -174,15 +189,21 @@ class _Urdf:
         if "velocity" not in limit.attrib:
             raise self.error(f"{what} has no velocity=", limit)
         (velocity,) = self.numbers(limit, "velocity", (0.0,), what)
-        if velocity <= 0:
-            raise self.error(f"joint {name!r}: velocity limit {velocity:g} rad/s is not positive",
-                             limit)
+        slowest, fastest = PLAUSIBLE["velocity"]
+        if not velocity >= slowest:
+            raise self.error(f"joint {name!r}: velocity limit {velocity:g} rad/s is below "
+                             f"{slowest:g} rad/s, the slowest stx retimes", limit)
+        velocity = min(velocity, fastest)  # a placeholder (Baxter's head_pan: 10000 rad/s)
         if joint.get("type") == "continuous":
             return -CONTINUOUS_LIMIT, CONTINUOUS_LIMIT, velocity
         lower, upper = (self.numbers(limit, end, (0.0,), what)[0] for end in ("lower", "upper"))
         if lower >= upper:
             raise self.error(f"joint {name!r}: lower limit {lower:g} rad is not below upper "
                              f"limit {upper:g} rad (an absent one is 0)", limit)
+        if max(-lower, upper) > REVOLUTE_LIMIT:
+            raise self.error(f"joint {name!r}: limits [{lower:g}, {upper:g}] rad go beyond "
+                             f"two turns either way (a joint that turns without end is "
+                             f"'continuous')", limit)
         return lower, upper, velocity
 
     def default_tip(self, base: str) -> str:
@@ -218,8 +239,12 @@ def read_urdf_arm(path, base_link: str | None = None, tip_link: str | None = Non
     raise TiedTipsError: give ``tip_link``. The tip must lie below the base.
 
     ``revolute`` joints take ``<limit lower upper velocity>`` (absent lower or
-    upper: 0); ``continuous`` joints get [-2 pi, 2 pi] rad (CONTINUOUS_LIMIT)
-    and need ``<limit velocity=>``. ``fixed`` joints before the first revolute
+    upper: 0; at most two turns either way, REVOLUTE_LIMIT); ``continuous``
+    joints get [-2 pi, 2 pi] rad (CONTINUOUS_LIMIT) and need ``<limit
+    velocity=>``. A velocity limit below 0.01 rad/s is refused (the retimer's
+    floor, :data:`~.limits.PLAUSIBLE`) and one above 100 rad/s taken as 100.
+    Joints on the path need plain, distinct names (:data:`JOINT_NAME`: they
+    name program columns); origins no component beyond LONGEST_ORIGIN. ``fixed`` joints before the first revolute
     one make the chain's base, those after the last its tool, the others fold
     into the next origin. ``<axis>`` defaults to (1, 0, 0), ``<origin>`` to 0.
     A ``prismatic``, ``floating``, ``planar`` or ``<mimic>`` joint on the path,
@@ -248,6 +273,11 @@ def read_urdf_arm(path, base_link: str | None = None, tip_link: str | None = Non
             continue
         if kind not in ROTATING:
             raise urdf.error(f"joint {name!r} is {kind}: stx's chains are revolute only", joint)
+        if name is None or not JOINT_NAME.fullmatch(name):
+            raise urdf.error(f"joint name {name!r} is not a plain name (letters, digits, _, /, "
+                             f". and -; not a digit first): it names a program column", joint)
+        if name in (j.name for j in joints):
+            raise urdf.error(f"joint name {name!r} is used twice on the arm", joint)
         if joint.find("mimic") is not None:
             raise urdf.error(f"joint {name!r} mimics another joint: <mimic> is not supported",
                              joint.find("mimic"))

@@ -27,6 +27,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from .errors import InputError
 from .limits import JointLimits
 from .platform import ChainPlatform
 from .urdf import read_urdf_arm
@@ -35,6 +36,20 @@ from .urdf import read_urdf_arm
 #: class gives no acceleration and jerk limits.
 ACCELERATION_TIME = 0.375
 JERK_TIME = 0.1
+#: The tip must sweep farther than this (m) over random joint configurations: an arm
+#: whose tip stays put (it lies on every joint axis) has nothing to move a tool with.
+LEAST_REACH = 1e-3
+
+
+def _check_tip_moves(arm) -> None:
+    """InputError naming the file when ``arm``'s tip point hardly moves with its joints."""
+    q = np.random.default_rng(0).uniform(arm.lower, arm.upper, (200, len(arm.lower)))
+    tips = arm.chain.fk(q)[:, :3, 3]
+    spread = float(np.linalg.norm(tips - tips.mean(axis=0), axis=1).max())
+    if spread < LEAST_REACH:
+        raise InputError(f"tip link {arm.tip_link!r} stays within {spread * 1000:.2g} mm of one "
+                         f"point whatever the joints do: no arm to move a tool "
+                         f"(choose another tip link)", arm.source)
 
 
 class UrdfPlatform(ChainPlatform):
@@ -58,6 +73,7 @@ class UrdfPlatform(ChainPlatform):
         if cls.urdf is not None:
             cls._arm = read_urdf_arm(cls.urdf, cls.base_link, cls.tip_link)
             cls.joint_names = cls._arm.chain.joint_names
+            _check_tip_moves(cls._arm)
 
     def __init__(self):
         arm = getattr(type(self), "_arm", None)

@@ -25,12 +25,14 @@ PAIRED_WITH = "baxter"
 
 def is_urdf_name(name: str) -> bool:
     """Whether a platform name names a URDF file (``PATH.urdf`` or ``PATH.urdf#TIP``)."""
-    return name.partition("#")[0].lower().endswith(SUFFIX)
+    return name.lower().endswith(SUFFIX) or name.rpartition("#")[0].lower().endswith(SUFFIX)
 
 
 def split_name(name: str) -> tuple[Path, str | None]:
     """``(file, tip link or None)`` of ``PATH.urdf[#TIP]``; InputError if there is no file."""
-    path, _, tip = name.partition("#")
+    path, _, tip = name.rpartition("#") if "#" in name else (name, "", "")
+    if Path(name).expanduser().is_file():   # a '#' in the file's own name
+        path, tip = name, ""
     file = Path(path).expanduser()
     if not file.is_file():
         raise InputError(f"no URDF file {path!r}")
@@ -40,7 +42,8 @@ def split_name(name: str) -> tuple[Path, str | None]:
 def platform_class(file, tip=None, name=None, ahead=(1.0, 0.0, 0.0), taken=()) -> type:
     """A :class:`UrdfPlatform` subclass for ``file`` (its chain to ``tip``), called ``name``
     (default: the robot's name in the file, made a valid platform name, ``urdf_`` before it
-    when it is one of ``taken``)."""
+    when it is one of ``taken``, and ``_2``, ``_3``, ... after that when that is taken too:
+    Baxter's two arms from one file)."""
     from stx.core.urdf import TiedTipsError, read_urdf_arm
     from stx.core.urdf_platform import UrdfPlatform
 
@@ -54,6 +57,10 @@ def platform_class(file, tip=None, name=None, ahead=(1.0, 0.0, 0.0), taken=()) -
         name = name or "robot"
         if name in taken:
             name = f"urdf_{name}"
+        stem, k = name, 1
+        while name in taken:
+            k += 1
+            name = f"{stem}_{k}"
     attributes = {"name": name, "urdf": str(file), "tip_link": arm.tip_link,
                   "ahead": tuple(float(v) for v in ahead),
                   "description": f"{arm.robot or name} from {Path(file).name} (URDF, "

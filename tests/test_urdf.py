@@ -314,15 +314,58 @@ def test_mimic_joint(tmp_path):
     ('<axis xyz="0 0 0"/>', "the axis is zero"),
     ('<limit lower="1" upper="1" velocity="2"/>', "lower limit 1 rad is not below upper limit 1"),
     ('<limit lower="-1" upper="x" velocity="2"/>', "upper='x' is not a finite number"),
-    ('<limit lower="-1" upper="1" velocity="0"/>', "velocity limit 0 rad/s is not positive"),
-    ('<limit lower="-1" upper="1" velocity="-3"/>', "velocity limit -3 rad/s is not positive"),
+    ('<limit lower="-1" upper="1" velocity="0"/>', "velocity limit 0 rad/s is below 0.01 rad/s"),
+    ('<limit lower="-1" upper="1" velocity="-3"/>', "velocity limit -3 rad/s is below 0.01 rad/s"),
     ('<limit lower="-1" upper="1" velocity="inf"/>', "velocity='inf' is not a finite number"),
     ('<limit lower="-1" upper="1"/>', "<limit> has no velocity="),
+    # beyond what stx can retime (a velocity of 1e-300 rad/s tried to allocate terabytes)
+    ('<limit lower="-1" upper="1" velocity="1e-300"/>', "velocity limit 1e-300 rad/s is below 0.01"),
+    ('<limit lower="-1" upper="1" velocity="0.009"/>', "velocity limit 0.009 rad/s is below 0.01"),
+    ('<limit lower="-13" upper="1" velocity="2"/>', "limits [-13, 1] rad go beyond two turns"),
+    ('<limit lower="-1" upper="1e300" velocity="2"/>', "[-1, 1e+300] rad go beyond two turns"),
+    ('<origin xyz="0 0 1e200"/>', "<origin> xyz has a component of 1e+200 m, more than 100 m"),
+    ('<origin xyz="60 0 -100.1"/>', "xyz has a component of 100.1 m"),
 ])
 def test_bad_numbers(tmp_path, element, words):
     body = (element,) if element.startswith("<limit") else (element, LIMIT)
     text = robot(joint("j", "l0", "l1", body=body))
     fails(write(tmp_path, text), line_of(text, element), "joint 'j'", words)
+
+
+def test_limits_at_the_edges_of_the_ranges(tmp_path):
+    text = robot(joint("j", "l0", "l1", body=(
+        '<origin xyz="0 -100 100"/>', '<limit lower="-12.566" upper="12.566" velocity="0.01"/>')),
+        joint("k", "l1", "l2", body=('<limit lower="-1" upper="1" velocity="100"/>',)),
+        joint("m", "l2", "l3", body=('<limit lower="-1" upper="1" velocity="1e300"/>',)))
+    arm = read_urdf_arm(write(tmp_path, text))
+    # a speed beyond any joint's (a placeholder: Baxter's head_pan says 10000) is taken as 100
+    np.testing.assert_array_equal(arm.velocity, [0.01, 100, 100])
+    np.testing.assert_array_equal(arm.lower, [-12.566, -1, -1])
+
+
+@pytest.mark.parametrize("name, words", [
+    ("\u00e91", "joint name '\u00e91' is not a plain name"),
+    ("a,b", "joint name 'a,b' is not a plain name"),
+    ("", "joint name '' is not a plain name"),
+    ("1st", "joint name '1st' is not a plain name"),
+    ("two words", "'two words' is not a plain name"),
+])
+def test_joint_names_that_cannot_name_a_column(tmp_path, name, words):
+    text = robot(joint("ok", "l0", "l1"), joint(name, "l1", "l2"))
+    fails(write(tmp_path, text), line_of(text, f'name="{name}"'), words)
+
+
+def test_joint_names_missing_or_repeated(tmp_path):
+    text = robot(joint("j1", "l0", "l1"), joint("j1", "l1", "l2"))
+    second = [i for i, line in enumerate(text.splitlines(), 1) if 'name="j1"' in line][1]
+    fails(write(tmp_path, text), second, "joint name 'j1' is used twice")
+    text = robot(joint("j1", "l0", "l1"), joint("j2", "l1", "l2"))
+    text = text.replace('<joint name="j2"', "<joint")
+    fails(write(tmp_path, text), line_of(text, '<joint type="revolute"'), "joint name None")
+    # names that ROS allows
+    text = robot(joint("arm/shoulder_pan", "l0", "l1"), joint("_elbow-1.b", "l1", "l2"))
+    assert read_urdf_arm(write(tmp_path, text)).chain.joint_names == \
+        ("arm/shoulder_pan", "_elbow-1.b")
 
 
 def test_missing_limits(tmp_path):

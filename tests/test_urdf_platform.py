@@ -134,3 +134,34 @@ def test_a_urdf_file_is_a_platform_on_the_command_line(mh5_file, shared_data, tm
     # Baxter's robot name is taken by the built-in platform
     assert run_json("fk", f"{baxter}#right_hand", "0,0,0,0,0,0,0")["platform"] == "urdf_baxter"
     assert_one_line_error(run("fk", tmp_path / "none.urdf", "0"), 2, "no URDF file")
+
+
+def test_two_arms_of_one_file_and_a_hash_in_a_file_name(shared_data, mh5_file, tmp_path):
+    registry = load_registry()
+    baxter = shared_data / "robots" / "baxter" / "baxter.urdf"
+    left = registry.platform_info(f"{baxter}#left_hand")
+    right = registry.platform_info(f"{baxter}#right_hand")
+    # both are called after <robot name="baxter">, which the built-in platform has taken
+    assert (left.name, right.name) == ("urdf_baxter", "urdf_baxter_2")
+    assert registry.platform_info(f"{baxter}#left_hand").name == "urdf_baxter"  # once per file
+    tips = [registry.platform(name).fk(np.zeros(7))[:3, 3] for name in (left.name, right.name)]
+    assert tips[0][1] > 0.5 and tips[1][1] < -0.5  # the left arm reaches left (+y)
+    hashed = tmp_path / "mh5#copy.urdf"
+    hashed.write_bytes(mh5_file.read_bytes())
+    assert registry.platform_info(str(hashed)).name == "motoman_mh5"
+    assert registry.platform_info(f"{hashed}#link_b").cls.tip_link == "link_b"
+
+
+def test_an_arm_whose_tip_does_not_move_is_refused(shared_data, tmp_path):
+    from stx.core.errors import InputError
+
+    still = tmp_path / "still.urdf"
+    still.write_text('<robot name="still"><link name="a"/><link name="b"/>'
+                     '<joint name="j" type="revolute"><parent link="a"/><child link="b"/>'
+                     '<origin xyz="0 0 0.5"/><axis xyz="0 0 1"/>'
+                     '<limit lower="-1" upper="1" velocity="1"/></joint></robot>')
+    for file, tip in ((still, None), (shared_data / "robots" / "baxter" / "baxter.urdf", "head")):
+        with pytest.raises(InputError) as caught:
+            type("Still", (UrdfPlatform,), {"name": "still", "urdf": file, "tip_link": tip})
+        assert str(caught.value).startswith(f"{file}: tip link ")
+        assert "stays within" in str(caught.value) and "no arm to move a tool" in str(caught.value)
