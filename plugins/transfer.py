@@ -287,7 +287,7 @@ class Transfer:
             if getattr(controller, "checks_cell", False):  # on the program's own points too
                 write_options = {**write_options, "cell": cell}
         outputs = [Path(p) for p in controller.write(trajectory, output, **write_options)]
-        written = controller.read(outputs[0]).positions
+        written = _read_back(controller, outputs)
         deviation = written_deviation(dst_platform, written, target_path)
         if cell is not None:
             report["cell"] = _written_in_cell(dst_platform, written, cell, outputs).to_dict()
@@ -348,6 +348,18 @@ def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, pr
     return trajectory, {"duration": float(retimed.duration), "waypoints": notes["waypoints"],
                         "stops": len(stop_times), "stop_times": stop_times,
                         "retime_max_deviation": float(retimed.max_deviation)}
+
+
+def _read_back(controller, outputs) -> np.ndarray:
+    """The joint positions (m, dof) of the program ``outputs`` as ``controller`` reads it;
+    a program that does not read back is removed again (its InputError says so)."""
+    try:
+        return controller.read(outputs[0]).positions
+    except InputError as exc:
+        for path in outputs:
+            path.unlink(missing_ok=True)
+        raise InputError(f"the program written does not read back, so it was removed: "
+                         f"{exc.reason}", exc.source, exc.line) from None
 
 
 def _written_in_cell(platform, written, cell, outputs):

@@ -149,6 +149,19 @@ def test_repeated_waypoints_are_a_pause_not_an_error():
     assert same.duration == 0 and same.to_trajectory(100).positions.shape == (2, 3)
 
 
+@pytest.mark.parametrize("step", [1e-13, 1e-16, 1e-20, 1e-200])
+def test_a_move_below_the_standstill_is_a_standstill_at_the_first_waypoint(step):
+    # a spline through points 1e-16 rad apart or closer is not finite: it crashed or gave nan
+    q = np.zeros((3, 3))
+    q[1:, 0] = step, step / 2
+    result = retime(q, limits3())
+    assert result.duration == 0
+    np.testing.assert_array_equal(result.to_trajectory(100).positions, np.zeros((2, 3)))
+    # just above it, the move is made
+    q[1:, 0] = 2 * retimer_module.STANDSTILL, 2 * retimer_module.STANDSTILL
+    assert retime(q, limits3()).to_trajectory(1000).positions[-1, 0] == pytest.approx(2e-12)
+
+
 def test_nan_names_the_waypoint_and_joint():
     q = smooth_path(8)
     q[5, 1] = np.nan

@@ -141,3 +141,33 @@ def test_repeated_rows_are_fine(tmp_path):
     src = write_csv(tmp_path / "path.csv", q)
     data = run_json("retime", src, "--robot", "baxter", "-o", tmp_path / "out.csv")
     assert data["waypoints"] == len(q) and data["duration"] > 0
+
+
+def test_a_joint_called_t_reads_back_with_the_time_first(tmp_path):
+    """The HP3JC's joints are s, l, u, r, b, t: the output's header repeats t, and the
+    trajectory reader takes the first t as the time and the other as the joint."""
+    from stx.adapters.motoman import MotomanHP3JC
+    from stx.core.errors import InputError
+    from stx.core.retiming.files import read_trajectory_csv
+
+    robot = MotomanHP3JC()
+    names = list(robot.joint_names)
+    assert names[-1] == "t"
+    q = np.array([[0.0, 0.1, 0.2, 0.3, 0.4, 0.5], [0.2, 0.3, 0.1, 0.0, 0.5, -0.6]])
+    out = tmp_path / "out.csv"
+    run_json("retime", write_csv(tmp_path / "wp.csv", q, names), "--robot", "motoman", "-o", out)
+    header, table = read_output(out)
+    assert header == ["t"] + names
+    trajectory, lines = read_trajectory_csv(out, names)
+    np.testing.assert_array_equal(trajectory.t, table[:, 0])
+    np.testing.assert_array_equal(trajectory.positions, table[:, 1:])
+    np.testing.assert_allclose(trajectory.positions[[0, -1]], q, atol=1e-9)  # T is column 7
+    assert lines[:2] == [2, 3]
+    # the joints in any order after the time; the time anywhere else is refused
+    write_csv(tmp_path / "moved.csv", table[:, [0, 6, 5, 4, 3, 2, 1]], ["t"] + names[::-1])
+    np.testing.assert_array_equal(read_trajectory_csv(tmp_path / "moved.csv", names)[0].positions,
+                                  table[:, 1:])
+    write_csv(tmp_path / "late.csv", table[:, [1, 0, 2, 3, 4, 5, 6]],
+              ["s", "t", "l", "u", "r", "b", "t"])
+    with pytest.raises(InputError, match=r"late.csv:1: the first column must be 't'"):
+        read_trajectory_csv(tmp_path / "late.csv", names)

@@ -309,3 +309,23 @@ def test_a_program_name_the_robot_refuses_fails_before_the_work(tmp_path, target
                  env={"STX_HOME": str(empty)})
     assert_one_line_error(result, contains=message)
     assert not any(empty.rglob("*")) and not any(tmp_path.glob(output.split(".")[0] + "*"))
+
+
+def test_a_program_that_does_not_read_back_is_removed(tmp_path):
+    """The read-back is the transfer's proof: a file it refuses is not left behind."""
+    from stx.core.errors import InputError
+    from stx.plugins.transfer import _read_back
+
+    outputs = [tmp_path / "MAIN.JBI", tmp_path / "PART1.JBI"]
+    for path in outputs:
+        path.write_text("/JOB\n")
+
+    class Refusing:          # a controller whose reader refuses what its writer wrote
+        def read(self, path):
+            raise InputError("header repeats a column", source=path, line=1)
+
+    with pytest.raises(InputError) as caught:
+        _read_back(Refusing(), outputs)
+    assert str(caught.value) == (f"{outputs[0]}:1: the program written does not read back, so "
+                                 f"it was removed: header repeats a column")
+    assert not any(path.exists() for path in outputs)

@@ -2,8 +2,9 @@
 
 Waypoint CSV: a header naming the robot's joints (any order), then one row
 per waypoint in radians. Trajectory CSV: ``t`` (seconds) and the joint
-names, one row per sample. Limits JSON: ``{joint: {"velocity": ..,
-"acceleration": .., "jerk": ..}}``, any subset, SI units, each within
+names, one row per sample (``t`` first when a joint is called ``t``, as the
+HP3JC's T is). Limits JSON: ``{joint: {"velocity": .., "acceleration": ..,
+"jerk": ..}}``, any subset, SI units, each within
 :data:`stx.core.limits.PLAUSIBLE` (velocity 0.01..100 rad/s, acceleration
 0.01..1e4 rad/s^2, jerk 0.01..1e6 rad/s^3; the module says why).
 """
@@ -27,10 +28,13 @@ LIMIT_KEYS = ("velocity", "acceleration", "jerk")
 
 def read_trajectory_csv(path, joint_names):
     """``(JointTrajectory, lines)`` from a trajectory CSV (what :func:`write_trajectory_csv`
-    writes: ``t`` in seconds, then the joints in radians, any column order); ``lines``
+    writes: ``t`` in seconds, then the joints in radians, any column order, but ``t``
+    first when a joint is called ``t`` too); ``lines``
     (n,) are the 1-based lines of the samples, for reports. InputError naming the file
     and line as :func:`read_columns` does, and for time stamps that do not increase."""
-    values, lines = read_columns(path, ("t",) + tuple(joint_names))
+    # a joint may be called t too (the HP3JC's T axis): then the time must come first
+    first = "t" if "t" in joint_names else None
+    values, lines = read_columns(path, ("t",) + tuple(joint_names), first=first)
     if len(values) < 2:
         raise InputError(f"a trajectory needs at least two samples, got {len(values)}",
                          source=path)
@@ -43,13 +47,15 @@ def read_trajectory_csv(path, joint_names):
     return JointTrajectory(t, values[:, 1:], tuple(joint_names)), lines
 
 
-def read_columns(path, names, what: str = "columns"):
+def read_columns(path, names, what: str = "columns", first: str | None = None):
     """``(values (n, k), lines (n,))``: the CSV's rows in the order of the columns
     ``names`` (k), and each row's 1-based line; ``what`` names the columns in errors.
 
     The header must name exactly those columns (any order); InputError naming
     the file and line for a missing, unknown or repeated column, a row of the
-    wrong length, or a value that is not a finite number.
+    wrong length, or a value that is not a finite number. ``first``, when
+    given, is ``names[0]`` and must head the first column; one of the other
+    columns may then have the same name (the time ``t`` and the HP3JC's joint ``t``).
     """
     path = Path(path)
     names = tuple(names)
@@ -59,19 +65,26 @@ def read_columns(path, names, what: str = "columns"):
                          source=path)
     header_line, header = rows[0]
     header = [h.strip() for h in header]
-    unknown = [h for h in header if h not in names]
-    if unknown or len(set(header)) != len(header) or set(header) != set(names):
-        missing = [n for n in names if n not in header]
+    lead = 0
+    if first is not None:
+        if header[0] != first:
+            raise InputError(f"the first column must be {first!r} (a joint is called "
+                             f"{first!r} too), got {header[0]!r}", source=path, line=header_line)
+        lead = 1
+    rest, expected = header[lead:], names[lead:]
+    unknown = [h for h in rest if h not in expected]
+    if unknown or len(set(rest)) != len(rest) or set(rest) != set(expected):
+        missing = [n for n in expected if n not in rest]
         wrong = []
         if unknown:
             wrong.append(f"unknown column(s) {unknown}")
         if missing:
             wrong.append(f"missing {what} {missing}")
-        if len(set(header)) != len(header):
+        if len(set(rest)) != len(rest):
             wrong.append("repeated columns")
         raise InputError(f"header must name the {what} {list(names)}: " + ", ".join(wrong),
                          source=path, line=header_line)
-    order = [header.index(n) for n in names]
+    order = list(range(lead)) + [lead + rest.index(n) for n in expected]
     values, lines = [], []
     for line, row in rows[1:]:
         if len(row) != len(header):
@@ -82,9 +95,9 @@ def read_columns(path, names, what: str = "columns"):
             bad = next(c for c in row if not _is_float(c))
             raise InputError(f"not a number: {describe(bad.strip())}", source=path,
                              line=line) from None
-        bad = [header[k] for k, x in enumerate(numbers) if not math.isfinite(x)]
+        bad = [k for k, x in enumerate(numbers) if not math.isfinite(x)]
         if bad:
-            raise InputError(f"{what[:-1]} {bad[0]!r} is {row[header.index(bad[0])].strip()} "
+            raise InputError(f"{what[:-1]} {header[bad[0]]!r} is {row[bad[0]].strip()} "
                              f"(not a finite number)", source=path, line=line)
         values.append([numbers[k] for k in order])
         lines.append(line)

@@ -44,6 +44,10 @@ REPAIR_TIME = 0.3
 TIGHTENING = (1.0, 0.8, 0.6)
 #: The pace of the waypoints' timing (``times``) is kept above this fraction of its median.
 PACE_FLOOR = 0.05
+#: A path shorter than this (rad) is a standstill at its first waypoint: far below any
+#: joint encoder's resolution (the HP3JC's is 1e-5 rad), and below ~1e-16 rad the
+#: spline's arithmetic fails.
+STANDSTILL = 1e-12
 
 
 def validate(waypoints, limits, source=None, lines=None) -> np.ndarray:
@@ -136,7 +140,8 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
     ----------
     waypoints : array-like, shape (n, dof)
         Joint positions, radians, n >= 2, inside the position limits.
-        Repeated consecutive waypoints are allowed (they are one point).
+        Repeated consecutive waypoints are allowed (they are one point); a
+        path shorter than STANDSTILL is a standstill at the first.
     limits : JointLimits
         Position, velocity, acceleration and jerk limits (rad, rad/s, rad/s^2, rad/s^3).
     times : array-like, shape (n,), optional
@@ -166,11 +171,14 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
         The motion failed the check even with the tightest margins.
     """
     q = validate(waypoints, limits)
-    path = WaypointPath(q, limits.lower, limits.upper)
-    pace = None if times is None else PaceCap(path, _validate_times(times, len(q)))
-    if path.length == 0.0:
+    if times is not None:
+        times = _validate_times(times, len(q))
+    if np.linalg.norm(np.diff(q, axis=0), axis=1).sum() < STANDSTILL:
+        # (a spline through points this close is not even finite)
         timing = PathTiming([0.0], [0.0], [0.0], [0.0], [0.0], 0.0)
-        return Retimed(path, timing, limits)
+        return Retimed(WaypointPath(q[:1], limits.lower, limits.upper), timing, limits)
+    path = WaypointPath(q, limits.lower, limits.upper)
+    pace = None if times is None else PaceCap(path, times)
     done = [0.0]
 
     def report_to(s):
