@@ -20,7 +20,9 @@ class Verification:
     ----------
     violations : list of dict
         Each ``{"sample", "joint", "kind", "value", "limit"}``; ``kind`` is
-        ``"position"`` or ``"velocity"``; values in rad or rad/s.
+        ``"position"``, ``"velocity"`` (the move from the sample to the next) or
+        ``"stored velocity"`` (the sample's own, when the trajectory has
+        velocities); values in rad or rad/s.
     position_margin : ndarray, shape (dof,)
         Closest approach of each joint to either position limit, rad
         (negative when outside).
@@ -86,12 +88,10 @@ def verify_trajectory(platform, trajectory: JointTrajectory, rel_tol: float = 1e
                            "value": float(q[i, j]),
                            "limit": float(limits.lower[j] if low[i, j] else limits.upper[j])})
     speeds = segment_speeds(trajectory) if len(trajectory) > 1 else np.zeros((0, limits.dof))
-    if trajectory.velocities is not None:
-        speeds = np.vstack([speeds, np.abs(trajectory.velocities)])
-    fraction = speeds / limits.velocity
-    for i, j in np.argwhere(fraction > 1 + rel_tol):
-        violations.append({"sample": int(i), "joint": limits.joint_names[j], "kind": "velocity",
-                           "value": float(speeds[i, j]), "limit": float(limits.velocity[j])})
+    fraction = _speed_violations(speeds, "velocity", limits, rel_tol, violations)
+    if trajectory.velocities is not None:  # sample i is point i here, not the move after it
+        fraction = np.vstack([fraction, _speed_violations(
+            np.abs(trajectory.velocities), "stored velocity", limits, rel_tol, violations)])
     cell_report = None
     if cell is not None:
         cell_report = _cell_violations(platform, q, cell, violations)
@@ -100,6 +100,18 @@ def verify_trajectory(platform, trajectory: JointTrajectory, rel_tol: float = 1e
     return Verification(trajectory, violations, margin,
                         fraction.max(axis=0) if fraction.size else np.zeros(limits.dof),
                         platform.tool_positions(q), cell_report)
+
+
+def _speed_violations(speeds: np.ndarray, kind: str, limits, rel_tol: float,
+                      violations: list) -> np.ndarray:
+    """``speeds`` (m, dof) rad/s over the velocity limits: appends to ``violations``
+    each row and joint beyond them as a violation of ``kind`` at that sample, and
+    returns the fraction of the limit, shape (m, dof)."""
+    fraction = speeds / limits.velocity
+    for i, j in np.argwhere(fraction > 1 + rel_tol):
+        violations.append({"sample": int(i), "joint": limits.joint_names[j], "kind": kind,
+                           "value": float(speeds[i, j]), "limit": float(limits.velocity[j])})
+    return fraction
 
 
 def _cell_violations(platform, q, cell: Cell, violations: list) -> CellReport:

@@ -16,12 +16,14 @@ open, which is also what the playback script needs when there is no gripper).
 Bounds the reader (and the writer) hold a file to: at least 2 samples; time
 finite, from 0 s, increasing, and at most :data:`MAX_TIME` (one day; the
 recorder would write 8.6 million rows for it, so a later time is a broken
-cell, not a recording). The playback script sends the left-arm columns to
-the real left arm, so they must keep within the left arm's limits, which are
-the right arm's (the URDF gives both arms the same ranges in joint
-coordinates, shared/reference/baxter.md section 1; the 45 degree mount
-mirrors the arms' frames, not their joint ranges): positions, and the speed
-between consecutive rows, with ``stx verify``'s relative tolerance.
+cell, not a recording); grippers within [0, 100] percent (what
+``Gripper.position()`` reports and the writer accepts). The playback script
+sends the left-arm columns to the real left arm, so they must keep within
+the left arm's limits, which are the right arm's (the URDF gives both arms
+the same ranges in joint coordinates, shared/reference/baxter.md section 1;
+the 45 degree mount mirrors the arms' frames, not their joint ranges):
+positions, and the speed between consecutive rows, with ``stx verify``'s
+relative tolerance.
 """
 
 from __future__ import annotations
@@ -164,8 +166,9 @@ def looks_like_playback(first_line: str) -> bool:
 
 
 def _row_values(cells, names, index, path, number) -> list:
-    """The cells of ``index`` as finite floats, the time within [0, MAX_TIME] and the
-    left arm within its limits; InputError or LimitError naming the line."""
+    """The cells of ``index`` as finite floats, the time within [0, MAX_TIME], the
+    grippers within [0, 100] % and the left arm within its limits; InputError or
+    LimitError naming the line."""
     values = []
     for k in index:
         try:
@@ -179,6 +182,11 @@ def _row_values(cells, names, index, path, number) -> list:
     if not 0.0 <= values[0] <= MAX_TIME:
         raise InputError(f"time {values[0]:.6g} s is not within [0, {MAX_TIME:g}] s (a playback "
                          "file runs from 0 s for at most a day)", source=path, line=number)
+    for name in ("left_gripper", "right_gripper"):
+        g = values[COLUMNS.index(name)]
+        if not 0.0 <= g <= 100.0:
+            raise InputError(f"{name} {g:.6g} % is not within [0, 100] percent (0 closed, "
+                             "100 open)", source=path, line=number)
     for j, (name, lo, hi) in enumerate(zip(ARM_JOINTS, LOWER, UPPER)):
         q, slack = values[1 + j], REL_TOL * (hi - lo)
         if not lo - slack <= q <= hi + slack:
@@ -204,8 +212,8 @@ def parse_playback(path) -> PlaybackFile:
 
     InputError (file and line) for a missing column, a short row, a
     non-numeric or non-finite cell, a time outside [0, MAX_TIME] or not
-    increasing, fewer than 2 rows; LimitError (file and line) for a left-arm
-    position or speed beyond the left arm's limits.
+    increasing, a gripper outside [0, 100] %, fewer than 2 rows; LimitError
+    (file and line) for a left-arm position or speed beyond the left arm's limits.
     """
     path = Path(path)
     try:

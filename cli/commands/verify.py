@@ -18,7 +18,8 @@ def command(program, platform, as_json, cell, plot, params):
 
     Reads the file back with the platform's controller, converts it to joint
     angles and times, checks every position against the joint limits and
-    every segment's implied speed against the velocity limits, and reports
+    every segment's implied speed (and each stored velocity, when the file
+    has them) against the velocity limits, and reports
     the tool path. With --cell, the joint moves between the positions must
     keep the arm (its tool point and moving joints) inside the box. Exit
     code 1 when anything is violated.
