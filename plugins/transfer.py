@@ -42,6 +42,11 @@ from stx.core.sim3 import Sim3
 #: RMSE with 0.5/0.25 against 1.1 mm with 0.3/0.15).
 CODING_WINDOWS = (0.5, 0.3)
 ORIENTATIONS = ("source", "fixed", "free")
+#: The longest source motion (seconds) a transfer takes: demonstrations and robot
+#: programs run for minutes, while the retiming and the program grow with the
+#: duration (a 2 h program to Baxter: 74 s and 1 GB here, a 100 MB playback file;
+#: a 23 h one ran out of memory). Longer motions are split first.
+LONGEST_SOURCE = 3600.0
 
 
 @dataclass
@@ -113,6 +118,10 @@ class Transfer:
         if len(recording.path) < 2:
             raise InputError(f"{len(recording.path)} frame: a motion to transfer needs at "
                              "least 2", source=clip)
+        if recording.path.duration > LONGEST_SOURCE:
+            raise InputError(f"the motion lasts {recording.path.duration:.0f} s; stx transfers "
+                             f"at most {LONGEST_SOURCE:.0f} s (an hour) at once: split it",
+                             source=clip)
         if recording.joints is not None and self.registry.drives(recording.platform):
             check_source_program(recording, self.source_platform(recording))
         return recording

@@ -280,6 +280,35 @@ def test_check_reports_each_kind_of_violation():
     assert report.first_violation_s is not None
 
 
+@pytest.mark.parametrize("block", [1, 7, 150, 10 ** 6])
+def test_the_check_in_blocks_reports_what_the_whole_does(monkeypatch, block):
+    """The check takes 1 kHz samples CHECK_BLOCK at a time (a 2 h motion took 2.6 GB at
+    once): any block size gives the same report, violations and all."""
+    import stx.core.retiming.check as check_module
+
+    limits = JointLimits(["x"], [-1.0], [1.0], [1.0], [2.0], [10.0])
+    path = WaypointPath(np.array([[0.0], [0.9]]))
+    cases = [  # every kind of violation, each first met in a different block
+        PathTiming([0.0, 0.2], [0.0, 20 * 0.2 ** 3 / 6], [0.0, 0.4], [0.0, 4.0], [20.0, -20.0], 0.4),
+        PathTiming([0.0], [0.0], [1.0], [0.0], [0.0], 1.0),
+        PathTiming([0.0], [0.5], [-1.0], [0.0], [0.0], 0.1),
+        PathTiming([0.0, 0.3], [0.0, 0.3 * 0.1], [0.1, 0.1], [0.0, -2.0], [0.0, 0.0], 0.45),
+    ]
+    whole = [check_motion(path, timing, limits) for timing in cases]
+    monkeypatch.setattr(check_module, "CHECK_BLOCK", block)
+    for timing, expected in zip(cases, whole):
+        report = check_module.check_motion(path, timing, limits)
+        assert report.violations == expected.violations and report.violations
+        np.testing.assert_array_equal(report.fractions, expected.fractions)
+        assert report.max_deviation == expected.max_deviation
+        assert report.first_violation_s == expected.first_violation_s
+        np.testing.assert_array_equal(report.violation_s, expected.violation_s)
+    # what the whole finds, by hand: 1 rad/s for 1 s runs 0.1 rad past the path's end
+    assert whole[1].violations == ["the motion goes 0.001 rad past an end of the path at t = 0.901 s"]
+    # the fourth moves forward 0.03 rad, then back: 0.1 t - t^2 after 0.3 s
+    assert whole[3].violations[-1].startswith("the motion moves back along the path by")
+
+
 def faster(function):
     """``function`` whose PathTiming runs twice as fast (same path, 8 times the jerk)."""
     def wrapped(*args, **kwargs):

@@ -329,3 +329,27 @@ def test_a_program_that_does_not_read_back_is_removed(tmp_path):
     assert str(caught.value) == (f"{outputs[0]}:1: the program written does not read back, so "
                                  f"it was removed: header repeats a column")
     assert not any(path.exists() for path in outputs)
+
+
+def test_a_source_longer_than_an_hour_is_refused_before_any_work(tmp_path):
+    """A 23 h program ran out of memory in the retimer; a motion over LONGEST_SOURCE is
+    refused when it is loaded."""
+    from stx.adapters.baxter.playback import COLUMNS
+    from stx.core.errors import InputError
+    from stx.plugins.registry import load_registry
+    from stx.plugins.transfer import LONGEST_SOURCE
+
+    neutral = {"s0": 0.0, "s1": -0.55, "e0": 0.0, "e1": 0.75, "w0": 0.0, "w1": 1.26, "w2": 0.0}
+    row = [neutral.get(c.split("_", 1)[-1], 100.0) for c in COLUMNS[1:]]
+    transfer = Transfer(load_registry(), store=tmp_path / "store")
+    for end, ok in ((LONGEST_SOURCE, True), (LONGEST_SOURCE + 1.0, False)):
+        program = tmp_path / "long.csv"
+        program.write_text(",".join(COLUMNS) + "\n" + "\n".join(
+            ",".join(str(v) for v in [t] + row) for t in (0.0, end / 2, end)) + "\n")
+        if ok:
+            assert transfer.load(program, platform="baxter").path.duration == LONGEST_SOURCE
+        else:
+            with pytest.raises(InputError) as caught:
+                transfer.load(program, platform="baxter")
+            assert str(caught.value) == (f"{program}: the motion lasts 3601 s; stx transfers at "
+                                         f"most 3600 s (an hour) at once: split it")

@@ -85,38 +85,68 @@ def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
     """Sample ``timing`` along ``path`` at 1 kHz and compare with ``limits`` (JointLimits).
 
     ``offset`` (s): where this motion starts within the whole (see :func:`sample_times`).
+    The samples are taken CHECK_BLOCK at a time, in time order.
     """
-    t = sample_times(timing.duration, offset=offset)
-    q, qd, qdd, qddd, s = joint_motion(path, timing, t)
-    deviation = np.maximum(-s, s - path.length).clip(min=0.0)
+    t_all = sample_times(timing.duration, offset=offset)
+    found = {}                              # kind of violation -> its earliest sample's line
+    fractions = np.zeros((3, limits.dof))
+    deviation_max, top = 0.0, -np.inf       # top: the furthest path parameter reached so far
+    first_s, bad_s = None, []
+    for start in range(0, len(t_all), CHECK_BLOCK):
+        t = t_all[start:start + CHECK_BLOCK]
+        q, qd, qdd, qddd, s = joint_motion(path, timing, t)
+        reached = np.maximum.accumulate(np.maximum(s, top))
+        top = reached[-1]
+        deviation = np.maximum(-s, s - path.length).clip(min=0.0)
+        any_bad = _block_violations(t, q, (qd, qdd, qddd), s, reached - s, deviation, limits,
+                                    found)
+        fractions = np.maximum(fractions, np.stack([np.abs(x).max(axis=0) / lim for x, lim in
+                                                    ((qd, limits.velocity),
+                                                     (qdd, limits.acceleration),
+                                                     (qddd, limits.jerk))]))
+        deviation_max = max(deviation_max, float(deviation.max()))
+        if any_bad.any():
+            first_s = float(s[np.argmax(any_bad)]) if first_s is None else first_s
+            bad_s.append(s[any_bad])
+    violations = [found[kind] for kind in KINDS if kind in found]
+    return CheckReport(fractions, deviation_max, violations, first_s,
+                       np.sort(np.concatenate(bad_s)) if bad_s else np.zeros(0))
+
+
+#: The kinds of violation, in the order the report lists them.
+KINDS = ("velocity", "acceleration", "jerk", "position", "back", "past end")
+#: Samples checked at once, so that memory stays bounded on a motion of hours (a 2 h
+#: one took 2.6 GB at once); about 70 MB for 7 joints.
+CHECK_BLOCK = 100_000
+
+
+def _block_violations(t, q, derivatives, s, back, deviation, limits, found) -> np.ndarray:
+    """Which samples (n,) of one block break a limit; records in ``found`` the first
+    sample of each kind not found in an earlier block."""
     names = limits.joint_names
-    violations = []
     any_bad = np.zeros(len(t), dtype=bool)
-    for kind, values, limit, tol in (("velocity", qd, limits.velocity, VELOCITY_TOL),
-                                     ("acceleration", qdd, limits.acceleration, ACCELERATION_TOL),
-                                     ("jerk", qddd, limits.jerk, JERK_TOL)):
+    for kind, values, limit, tol in zip(
+            KINDS, derivatives, (limits.velocity, limits.acceleration, limits.jerk),
+            (VELOCITY_TOL, ACCELERATION_TOL, JERK_TOL)):
         bad = np.abs(values) > limit * (1 + tol)
         any_bad |= bad.any(axis=1)
-        if bad.any():
+        if bad.any() and kind not in found:
             i, j = np.argwhere(bad)[0]
-            violations.append(f"{kind} of joint {names[j]!r} is {abs(values[i, j]):.6g} at "
-                              f"t = {t[i]:.3f} s, limit {limit[j]:.6g}")
+            found[kind] = (f"{kind} of joint {names[j]!r} is {abs(values[i, j]):.6g} at "
+                           f"t = {t[i]:.3f} s, limit {limit[j]:.6g}")
     outside = (q < limits.lower - POSITION_TOL) | (q > limits.upper + POSITION_TOL)
     if outside.any():
-        i, j = np.argwhere(outside)[0]
-        violations.append(f"joint {names[j]!r} is at {q[i, j]:.6g} rad at t = {t[i]:.3f} s, "
-                          f"outside [{limits.lower[j]:.6g}, {limits.upper[j]:.6g}]")
         any_bad |= outside.any(axis=1)
-    for amount, what in ((np.maximum.accumulate(s) - s, "moves back along the path by {:.3g} rad"),
-                         (deviation, "goes {:.3g} rad past an end of the path")):
+        if "position" not in found:
+            i, j = np.argwhere(outside)[0]
+            found["position"] = (f"joint {names[j]!r} is at {q[i, j]:.6g} rad at t = "
+                                 f"{t[i]:.3f} s, outside [{limits.lower[j]:.6g}, "
+                                 f"{limits.upper[j]:.6g}]")
+    for kind, amount, what in (("back", back, "moves back along the path by {:.3g} rad"),
+                               ("past end", deviation, "goes {:.3g} rad past an end of the path")):
         far = amount > BACKWARD_TOL
         any_bad |= far
-        if far.any():
+        if far.any() and kind not in found:
             i = int(np.argmax(far))
-            violations.append(f"the motion {what.format(amount[i])} at t = {t[i]:.3f} s")
-    fractions = np.stack([np.abs(x).max(axis=0) / lim for x, lim in
-                          ((qd, limits.velocity), (qdd, limits.acceleration),
-                           (qddd, limits.jerk))])
-    return CheckReport(fractions, float(deviation.max()), violations,
-                       float(s[np.argmax(any_bad)]) if any_bad.any() else None,
-                       np.sort(s[any_bad]))
+            found[kind] = f"the motion {what.format(amount[i])} at t = {t[i]:.3f} s"
+    return any_bad
