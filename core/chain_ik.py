@@ -76,7 +76,8 @@ class IKResult(NamedTuple):
         its ``max_joint_step_frame``, ``limit_margin`` (rad, per joint and
         ``min``), ``refined_frames``, ``ipopt_frames``, ``unreachable_count``,
         ``reachable_fraction``, ``worst_distance`` (m), ``worst_frame``,
-        ``seconds``; a platform's solver may add its own keys.
+        ``worst_orientation_error`` (rad, over the unreachable frames; None when
+        the orientation is free), ``seconds``; a platform's solver may add its own keys.
     """
 
     trajectory: JointTrajectory
@@ -468,6 +469,8 @@ class ChainIK:
             "worst_distance": float(e_pos[unreachable].max(initial=0.0)),
             "worst_frame": int(np.flatnonzero(unreachable)[np.argmax(e_pos[unreachable])])
             if unreachable.any() else None,
+            "worst_orientation_error": float(e_rot[unreachable].max(initial=0.0))
+            if oriented else None,
         }
         report.update(self._report_more(q_all, cols))
         return report
@@ -478,6 +481,15 @@ class ChainIK:
 
     def _unreachable(self, report, path) -> UnreachableError:
         i = report["worst_frame"]
+        if report["worst_distance"] <= POSITION_TOL:  # the points are reached, not the turn
+            err = UnreachableError(
+                f"{report['unreachable_count']} of {report['frames']} path points are out of "
+                f"{self.platform.name}'s reach with the tool turned as asked: the points are "
+                f"reached, the orientation is up to "
+                f"{np.degrees(report['worst_orientation_error']):.1f} deg off "
+                f"(--orientation free leaves it to the arm)")
+            err.report = report
+            return err
         err = UnreachableError(
             f"{report['unreachable_count']} of {report['frames']} path points are out of "
             f"{self.platform.name}'s reach: worst {1000 * report['worst_distance']:.1f} mm at "

@@ -73,6 +73,28 @@ def test_a_point_beyond_the_arm_is_counted_with_its_distance(ur5):
     assert report["unreachable_count"] == 1 and len(joints) == 50
 
 
+def test_an_orientation_out_of_reach_at_reachable_points_says_so(ur5):
+    """Near full stretch, the tool cannot point back at the shoulder: the IK reaches the
+    points and not the orientation, and the message says that (it said "worst 0.0 mm")."""
+    _, shoulder, ahead, length = arm_frame(ur5)
+    t = np.linspace(0.0, 2.0, 20)
+    points = shoulder + np.outer(np.linspace(0.85, 0.9, 20) * length, ahead)
+    z = -ahead
+    x = np.array([0.0, 0.0, 1.0])
+    rotation = np.stack([x, np.cross(z, x), z], axis=1)
+    path = CartesianPath(t, points, np.repeat(rotation[None], 20, axis=0), frame="ur5")
+    with pytest.raises(UnreachableError) as caught:
+        ChainIK(ur5).solve(path, orientation="source")
+    report = caught.value.report
+    assert report["unreachable_count"] == 20 and report["worst_distance"] <= 1e-6
+    assert report["worst_orientation_error"] > np.radians(90)
+    assert str(caught.value).startswith(
+        "20 of 20 path points are out of ur5's reach with the tool turned as asked: the points "
+        "are reached, the orientation is up to ")
+    assert str(caught.value).endswith(" deg off (--orientation free leaves it to the arm)")
+    assert ChainIK(ur5).solve(path, orientation="free").report["unreachable_count"] == 0
+
+
 def test_standard_motions_from_the_chain_are_the_shared_gestures(ur5):
     pivot, shoulder, ahead, length = arm_frame(ur5)
     np.testing.assert_allclose(ahead, [-1, 0, 0])  # UR5.ahead
