@@ -6,6 +6,7 @@ import importlib
 import os
 import pkgutil
 import sys
+import warnings
 
 import click
 
@@ -22,6 +23,12 @@ def _command_modules() -> dict:
 
 def _one_line(text: str) -> str:
     return " ".join(str(text).split())
+
+
+def _format_warning(message, category, filename, lineno, line=None) -> str:
+    """A warning as one line, ``Warning: ...`` (Python's own format adds the line of
+    source that warned)."""
+    return f"Warning: {_one_line(message)}\n"
 
 
 class StxGroup(click.Group):
@@ -42,6 +49,8 @@ class StxGroup(click.Group):
         return importlib.import_module(module).command
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not os.environ.get("STX_DEBUG"):
+            warnings.formatwarning = _format_warning
         try:
             result = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         except click.exceptions.Exit as exc:

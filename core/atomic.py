@@ -5,7 +5,10 @@
 * :func:`write_files_atomic`: several files that belong together (a main
   job and the parts it calls) are written all-or-nothing.
 
-Errors name the destination file, never the temporary.
+Errors name the destination file, never the temporary: an OSError while
+the output is written, flushed, synced or renamed (a full disk, say) is
+raised again with the destination as its ``filename``, which the command
+line prints as ``Error: <destination>: <reason>``.
 """
 
 from __future__ import annotations
@@ -31,7 +34,12 @@ def _temporary(path: Path, tag: str = "tmp") -> tuple:
         mode = path.stat().st_mode & 0o7777
     except OSError:
         mode = 0o666 & ~_umask()
-    os.fchmod(fd, mode)
+    try:
+        os.fchmod(fd, mode)
+    except OSError as exc:
+        os.close(fd)
+        _unlink(name)
+        raise _naming(exc, path) from exc
     return fd, name
 
 
@@ -59,22 +67,27 @@ def atomic_writer(path, mode: str = "w", newline: str | None = None, encoding: s
     """Open a temporary file beside ``path``; on success it replaces ``path``.
 
     On an exception the temporary file is removed and ``path`` is untouched.
+    An OSError that names no file or the temporary (a failed write, flush,
+    fsync or rename) is raised naming ``path``; one naming another file (raised
+    by the caller's code in the ``with`` block) is raised unchanged.
     ``mode`` is ``"w"`` (text, ``encoding``) or ``"wb"``.
     """
     path = Path(path)
     fd, tmp = _temporary(path)
     try:
-        if "b" in mode:
-            handle = os.fdopen(fd, mode)
-        else:
-            handle = os.fdopen(fd, mode, newline=newline, encoding=encoding)
-        with handle:
-            yield handle
-            handle.flush()
-            os.fsync(handle.fileno())
         try:
+            if "b" in mode:
+                handle = os.fdopen(fd, mode)
+            else:
+                handle = os.fdopen(fd, mode, newline=newline, encoding=encoding)
+            with handle:
+                yield handle
+                handle.flush()
+                os.fsync(handle.fileno())
             os.replace(tmp, path)
         except OSError as exc:
+            if exc.filename not in (None, tmp):
+                raise
             raise _naming(exc, path) from exc
     except BaseException:
         _unlink(tmp)

@@ -18,8 +18,9 @@ name is its file name. The position block (``//POS``) allows ``///NPOS`` (6
 counts, checked against the ``C``, ``BC``, ``EC``, ``P``, ``BP``, ``EX``
 lines), ``///USER n`` and ``///TOOL n`` (0..23), ``///POSTYPE`` (PULSE, BASE,
 ROBOT, TOOL, USER, MTOOL), ``///PULSE``/``///RECTAN`` and ``///RCONF``; they
-are modal. Robot points are ``C`` + 5 digits with 6 integer pulses, and only
-PULSE points are read (RECTAN points would need the controller's frames).
+are modal. Robot points are ``C`` + 5 digits with 6 integer pulses, each in
+the signed 32-bit range of an NX100 position, and only PULSE points are read
+(RECTAN points would need the controller's frames).
 The instruction block (``//INST``) allows ``///DATE``, ``///COMM`` (at most 32
 characters), ``///ATTR``, ``///FRAME``, ``///LVARS`` and ``///GROUP1 RB1``
 before its first instruction, which is ``NOP``; the last is ``END``.
@@ -79,6 +80,10 @@ POS_ATTRIBUTES = ("NPOS", "USER", "TOOL", "POSTYPE", "PULSE", "RECTAN", "RCONF")
 POSTYPES = ("PULSE", "BASE", "ROBOT", "TOOL", "USER", "MTOOL")
 INST_ATTRIBUTES = ("DATE", "COMM", "ATTR", "FRAME", "LVARS", "GROUP1")
 JOB_ATTRS = {"SC", "RO", "WO", "RW", "JD", "DD", "RJ", "MC"}
+#: range of one pulse count: an NX100 position holds signed 32-bit pulse
+#: counts. The reference (inform-jbi.md) gives no range; this is stx's assumption.
+PULSE_RANGE = (-2**31, 2**31 - 1)
+AXES = "SLURBT"
 
 
 @dataclass
@@ -278,6 +283,11 @@ def _point(job, s, modal, counts, path, number):
     if len(pulses) != 6:
         raise InputError(f"point C{index:05d} has {len(pulses)} axes, the HP3JC has 6",
                          source=path, line=number)
+    for axis, pulse in enumerate(pulses):
+        if not PULSE_RANGE[0] <= pulse <= PULSE_RANGE[1]:
+            raise InputError(f"point C{index:05d}: pulse {pulse} of axis {axis + 1} "
+                             f"({AXES[axis]}) is beyond the 32-bit range of an NX100 position",
+                             source=path, line=number)
     if index in job.points:
         raise InputError(f"point C{index:05d} is defined twice", source=path, line=number)
     job.points[index] = pulses

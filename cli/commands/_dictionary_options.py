@@ -29,12 +29,17 @@ def learning_options(function):
 def obtain_dictionary(platform, store, trajectories, bases, seed, quiet=False):
     """The platform's dictionary from the store, learned (with a progress bar) if missing."""
     from stx.core.dictionary.learning import learning_params
+    from stx.core.dictionary.model import MotionDictionary
     from stx.core.dictionary.store import dictionary_path, load_or_learn
+    from stx.core.errors import InputError
 
     params = learning_params(n_trajectories=trajectories, n_bases=bases, seed=seed)
     path = dictionary_path(platform, params, store)
     if path.is_file():
-        return load_or_learn(platform, store, trajectories, bases, seed), path, False
+        try:
+            return MotionDictionary.load(path), path, False
+        except InputError:
+            pass  # unreadable: load_or_learn warns and learns it again
     with click.progressbar(length=params["max_iter"], file=sys.stderr,
                            label=f"learning {platform.name} dictionary",
                            hidden=quiet) as bar:

@@ -12,6 +12,7 @@ Files are written atomically (:mod:`stx.core.atomic`).
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
 from ..errors import InputError
@@ -65,11 +66,18 @@ def load_or_learn(platform, store=None, n_trajectories: int = 10000, n_bases: in
         ``progress(done, total)`` while learning.
     **params
         Other learning parameters (:data:`~.learning.LEARN_DEFAULTS`).
+
+    A stored file that cannot be read (corrupt, cut short) is warned about in
+    one line naming it, then learned again and overwritten.
     """
     params = learning_params(n_trajectories=n_trajectories, n_bases=n_bases, seed=seed, **params)
     path = dictionary_path(platform, params, store)
     if path.is_file():
-        return MotionDictionary.load(path)
+        try:
+            return MotionDictionary.load(path)
+        except InputError as exc:
+            warnings.warn(f"{path}: ignoring an unreadable cached dictionary ({exc.reason}); "
+                          "recomputing it", UserWarning, stacklevel=2)
     dictionary = learn_dictionary(platform, progress=progress, **params)
     dictionary.save(path)
     return dictionary
