@@ -48,9 +48,16 @@ class StxGroup(click.Group):
             return None
         return importlib.import_module(module).command
 
-    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+    def main(self, *args, **kwargs):
+        python_format = warnings.formatwarning
         if not os.environ.get("STX_DEBUG"):
             warnings.formatwarning = _format_warning
+        try:
+            return self._main(*args, **kwargs)
+        finally:  # a script calling the CLI in-process gets Python's format back
+            warnings.formatwarning = python_format
+
+    def _main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         try:
             result = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         except click.exceptions.Exit as exc:
