@@ -28,8 +28,8 @@ def test_a_corrupt_cached_dictionary_is_warned_about_and_learned_again(tmp_path,
     with pytest.warns(UserWarning) as record:
         again = load_or_learn(ROBOT, tmp_path, progress=lambda done, total: calls.append(done),
                               **SMALL)
-    # (numpy's np.load leaves a cut-short zip open: a ResourceWarning, not ours)
-    (message,) = [str(w.message) for w in record if w.category is UserWarning]
+    # one warning: the file is closed too (np.load left a cut-short zip open, a ResourceWarning)
+    (message,) = [str(w.message) for w in record]
     assert message.startswith(f"{path}: ignoring an unreadable cached dictionary (")
     assert message.endswith("; recomputing it") and "\n" not in message
     assert calls                                            # learned, not loaded

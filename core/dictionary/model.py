@@ -191,7 +191,8 @@ class MotionDictionary:
         """Read a dictionary file; a corrupt or foreign file raises InputError."""
         path = Path(path)
         try:
-            with np.load(path, allow_pickle=False) as data:
+            # opened here, so that the file is closed when np.load refuses it
+            with open(path, "rb") as file, np.load(file, allow_pickle=False) as data:
                 names = set(data.files)
                 if not {"components", "meta"} <= names:
                     raise InputError("not an stx dictionary (components or meta missing)",
