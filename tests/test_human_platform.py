@@ -156,3 +156,21 @@ def test_potential_trajectories_stay_within_the_arms_reach(subject13):
     rel = paths.reshape(-1, 3) - subject13.shoulder_rest
     assert rel[:, 1].min() < -0.5 * reach and rel[:, 1].max() > 0.3 * reach
     assert rel[:, 2].max() > 0.5 * reach
+
+
+@pytest.mark.parametrize("scale, words", [(0.0, "is 0 m long"), (26.0, "is 17.8 m long")])
+def test_an_arm_no_human_has_is_refused_at_its_humerus(shared_data, scale, words):
+    """Subject 13's right arm is 0.685 m from the shoulder to the end of the hand; a zero
+    arm coded into NaN (a traceback from the Lasso) and a 26 times longer one, every bone
+    under the ASF's 10 m, put the hand 22 m away."""
+    import re
+
+    text = (shared_data / "cmu" / "13.asf").read_text()
+    for bone in ("rhumerus", "rradius", "rwrist", "rhand"):
+        text = re.sub(rf"(name {bone}\s+direction[^\n]*\n\s*length\s+)(\S+)",
+                      lambda m: f"{m.group(1)}{float(m.group(2)) * scale!r}", text)
+    line = next(i for i, row in enumerate(text.splitlines(), 1) if "name rhumerus" in row) - 2
+    with pytest.raises(InputError) as caught:
+        HumanArm(parse_asf_text(text, source="13.asf"))
+    assert str(caught.value) == (f"13.asf:{line}: the right arm (rhumerus to rhand) {words}; a "
+                                 f"human arm is 0.1 to 2 m")

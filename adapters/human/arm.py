@@ -28,8 +28,15 @@ JOINT_NAMES = tuple(f"{bone}_{dof}" for bone in ARM_BONES for dof in ARM_DOFS[bo
 JOINT_SOURCES = tuple((bone, dof) for bone in ARM_BONES for dof in ARM_DOFS[bone])
 
 
+#: Length (m) of the arm from the shoulder to the end of the hand (rhumerus, rradius,
+#: rwrist, rhand) that stx takes for a human one: CMU's subjects are about 0.6 to 0.8 m;
+#: a zero-length arm coded into NaN, a 22 m one put the hand out of any robot's reach.
+ARM_LENGTH_RANGE = (0.1, 2.0)
+
+
 def check_arm(skeleton: AsfSkeleton) -> None:
-    """Raise InputError unless ``skeleton`` has the CMU right arm (bones, hierarchy, dofs)."""
+    """Raise InputError unless ``skeleton`` has the CMU right arm (bones, hierarchy, dofs)
+    of a human's length (ARM_LENGTH_RANGE)."""
     missing = [b for b in ARM_BONES if b not in skeleton.bones]
     if missing:
         raise InputError(f"the skeleton has no right-arm bone(s) {', '.join(missing)}",
@@ -45,6 +52,12 @@ def check_arm(skeleton: AsfSkeleton) -> None:
             raise InputError(f"bone {bone!r} has dofs {' '.join(dofs) or 'none'}, the human arm "
                              f"needs {' '.join(ARM_DOFS[bone])}", source=skeleton.source,
                              line=skeleton.bones[bone].line)
+    length = sum(float(np.linalg.norm(skeleton.bones[b].offset)) for b in ARM_BONES[1:])
+    low, high = ARM_LENGTH_RANGE
+    if not low <= length <= high:
+        raise InputError(f"the right arm (rhumerus to rhand) is {length:.3g} m long; a human "
+                         f"arm is {low:g} to {high:g} m", source=skeleton.source,
+                         line=skeleton.bones["rhumerus"].line)
 
 
 def arm_chain(skeleton: AsfSkeleton) -> PermutedChain:
