@@ -171,3 +171,44 @@ def test_a_bar_finished_and_told_done_again_is_drawn_once(capfd):
     err = capfd.readouterr().err
     assert err.count("learning the human dictionary") == 1
     assert err.count("retiming for motoman") == 1
+
+
+def test_a_tolerance_not_met_is_said_and_a_window_past_the_clip_refused(store, robot_csv,
+                                                                        tmp_path):
+    skill = tmp_path / "s.stx"
+    loose = run_json("encode", robot_csv, "--from", "motoman", "-o", skill, *SMALL,
+                     "--store", store, "--tol", "5")
+    assert loose["tolerance"] == 0.005 and loose["tolerance_met"] is True
+    # 25 bases cannot code the path to a micrometre: the skill is written, and that said
+    tight = run("encode", robot_csv, "--from", "motoman", "-o", skill, *SMALL, "--store", store,
+                "--tol", "0.001")
+    assert tight.exit_code == 0 and skill.exists()
+    (warning,) = tight.stderr.strip().splitlines()
+    assert warning.startswith("Warning: the reconstruction's RMS ")
+    assert warning.endswith(" mm is above the 0.001 mm tolerance: 25 bases cannot code this "
+                            "path that closely (a shorter --window or more --bases may)")
+    budget = run_json("encode", robot_csv, "--from", "motoman", "-o", skill, *SMALL,
+                      "--store", store, "--nnz", "3")
+    assert budget["tolerance"] is None and budget["tolerance_met"] is None
+    duration = read_path_csv(robot_csv).duration
+    result = run("encode", robot_csv, "--from", "motoman", "-o", tmp_path / "w.stx", *SMALL,
+                 "--store", store, "--window", "3600")
+    assert_one_line_error(result, 2, f"3600 s is longer than the clip ({duration:.3g} s)")
+    assert not (tmp_path / "w.stx").exists()
+
+
+def test_a_decoded_path_of_more_than_a_day_at_100_hz_is_refused(store, robot_csv, tmp_path):
+    skill = tmp_path / "s.stx"
+    run_json("encode", robot_csv, "--from", "motoman", "-o", skill, *SMALL, "--store", store)
+    duration = read_path_csv(robot_csv).duration * 1000
+    rows = duration * 10_000 + 1
+    assert rows > 86400 * 100
+    out = tmp_path / "d.csv"
+    result = run("decode", skill, "-o", out, "--store", store, "--time-scale", "1000",
+                 "--rate", "10000")
+    assert_one_line_error(result, 2, f"{duration:.6g} s at 10000 Hz is {rows:.3g} rows; a "
+                                     f"decoded path holds at most 8,640,000")
+    assert not out.exists()
+    fine = run_json("decode", skill, "-o", out, "--store", store, "--time-scale", "1000",
+                    "--rate", "100")
+    assert fine["rows"] == pytest.approx(duration * 100 + 1, abs=1)

@@ -5,6 +5,10 @@ import click
 from ..common import FiniteRange, echo_json, nonempty_path, plot_path
 from ._dictionary_options import parse_point, store_option
 
+#: Rows a decoded path CSV holds at most: a day at 100 Hz (a skill of 40 s stretched
+#: 1000 times at 10 kHz asked for 403 million rows, gigabytes of CSV).
+MAX_ROWS = 86400 * 100
+
 
 @click.command(name="decode")
 @click.argument("skill_file", metavar="SKILL", type=click.Path(exists=True, dir_okay=False))
@@ -49,6 +53,11 @@ def command(skill_file, output, goal, start, time_scale, rate, dictionary_file, 
     else:
         dictionary = find_dictionary(skill.dictionary_id, store,
                                      also=[os.path.dirname(os.path.abspath(skill_file))])
+    rows = (skill.duration * time_scale * rate + 1) if rate is not None else skill.n_samples
+    if rows > MAX_ROWS:
+        raise click.BadParameter(f"{skill.duration * time_scale:.6g} s at {rate:g} Hz is "
+                                 f"{rows:.3g} rows; a decoded path holds at most {MAX_ROWS:,}",
+                                 param_hint="--rate")
     path = decode_skill(skill, dictionary, goal=goal_point, start=start_point,
                         time_scale=time_scale, rate=rate)
     write_path_csv(path, output)

@@ -61,7 +61,7 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
     import os
 
     from stx.core.dictionary.model import MotionDictionary
-    from stx.core.dictionary.skill import decode_skill, encode_path
+    from stx.core.dictionary.skill import DEFAULT_TOLERANCE, decode_skill, encode_path
     from stx.core.dictionary.skillfile import write_skill
     from stx.core.errors import InputError
 
@@ -72,6 +72,11 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
                                  f"({window:g} s)", param_hint="--overlap")
     plat = make_platform(source, params)
     path = read_path(clip, plat, asf, raw)
+    if window is not None and window > path.duration:
+        # past its end a path is continued at its final velocity for a window to follow:
+        # a window mostly past the end codes that continuation (3600 s on 13_17: 6.9 m RMS)
+        raise click.BadParameter(f"{window:g} s is longer than the clip ({path.duration:.3g} s)",
+                                 param_hint="--window")
     if dictionary_file is not None:
         dictionary = MotionDictionary.load(dictionary_file)
         if dictionary.platform and dictionary.platform != plat.name:
@@ -84,9 +89,16 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
                         window=window, overlap=overlap, platform=plat.name)
     write_skill(skill, output)
     stats = skill.stats
+    target = (DEFAULT_TOLERANCE if nnz is None else None) if tol is None else tol / 1000
+    if target is not None and stats["rmse"] > target:
+        click.echo(f"Warning: the reconstruction's RMS {1000 * stats['rmse']:.3f} mm is above "
+                   f"the {1000 * target:g} mm tolerance: {dictionary.n_bases} bases cannot code "
+                   f"this path that closely (a shorter --window or more --bases may)", err=True)
     file_bytes = os.path.getsize(output)
     out = {"clip": clip, "skill": output, "platform": plat.name, "dictionary_id": dictionary.id,
            "frames": len(path), "duration": path.duration, "windows": skill.n_windows,
+           "tolerance": target,
+           "tolerance_met": None if target is None else bool(stats["rmse"] <= target),
            "nnz": skill.nnz, "rmse": stats["rmse"], "max_error": stats["max_error"],
            "bytes": file_bytes, "payload_bytes": skill.payload_bytes,
            "raw_float32_bytes": stats["raw_float32_bytes"],
