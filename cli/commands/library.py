@@ -46,23 +46,28 @@ def stats(directory, as_json):
                 type=click.Path(exists=True, dir_okay=False))
 @click.option("--dictionary", "dictionary_file", type=click.Path(exists=True, dir_okay=False),
               default=None, help="Dictionary file (default: found by the skill's id in the store).")
+@click.option("--replace", is_flag=True,
+              help="Replace a different skill of the same name already in the library.")
 @store_option
-def add(directory, skills, dictionary_file, store):
-    """Copy SKILL files into the library DIR (the first brings its dictionary)."""
+def add(directory, skills, dictionary_file, replace, store):
+    """Copy SKILL files into the library DIR (the first brings its dictionary).
+
+    Each lands as DIR/NAME.stx. Every skill is checked first; on any error
+    nothing is changed. A skill identical to the library's copy is left as it
+    is ("unchanged"); a different one of the same name needs --replace.
+    """
     import os
 
-    from stx.core.dictionary.library import add_to_library
+    from stx.core.dictionary.library import add_skills
     from stx.core.dictionary.model import MotionDictionary
-    from stx.core.dictionary.skillfile import read_skill
     from stx.core.dictionary.store import LIBRARY_DICTIONARY, find_dictionary
 
-    for skill_path in skills:
-        skill = read_skill(skill_path)
-        if dictionary_file is not None:
-            dictionary = MotionDictionary.load(dictionary_file)
-        else:
-            dictionary = find_dictionary(skill.dictionary_id, store, also=[
-                os.path.join(directory, LIBRARY_DICTIONARY),
-                os.path.dirname(os.path.abspath(skill_path))])
-        target = add_to_library(directory, skill_path, dictionary)
-        click.echo(f"added {target}")
+    def find(dictionary_id, skill_path):
+        return find_dictionary(dictionary_id, store, also=[
+            os.path.join(directory, LIBRARY_DICTIONARY),
+            os.path.dirname(os.path.abspath(skill_path))])
+
+    dictionary = MotionDictionary.load(dictionary_file) if dictionary_file else None
+    for target, action in add_skills(directory, skills, dictionary=dictionary, find=find,
+                                     replace=replace):
+        click.echo(f"{action} {target}")

@@ -12,9 +12,10 @@ x, y, z per sample (the rate-distortion benchmark's 1x reference).
 
 from __future__ import annotations
 
-import shutil
+import contextlib
 from pathlib import Path
 
+from ..atomic import write_files_atomic
 from ..errors import InputError
 from .model import MotionDictionary
 from .skillfile import read_skill
@@ -34,31 +35,87 @@ def library_dictionary(directory) -> MotionDictionary:
     return MotionDictionary.load(path)
 
 
-def add_to_library(directory, skill_path, dictionary: MotionDictionary) -> Path:
-    """Copy a skill into the library; the first skill brings its dictionary.
+def add_to_library(directory, skill_path, dictionary: MotionDictionary, replace=False) -> Path:
+    """Copy one skill into the library (see :func:`add_skills`); returns its path there."""
+    return add_skills(directory, [skill_path], dictionary=dictionary, replace=replace)[0][0]
 
-    A skill coded with another dictionary than the library's is refused.
-    Returns the skill's path in the library.
+
+def add_skills(directory, skill_paths, dictionary: MotionDictionary | None = None,
+               find=None, replace: bool = False) -> list:
+    """Copy skills into the library, all or nothing; the first brings its dictionary.
+
+    Every skill is read and checked before anything is written: it must have
+    been coded with ``dictionary`` (when given), with the library's own
+    dictionary (when it has one), and with the same dictionary as the other
+    skills. When the library has no dictionary yet, it is ``dictionary`` or
+    ``find(dictionary_id, skill_path)``. A skill lands as ``DIR/NAME.stx``
+    (``NAME`` is its file name without the suffix, so ``library stats``,
+    which reads ``*.stx``, counts it). Two inputs landing on the same name are
+    refused unless their bytes are the same; a library skill of that name is
+    left alone when it is identical, and replaced only with ``replace``.
+    The dictionary and the skills are then written with
+    :func:`~stx.core.atomic.write_files_atomic`.
+
+    Returns ``(path in the library, action)`` per input, action being
+    ``"added"``, ``"replaced"`` or ``"unchanged"``.
     """
     directory = Path(directory)
-    skill = read_skill(skill_path)
-    if skill.dictionary_id != dictionary.id:
-        raise InputError(f"skill was coded with dictionary {skill.dictionary_id}, not "
-                         f"{dictionary.id}", source=skill_path)
-    directory.mkdir(parents=True, exist_ok=True)
-    own = directory / LIBRARY_DICTIONARY
-    if own.is_file():
-        existing = MotionDictionary.load(own)
-        if existing.id != skill.dictionary_id:
+    if directory.exists() and not directory.is_dir():
+        raise InputError("is not a directory", source=directory)
+    own_path = directory / LIBRARY_DICTIONARY
+    own = MotionDictionary.load(own_path) if own_path.is_file() else None
+    skills = [(Path(p), read_skill(p)) for p in skill_paths]
+    first_path, first = skills[0]
+    for path, skill in skills:
+        if dictionary is not None and skill.dictionary_id != dictionary.id:
+            raise InputError(f"skill was coded with dictionary {skill.dictionary_id}, not "
+                             f"{dictionary.id}", source=path)
+        if own is not None and skill.dictionary_id != own.id:
             raise InputError(f"skill was coded with dictionary {skill.dictionary_id}, but the "
-                             f"library {directory} holds dictionary {existing.id}; a library "
-                             "has one dictionary", source=skill_path)
-    else:
-        dictionary.save(own)
-    target = directory / Path(skill_path).name
-    if Path(skill_path).resolve() != target.resolve():
-        shutil.copyfile(skill_path, target)
-    return target
+                             f"library {directory} holds dictionary {own.id}; a library "
+                             "has one dictionary", source=path)
+        if skill.dictionary_id != first.dictionary_id:
+            raise InputError(f"skill was coded with dictionary {skill.dictionary_id}, but "
+                             f"{first_path} with {first.dictionary_id}; a library has one "
+                             "dictionary", source=path)
+    files = {}
+    if own is None:
+        new = dictionary if dictionary is not None else find(first.dictionary_id, first_path)
+        files[own_path] = new.to_bytes()
+    results, sources = [], {}
+    for path, _ in skills:
+        target = directory / Path(path.name).with_suffix(".stx")
+        data = path.read_bytes()
+        if target in sources:
+            if sources[target][1] != data:
+                raise InputError(f"{sources[target][0]} and {path} would both be added as "
+                                 f"{target.name}; rename one", source=directory)
+            results.append((target, "unchanged"))
+            continue
+        sources[target] = (path, data)
+        action = "added"
+        if target.exists() or target.is_symlink():
+            if not target.is_file():
+                raise InputError("is in the way of a skill and is not a file", source=target)
+            if target.read_bytes() == data:
+                results.append((target, "unchanged"))
+                continue
+            if not replace:
+                raise InputError(f"the library already holds a different skill {target.name} "
+                                 f"(give --replace to replace it with {path})", source=directory)
+            action = "replaced"
+        files[target] = data
+        results.append((target, action))
+    made = not directory.exists()
+    directory.mkdir(parents=True, exist_ok=True)
+    try:
+        write_files_atomic(files)
+    except BaseException:
+        if made:
+            with contextlib.suppress(OSError):  # only if it is still empty
+                directory.rmdir()
+        raise
+    return results
 
 
 def library_stats(directory) -> dict:
