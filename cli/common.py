@@ -23,13 +23,16 @@ def registry():
     return meta["stx.registry"]
 
 
-def parse_params(values) -> dict:
-    """``KEY=VALUE`` strings to a dict; values are JSON when they parse, else strings."""
+def parse_params(values, hint: str = "--param") -> dict:
+    """``KEY=VALUE`` strings to a dict; values are JSON when they parse, else strings.
+
+    ``hint`` is the option named in the error for an item without ``=``.
+    """
     params = {}
     for item in values:
         key, sep, raw = item.partition("=")
         if not sep or not key:
-            raise click.BadParameter(f"{item!r} is not KEY=VALUE", param_hint="--param")
+            raise click.BadParameter(f"{item!r} is not KEY=VALUE", param_hint=hint)
         try:
             params[key] = json.loads(raw)
         except json.JSONDecodeError:
@@ -37,13 +40,14 @@ def parse_params(values) -> dict:
     return params
 
 
-def make_platform(name: str, params=()):
-    """Instantiate platform ``name`` with ``--param`` values; bad parameters are usage errors."""
+def make_platform(name: str, params=(), hint: str = "--param"):
+    """Instantiate platform ``name`` with ``KEY=VALUE`` values; bad parameters are usage
+    errors naming the option ``hint`` (e.g. ``--to-param``) and the platform."""
     import inspect
 
     reg = registry()
     info = reg.platform_info(name)
-    given = parse_params(params)
+    given = parse_params(params, hint)
     signature = inspect.signature(info.cls)
     named = [n for n, p in signature.parameters.items()
              if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
@@ -52,11 +56,11 @@ def make_platform(name: str, params=()):
     if unknown and not takes_any:
         raise click.BadParameter(f"platform {info.name!r} has no parameter {unknown[0]!r}; "
                                  f"its parameters: {', '.join(named) or 'none'}",
-                                 param_hint="--param")
+                                 param_hint=hint)
     try:
         return info.cls(**given)
     except (TypeError, ValueError) as exc:  # an unknown key, or a value of the wrong kind
-        raise click.BadParameter(f"platform {info.name!r}: {exc}", param_hint="--param") from None
+        raise click.BadParameter(f"platform {info.name!r}: {exc}", param_hint=hint) from None
 
 
 #: Largest coordinate or angle a point given on the command line may have (metres,

@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import echo_json, nonempty_path, parse_params, plot_path, registry
+from ..common import echo_json, make_platform, nonempty_path, plot_path, registry
 from ._registration import progress_bar, transform_lines
 
 
@@ -87,8 +87,8 @@ def _platforms(source, target, source_params, target_params, store, recompute):
     from stx.plugins.chains import as_store, register_pair
 
     reg = registry()
-    src = _platform(reg, source, source_params, "--from-param")
-    dst = _platform(reg, target, target_params, "--to-param")
+    src = make_platform(source, source_params, hint="--from-param")
+    dst = make_platform(target, target_params, hint="--to-param")
     home = as_store(store)
     with progress_bar(f"registering {src.name} -> {dst.name}") as progress:
         result, origin = register_pair(reg, src, dst, store=home, progress=progress,
@@ -99,14 +99,6 @@ def _platforms(source, target, source_params, target_params, store, recompute):
     clouds = [workspace_cloud(p, settings["trajectories"], settings["samples"], settings["seed"])
               for p in (src, dst)]
     return out, clouds
-
-
-def _platform(reg, name, params, hint):
-    info = reg.platform_info(name)
-    try:
-        return info.cls(**parse_params(params))
-    except TypeError as exc:
-        raise click.BadParameter(f"platform {info.name!r}: {exc}", param_hint=hint) from None
 
 
 def _clouds(source_cloud, target_cloud, init_file, init_from_standard):

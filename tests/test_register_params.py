@@ -1,0 +1,28 @@
+"""stx register --from-param / --to-param: the same messages as stx fk -p, naming the option."""
+
+import pytest
+from clihelpers import assert_one_line_error, run
+
+
+@pytest.mark.parametrize("option, value, message", [
+    ("--to-param", "nosuch=3", "Invalid value for --to-param: platform 'baxter' has no "
+     "parameter 'nosuch'; its parameters: tool_length, frame"),
+    ("--from-param", "nosuch=3", "Invalid value for --from-param: platform 'motoman' has no "
+     "parameter 'nosuch'; its parameters: base_height, flange, tool_length"),
+    ("--from-param", "tool_length=-1", "Invalid value for --from-param: platform 'motoman': "
+     "need 0 <= tool_length < 1 m"),
+    ("--to-param", "tool_length=abc", "Invalid value for --to-param: platform 'baxter': "
+     "tool_length must be a number"),
+    ("--to-param", "tool_length", "Invalid value for --to-param: 'tool_length' is not KEY=VALUE"),
+    ("--from-param", "=1", "Invalid value for --from-param: '=1' is not KEY=VALUE"),
+])
+def test_bad_platform_parameters_name_the_option_and_platform(option, value, message, tmp_path):
+    result = run("register", "--from", "motoman", "--to", "baxter", option, value,
+                 "--store", tmp_path)
+    assert_one_line_error(result, 2, message)
+    assert not any(tmp_path.iterdir())  # refused before any registration was cached
+
+
+def test_fk_still_names_param():
+    result = run("fk", "motoman", "0", "0", "0", "0", "0", "-p", "tool_length=-1")
+    assert_one_line_error(result, 2, "Invalid value for --param: platform 'motoman': need")
