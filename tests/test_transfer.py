@@ -353,3 +353,29 @@ def test_a_source_longer_than_an_hour_is_refused_before_any_work(tmp_path):
                 transfer.load(program, platform="baxter")
             assert str(caught.value) == (f"{program}: the motion lasts 3601 s; stx transfers at "
                                          f"most 3600 s (an hour) at once: split it")
+
+
+def test_the_target_s_parameters_are_the_ones_its_program_is_for(demo_job, home, tmp_path):
+    """--to-param tool_length=0.12: the job puts a 12 cm tool (not the default 4.5 cm) on
+    the registered path; read back with the default tool, its tool point is elsewhere."""
+    from stx.adapters.motoman import MotomanHP3JC
+    from stx.adapters.motoman.inform_reader import read_trajectory
+
+    default_report, default_out = demo_job
+    out = tmp_path / "TOOL12.JBI"
+    report = transfer(home, "--from", "human", "--to", "motoman", "--to-param",
+                      "tool_length=0.12", "-o", out)
+    assert report["reachable_fraction"] == 1.0 and report["max_deviation"] < 0.002
+    long_tool, short_tool = MotomanHP3JC(tool_length=0.12), MotomanHP3JC()
+    q = read_trajectory(out, long_tool).positions
+    tips = {name: robot.tool_positions(q) for name, robot in (("long", long_tool),
+                                                             ("short", short_tool))}
+    # the flange is where it must be for the long tool: 7.5 cm further back along the tool
+    np.testing.assert_allclose(np.linalg.norm(tips["long"] - tips["short"], axis=1), 0.075,
+                               atol=1e-9)
+    verify = run("verify", out, "--to", "motoman", "-p", "tool_length=0.12", "--json")
+    assert verify.exit_code == 0 and json.loads(verify.stdout)["ok"]
+    assert_one_line_error(run("transfer", "--to", "motoman", "--to-param", "tool_len=1",
+                              "-o", tmp_path / "X.JBI"), 2,
+                          "Invalid value for --to-param: platform 'motoman' has no parameter "
+                          "'tool_len'")

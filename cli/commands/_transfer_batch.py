@@ -19,9 +19,10 @@ import click
 from ..common import echo_json
 
 
-def transfer_batch(transfer, clips, source: str, target: str, folder, read_options: dict,
+def transfer_batch(transfer, clips, source: str, target, folder, read_options: dict,
                    options: dict, progress, as_json: bool) -> int:
-    """Transfer each of ``clips`` with ``transfer.run(..., **options)``; returns the exit code."""
+    """Transfer each of ``clips`` with ``transfer.run(..., **options)`` to ``target`` (a
+    platform name or instance); returns the exit code."""
     from stx.core.errors import StxError
     from stx.plugins.transfer import upload_outputs
 

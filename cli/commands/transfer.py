@@ -2,8 +2,8 @@
 
 import click
 
-from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress,
-                      cell_option, echo_json, nonempty_path, parse_floats, plot_path, registry)
+from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress, cell_option, echo_json,
+                      make_platform, nonempty_path, parse_floats, plot_path, registry)
 
 
 def default_output(clip, controller_suffix: str) -> str:
@@ -24,6 +24,9 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--from", "source", default="human", show_default=True,
               help="Platform the demonstration is of.")
 @click.option("--to", "target", required=True, help="Platform to write a program for.")
+@click.option("--to-param", "target_params", multiple=True, metavar="KEY=VALUE",
+              help="A parameter of the target platform (repeatable), e.g. --to-param "
+                   "tool_length=0.12 for the HP3JC's tool; stx verify takes it as -p.")
 @click.option("-o", "--output", type=click.Path(), callback=nonempty_path,
               help="Program file; its suffix picks the format (default from the clip's name). "
                    "With several clips, a folder.")
@@ -58,8 +61,8 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path,
               help="Draw the paths to FILE.png.")
-def command(clips, source, target, output, asf, fps, raw, direct, goal, via, orientation,
-            fit_workspace, cell, nnz, tol_mm, speed_scale, trajectories, bases, store,
+def command(clips, source, target, target_params, output, asf, fps, raw, direct, goal, via,
+            orientation, fit_workspace, cell, nnz, tol_mm, speed_scale, trajectories, bases, store,
             upload, as_json, plot):
     """Transfer CLIP (or the built-in demonstration) from one platform to another.
 
@@ -89,6 +92,10 @@ def command(clips, source, target, output, asf, fps, raw, direct, goal, via, ori
     transfer = Transfer(registry(), store=store, progress=progress,
                         dictionary_params={"n_trajectories": trajectories, "n_bases": bases})
     target_name = transfer.registry.platform_info(target).name
+    if target_params:  # the target as parametrized: its own registration, IK and limits
+        target = make_platform(target, target_params, hint="--to-param")
+    else:
+        target = target_name
     goal_point = None if goal is None else parse_floats([goal], 3, "--goal", "--goal")
     options = dict(direct=direct, goal=goal_point, via=via, orientation=orientation,
                    fit_workspace=fit_workspace, nnz=nnz, tol_mm=tol_mm, speed_scale=speed_scale,
@@ -99,14 +106,14 @@ def command(clips, source, target, output, asf, fps, raw, direct, goal, via, ori
             raise click.UsageError("--plot draws one transfer; give one clip")
         from ._transfer_batch import transfer_batch
 
-        code = transfer_batch(transfer, clips, source, target_name, output, read_options,
+        code = transfer_batch(transfer, clips, source, target, output, read_options,
                               options, progress, as_json)
         raise click.exceptions.Exit(code)
     clip = clips[0] if clips else None
     recording = transfer.load(clip, source, **read_options)
     if output is None:
         output = default_output(clip, transfer.registry.controller(target_name).formats[0])
-    result = transfer.run(recording, target_name, output, **options)
+    result = transfer.run(recording, target, output, **options)
     progress.close()
     report = result.report
     if plot:
