@@ -24,7 +24,9 @@ def registry():
 
 
 def parse_params(values, hint: str = "--param") -> dict:
-    """``KEY=VALUE`` strings to a dict; values are JSON when they parse, else strings.
+    """``KEY=VALUE`` strings to a dict; values are JSON when they parse, else a list of
+    numbers when they are comma-separated numbers (``pulse_signs=1,1,1,1,1,-1``), else
+    strings.
 
     ``hint`` is the option named in the error for an item without ``=``.
     """
@@ -36,8 +38,19 @@ def parse_params(values, hint: str = "--param") -> dict:
         try:
             params[key] = json.loads(raw)
         except json.JSONDecodeError:
-            params[key] = raw
+            params[key] = _numbers(raw) if "," in raw else raw
     return params
+
+
+def _numbers(text: str):
+    """``text`` as a list of numbers when each comma-separated part is JSON's number, else
+    ``text`` (a string value may hold commas too)."""
+    try:
+        parts = [json.loads(part) for part in text.split(",")]
+    except json.JSONDecodeError:
+        return text
+    ok = all(isinstance(p, (int, float)) and not isinstance(p, bool) for p in parts)
+    return parts if ok else text
 
 
 def make_platform(name: str, params=(), hint: str = "--param"):
