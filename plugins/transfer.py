@@ -47,6 +47,10 @@ ORIENTATIONS = ("source", "fixed", "free")
 #: duration (a 2 h program to Baxter: 74 s and 1 GB here, a 100 MB playback file;
 #: a 23 h one ran out of memory). Longer motions are split first.
 LONGEST_SOURCE = 3600.0
+#: Beyond this duration (s) a speed-scaled motion is the full-speed one slowed down
+#: (:func:`retime_for`): retiming within the scaled limits would take about 11 ms per
+#: second of motion, 6.6 s here.
+SLOWED_BEYOND = 600.0
 
 
 @dataclass
@@ -349,9 +353,26 @@ def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, pr
     allow (see :mod:`stx.core.retiming.demonstration`); ``progress(fraction)``
     is told how far along the path the retimer is."""
     from stx.core.retiming.demonstration import retime_demonstration
+    from stx.core.trajectory import JointTrajectory
 
-    limits = platform.limits.scaled(speed_scale) if speed_scale != 1.0 else platform.limits
-    retimed, notes = retime_demonstration(joints, limits, pace=pace, progress=progress)
+    if speed_scale == 1.0:
+        retimed, notes = retime_demonstration(joints, platform.limits, pace=pace,
+                                              progress=progress)
+    else:
+        # The scaled limits are the robot's own on a clock running 1/speed_scale times
+        # slower: the demonstration at speed_scale times its duration, retimed within the
+        # robot's limits and slowed down, is a motion within them. Its retiming costs what
+        # the faster motion's does, where retiming within the scaled limits costs what the
+        # slow one's does (13_17 at 0.01: 8 min). That one is a little shorter (its 6 ms
+        # cycles are finer for the slower motion: 2.5 % on 13_17, 15 % on a 2 s path at
+        # 0.25), so it is taken whenever it lasts at most SLOWED_BEYOND.
+        faster = JointTrajectory(joints.t * speed_scale, joints.positions, joints.joint_names)
+        quick, notes = retime_demonstration(faster, platform.limits, pace=pace)
+        if quick.duration / speed_scale <= SLOWED_BEYOND:
+            retimed, notes = retime_demonstration(joints, platform.limits.scaled(speed_scale),
+                                                  pace=pace, progress=progress)
+        else:
+            retimed = quick.slowed(speed_scale)
     trajectory = retimed.to_trajectory(platform.controller_rate)
     stop_times = retimed.stop_times
     return trajectory, {"duration": float(retimed.duration), "waypoints": notes["waypoints"],

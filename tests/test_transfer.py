@@ -379,3 +379,38 @@ def test_the_target_s_parameters_are_the_ones_its_program_is_for(demo_job, home,
                               "-o", tmp_path / "X.JBI"), 2,
                           "Invalid value for --to-param: platform 'motoman' has no parameter "
                           "'tool_len'")
+
+
+def test_a_long_speed_scaled_motion_is_the_full_speed_one_slowed_down(monkeypatch):
+    """retime_for at speed_scale f: a motion over SLOWED_BEYOND is the demonstration at f
+    times its duration, retimed within the robot's own limits, on a clock 1/f times slower
+    (13_17 at 0.01 took 8 min to retime within the scaled limits, 22 s this way); a shorter
+    one is retimed within the scaled limits, as before."""
+    import stx.plugins.transfer as transfer_module
+    from stx.adapters.motoman import MotomanHP3JC
+    from stx.core import JointTrajectory
+    from stx.core.retiming.demonstration import retime_demonstration
+    from stx.plugins.transfer import retime_for
+
+    robot = MotomanHP3JC()
+    t = np.linspace(0.0, 2.0, 241)
+    q = np.outer(np.sin(np.pi * t / 2), [0.8, 0.4, -0.5, 1.0, 0.6, -1.2])
+    joints = JointTrajectory(t, q, robot.joint_names)
+    scaled = robot.limits.scaled(0.25)
+    short, short_notes = retime_for(robot, joints, speed_scale=0.25)  # 9 s: under 600 s
+    assert short_notes["duration"] == retime_demonstration(joints, scaled)[0].duration
+    monkeypatch.setattr(transfer_module, "SLOWED_BEYOND", 5.0)
+    slow, slow_notes = retime_for(robot, joints, speed_scale=0.25)
+    fast, fast_notes = retime_for(robot, JointTrajectory(t / 4, q, robot.joint_names))
+    assert slow_notes["duration"] == pytest.approx(4 * fast_notes["duration"], rel=1e-12)
+    # the same positions 4 times later (both sampled at the controller's rate; each ends
+    # on the first sample at or after its duration, at rest at the last waypoint)
+    k = np.arange(len(fast.t) - 1)
+    np.testing.assert_allclose(slow.positions[4 * k], fast.positions[k], atol=1e-12)
+    np.testing.assert_allclose(slow.positions[-1], fast.positions[-1], atol=1e-12)
+    for values, limit in ((slow.velocities, scaled.velocity),
+                          (slow.accelerations, scaled.acceleration),
+                          (np.diff(slow.positions, axis=0) * robot.controller_rate, scaled.velocity)):
+        assert (np.abs(values) <= limit * (1 + 1e-6)).all()
+    # a little longer than retimed within the scaled limits (coarser cycles), not shorter
+    assert short_notes["duration"] < slow_notes["duration"] < 1.2 * short_notes["duration"]

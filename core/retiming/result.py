@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from ..trajectory import JointTrajectory
-from ..errors import ValidationError
+from ..errors import LimitError, ValidationError
 from .check import CheckReport, check_motion, joint_motion
 
 
@@ -47,6 +47,18 @@ class Retimed:
         if self._report is None:
             self._report = check_motion(self.path, self.timing, self.limits)
         return self._report
+
+    def slowed(self, speed_scale: float) -> "Retimed":
+        """This motion ``1 / speed_scale`` times as long, checked against the limits scaled
+        by ``speed_scale`` (:meth:`~stx.core.limits.JointLimits.scaled`: velocity by it,
+        acceleration by its square, jerk by its cube), which it meets exactly as this
+        one meets its own; LimitError if the 1 kHz check finds otherwise."""
+        limits = self.limits.scaled(speed_scale)
+        timing = self.timing.stretched(1.0 / speed_scale)
+        report = check_motion(self.path, timing, limits)
+        if not report.ok:
+            raise LimitError("slowed motion failed its check: " + "; ".join(report.violations))
+        return Retimed(self.path, timing, limits, report)
 
     @property
     def max_deviation(self) -> float:

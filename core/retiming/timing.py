@@ -59,6 +59,13 @@ class PathTiming:
             v, a, u = (np.where(after | (t < 0), 0.0, x) for x in (v, a, u))
         return s, v, a, u
 
+    def stretched(self, factor: float) -> "PathTiming":
+        """The same s(t) on a clock running ``factor`` times slower: s'(t) = s(t / factor)
+        (velocities over ``factor``, accelerations over its square, jerks over its cube)."""
+        k = float(factor)
+        return PathTiming(self.t0 * k, self.s0, self.v0 / k, self.a0 / k ** 2, self.u / k ** 3,
+                          self.duration * k)
+
     @staticmethod
     def concatenate(parts) -> "PathTiming":
         """One timing running ``parts`` one after another (each from rest to rest)."""
