@@ -70,6 +70,11 @@ def test_corrupt_dictionary_files_are_refused(tmp_path):
     (tmp_path / "cut.npz").write_bytes(data[: len(data) // 2])
     with pytest.raises(InputError, match="cut.npz"):
         MotionDictionary.load(tmp_path / "cut.npz")
+    (tmp_path / "garbage.npz").write_bytes(b"garbage bytes")  # numpy: "pickled data"
+    with pytest.raises(InputError) as caught:
+        MotionDictionary.load(tmp_path / "garbage.npz")
+    assert str(caught.value) == f"{tmp_path / 'garbage.npz'}: not an stx dictionary (not an " \
+                                ".npz archive)"
     np.savez(tmp_path / "foreign.npz", x=np.zeros(3))
     with pytest.raises(InputError, match="not an stx dictionary"):
         MotionDictionary.load(tmp_path / "foreign.npz")

@@ -102,6 +102,9 @@ def test_not_a_zip_and_empty_files(tmp_path):
     (lambda f: f.update({"values.npy": _npy(np.zeros(1, np.float64))}), "float16"),
     (lambda f: f.update({"anchor.npy": _npy(np.array([0.0, np.inf, 0.0]))}), "non-finite"),
     (lambda f: f.update({"support.npy": _npy(np.zeros(2, np.uint8))}), "shape"),
+    # bytes that are no .npy at all: numpy would take them for a pickle and say so
+    (lambda f: f.update({"values.npy": b"garbage, not an array"}),
+     r"values.npy: is not a .npy array \(no NUMPY header\)$"),
 ])
 def test_damaged_members_are_named(skill, tmp_path, edit, message):
     files = members(skill_to_bytes(skill))

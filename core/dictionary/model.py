@@ -192,14 +192,19 @@ class MotionDictionary:
         path = Path(path)
         try:
             # opened here, so that the file is closed when np.load refuses it
-            with open(path, "rb") as file, np.load(file, allow_pickle=False) as data:
-                names = set(data.files)
-                if not {"components", "meta"} <= names:
-                    raise InputError("not an stx dictionary (components or meta missing)",
-                                     source=path)
-                meta = json.loads(bytes(data["meta"].astype(np.uint8)).decode())
-                components = data["components"]
-                arrays = {k[len("extra_"):]: data[k] for k in names if k.startswith("extra_")}
+            with open(path, "rb") as file:
+                if not zipfile.is_zipfile(file):  # else numpy takes it for a pickle
+                    raise InputError("not an stx dictionary (not an .npz archive)", source=path)
+                file.seek(0)
+                with np.load(file, allow_pickle=False) as data:
+                    names = set(data.files)
+                    if not {"components", "meta"} <= names:
+                        raise InputError("not an stx dictionary (components or meta missing)",
+                                         source=path)
+                    meta = json.loads(bytes(data["meta"].astype(np.uint8)).decode())
+                    components = data["components"]
+                    arrays = {k[len("extra_"):]: data[k] for k in names
+                              if k.startswith("extra_")}
         except InputError:
             raise
         except FileNotFoundError:

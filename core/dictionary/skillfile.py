@@ -40,6 +40,9 @@ from ..errors import InputError
 from .skill import Skill
 from .windows import WindowSpec
 
+#: The first bytes of a .npy array.
+NPY_MAGIC = b"\x93NUMPY"
+
 FORMAT = "stx-skill"
 VERSION = 1
 JSON_MEMBER = "skill.json"
@@ -110,6 +113,8 @@ class _Reader:
         data = self.raw(member, required)
         if data is None:
             return None
+        if not data.startswith(NPY_MAGIC):  # else numpy takes it for a pickle, and says so
+            self.fail("is not a .npy array (no NUMPY header)", member)
         try:
             array = np.load(io.BytesIO(data), allow_pickle=False)
         except (ValueError, OSError, EOFError) as exc:
