@@ -193,7 +193,9 @@ class Registry:
             claiming = by_suffix or claiming
         if not claiming:
             which = f" of platform {platform_name!r}" if platform_name else ""
-            raise InputError(f"no reader{which} recognizes this file's content", source=path)
+            known = "; ".join(f"{c.name} ({', '.join(c.extensions)})" for c in candidates)
+            raise InputError(f"no reader{which} recognizes this file's content; they read: "
+                             f"{known or 'nothing'}", source=path)
         if len(claiming) > 1:
             names = " and ".join(repr(r.name) for r in claiming)
             raise PluginError(f"{path}: readers {names} both claim this file; choose one by format")

@@ -414,3 +414,12 @@ def test_a_long_speed_scaled_motion_is_the_full_speed_one_slowed_down(monkeypatc
         assert (np.abs(values) <= limit * (1 + 1e-6)).all()
     # a little longer than retimed within the scaled limits (coarser cycles), not shorter
     assert short_notes["duration"] < slow_notes["duration"] < 1.2 * short_notes["duration"]
+
+
+def test_a_file_no_reader_claims_is_refused_naming_what_the_readers_read(tmp_path):
+    path = tmp_path / "hand.csv"
+    path.write_text("t,x,y,z\n0,0,0,0\n0.1,0.1,0,0\n")  # a path CSV: encode's, not a clip
+    result = run("transfer", path, "--to", "motoman", "-o", tmp_path / "X.JBI")
+    assert_one_line_error(result, 2, f"{path}: no reader of platform 'human' recognizes this "
+                                     f"file's content; they read: amc (.amc); msrc12 (.csv)")
+    assert not (tmp_path / "X.JBI").exists()
