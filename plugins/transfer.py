@@ -100,11 +100,13 @@ class Transfer:
         self.dictionary_params = dict(dictionary_params or {})
 
     # -- sources ----------------------------------------------------------------
-    def load(self, clip=None, platform: str = "human", **options) -> Recording:
+    def load(self, clip=None, platform: str = "human", model=None, **options) -> Recording:
         """A demonstration: ``clip`` read by the reader that claims it, or the
         built-in demonstration when ``clip`` is None (human only).
 
-        ``options`` go to the reader (``asf``, ``fps``, ``raw`` for motion capture).
+        ``model`` is the source platform's instance to read it with (default: the
+        registry's, with its default parameters). ``options`` go to the reader
+        (``asf``, ``fps``, ``raw`` for motion capture).
         """
         name = self.registry.platform_info(platform).name
         if clip is None:
@@ -114,10 +116,13 @@ class Transfer:
             from stx.adapters.human.demo import builtin_demonstration
 
             asf = options.get("asf")
-            model = self.registry.platform("human", asf=asf) if asf else None
+            if model is None and asf:
+                model = self.registry.platform("human", asf=asf)
             return builtin_demonstration(model)
         reader = self.registry.reader_for(clip, platform_name=name)
         options = {k: v for k, v in options.items() if v is not None and v is not False}
+        if model is not None:
+            options["platform"] = model
         recording = reader.read(Path(clip), **options)
         if len(recording.path) < 2:
             raise InputError(f"{len(recording.path)} frame: a motion to transfer needs at "

@@ -423,3 +423,24 @@ def test_a_file_no_reader_claims_is_refused_naming_what_the_readers_read(tmp_pat
     assert_one_line_error(result, 2, f"{path}: no reader of platform 'human' recognizes this "
                                      f"file's content; they read: amc (.amc); msrc12 (.csv)")
     assert not (tmp_path / "X.JBI").exists()
+
+
+def test_the_source_s_parameters_are_the_ones_its_program_is_read_with(demo_job, home, tmp_path):
+    """--from-param tool_length=0.12: a job for a 12 cm tool, read as a source, has its
+    tool path 7.5 cm beyond the default tool's, and its model carries the parameter on."""
+    from stx.adapters.motoman import MotomanHP3JC
+    from stx.plugins.registry import load_registry
+
+    _, job = demo_job
+    transfer_ = Transfer(load_registry(), store=home)
+    plain = transfer_.load(job, "motoman")
+    long_tool = transfer_.load(job, "motoman", model=MotomanHP3JC(tool_length=0.12))
+    np.testing.assert_allclose(
+        np.linalg.norm(long_tool.path.positions - plain.path.positions, axis=1), 0.075, atol=1e-9)
+    assert transfer_.source_platform(long_tool).parameters["tool_length"] == 0.12
+    report = transfer(home, job, "--from", "motoman", "--from-param", "tool_length=0.12",
+                      "--to", "baxter", "-o", tmp_path / "long.csv")
+    assert report["reachable_fraction"] == 1.0 and report["max_deviation"] < 0.002
+    assert_one_line_error(run("transfer", job, "--from", "motoman", "--from-param", "tool=1",
+                              "--to", "baxter", "-o", tmp_path / "x.csv"), 2,
+                          "Invalid value for --from-param: platform 'motoman' has no parameter")

@@ -23,6 +23,9 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.argument("clips", nargs=-1, type=click.Path(exists=True, dir_okay=False))
 @click.option("--from", "source", default="human", show_default=True,
               help="Platform the demonstration is of.")
+@click.option("--from-param", "source_params", multiple=True, metavar="KEY=VALUE",
+              help="A parameter of the source platform (repeatable), e.g. --from-param "
+                   "tool_length=0.12 for the tool an HP3JC job was written for.")
 @click.option("--to", "target", required=True, help="Platform to write a program for.")
 @click.option("--to-param", "target_params", multiple=True, metavar="KEY=VALUE",
               help="A parameter of the target platform (repeatable), e.g. --to-param "
@@ -61,7 +64,7 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path,
               help="Draw the paths to FILE.png.")
-def command(clips, source, target, target_params, output, asf, fps, raw, direct, goal, via,
+def command(clips, source, source_params, target, target_params, output, asf, fps, raw, direct, goal, via,
             orientation, fit_workspace, cell, nnz, tol_mm, speed_scale, trajectories, bases, store,
             upload, as_json, plot):
     """Transfer CLIP (or the built-in demonstration) from one platform to another.
@@ -101,6 +104,10 @@ def command(clips, source, target, target_params, output, asf, fps, raw, direct,
                    fit_workspace=fit_workspace, nnz=nnz, tol_mm=tol_mm, speed_scale=speed_scale,
                    upload=upload, cell=cell)
     read_options = dict(asf=asf, fps=fps, raw=raw)
+    if source_params:  # the source as parametrized: the model its recording is read with
+        if asf is not None and any(p.startswith("asf=") for p in source_params):
+            raise click.UsageError("give --asf or --from-param asf=..., not both")
+        read_options["model"] = make_platform(source, source_params, hint="--from-param")
     if len(clips) > 1:
         if plot:
             raise click.UsageError("--plot draws one transfer; give one clip")
