@@ -417,11 +417,12 @@ def test_a_long_speed_scaled_motion_is_the_full_speed_one_slowed_down(monkeypatc
 
 
 def test_a_file_no_reader_claims_is_refused_naming_what_the_readers_read(tmp_path):
-    path = tmp_path / "hand.csv"
-    path.write_text("t,x,y,z\n0,0,0,0\n0.1,0.1,0,0\n")  # a path CSV: encode's, not a clip
+    path = tmp_path / "notes.csv"
+    path.write_text("time,hand\n0,up\n")
     result = run("transfer", path, "--to", "motoman", "-o", tmp_path / "X.JBI")
     assert_one_line_error(result, 2, f"{path}: no reader of platform 'human' recognizes this "
                                      f"file's content; they read: amc (.amc); msrc12 (.csv)")
+    assert "path-csv (.csv)" in result.stderr
     assert not (tmp_path / "X.JBI").exists()
 
 
@@ -444,3 +445,33 @@ def test_the_source_s_parameters_are_the_ones_its_program_is_read_with(demo_job,
     assert_one_line_error(run("transfer", job, "--from", "motoman", "--from-param", "tool=1",
                               "--to", "baxter", "-o", tmp_path / "x.csv"), 2,
                           "Invalid value for --from-param: platform 'motoman' has no parameter")
+
+
+def test_a_hand_path_csv_is_a_source_of_the_human_arm(demo_job, home, tmp_path, shared_data):
+    """What stx export writes (t,x,y,z in the human frame) is a source: the built-in
+    demonstration's path as a CSV transfers (position only), and an exported AMC clip
+    reads back as the clip's own hand path."""
+    from stx.adapters.human.demo import builtin_demonstration
+    from stx.core.dictionary.pathcsv import write_path_csv
+    from stx.plugins.registry import load_registry
+
+    demo = builtin_demonstration()
+    csv_file = write_path_csv(demo.path, tmp_path / "demo_path.csv")
+    loaded = Transfer(load_registry(), store=home).load(csv_file)
+    assert loaded.platform == "human" and loaded.joints is None and loaded.path.orientations is None
+    np.testing.assert_allclose(loaded.path.positions, demo.path.positions, atol=1e-6)  # 6 decimals
+    report = transfer(home, csv_file, "--orientation", "free", "--to", "motoman",
+                      "-o", tmp_path / "PATH.JBI")
+    demo_report, _ = demo_job
+    assert report["frames"] == demo_report["frames"] and report["reachable_fraction"] == 1.0
+    assert report["max_deviation"] < 0.002
+    # an AMC clip exported and read back: the same hand path
+    clip, asf = shared_data / "cmu" / "13_17.amc", shared_data / "cmu" / "13.asf"
+    exported = tmp_path / "13_17.csv"
+    assert run("export", clip, "--asf", asf, "-o", exported).exit_code == 0
+    transfer_ = Transfer(load_registry(), store=home)
+    from_csv, from_amc = transfer_.load(exported, asf=asf), transfer_.load(clip, asf=asf)
+    np.testing.assert_allclose(from_csv.path.positions, from_amc.path.positions, atol=1e-6)
+    assert from_csv.notes["platform_parameters"] == from_amc.notes["platform_parameters"]
+    assert_one_line_error(run("transfer", exported, "--fps", "60", "--to", "motoman", "-o",
+                              tmp_path / "F.JBI"), 2, "--fps does not apply")

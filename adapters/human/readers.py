@@ -1,4 +1,4 @@
-"""Reader classes for the ``stx_readers`` hook: CMU AMC and four Kinect v1 layouts.
+"""Reader classes for the ``stx_readers`` hook: CMU AMC, four Kinect v1 layouts, path CSVs.
 
 Each claims a file by its first bytes (not its name) and reads it into a
 :class:`stx.core.Recording` of the ``human`` platform. Common options of
@@ -130,4 +130,37 @@ class UtKinectReader(_KinectReader):
         return bool(lines) and len(lines[0]) == 61 and _integer(lines[0][0]) and _floats(lines[0])
 
 
-READERS = [AmcReader, Msrc12Reader, Action3dReader, DailyActivityReader, UtKinectReader]
+class PathCsvReader:
+    """A hand path CSV (header ``t,x,y,z``: seconds, and metres in the human frame; what
+    ``stx export`` writes). No orientations. The arm it is registered as is
+    ``platform``, else the one of ``asf``, else the built-in adult: the path
+    alone does not say whose arm it was."""
+
+    name = "path-csv"
+    platform_name = "human"
+    extensions = (".csv",)
+
+    def claims(self, path, head: bytes) -> bool:
+        from stx.core.dictionary.pathcsv import looks_like_path_csv
+
+        return looks_like_path_csv(head)
+
+    def read(self, path, platform=None, asf=None, fps=None, raw=False, **options):
+        from stx.core.dictionary.pathcsv import read_path_csv
+        from stx.core.errors import InputError
+        from stx.core.recording import Recording
+
+        from .platform import HumanArm
+
+        if fps is not None:
+            raise InputError("a path CSV has its own time stamps: --fps does not apply",
+                             source=path)
+        if platform is None:
+            platform = HumanArm(asf)
+        hand = read_path_csv(path, frame=platform.name)
+        return Recording(platform.name, hand, None, str(Path(path)),
+                         {"format": self.name, "platform_parameters": dict(platform.parameters)})
+
+
+READERS = [AmcReader, Msrc12Reader, Action3dReader, DailyActivityReader, UtKinectReader,
+           PathCsvReader]
