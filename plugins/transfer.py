@@ -391,8 +391,7 @@ def _read_back(controller, outputs) -> np.ndarray:
     try:
         return controller.read(outputs[0]).positions
     except InputError as exc:
-        for path in outputs:
-            path.unlink(missing_ok=True)
+        _remove(outputs)
         raise InputError(f"the program written does not read back, so it was removed: "
                          f"{exc.reason}", exc.source, exc.line) from None
 
@@ -407,9 +406,14 @@ def _written_in_cell(platform, written, cell, outputs):
     try:
         return check_program(platform, written, cell, "program point")
     except LimitError:
-        for path in outputs:
-            path.unlink(missing_ok=True)
+        _remove(outputs)
         raise
+
+
+def _remove(outputs) -> None:
+    """Delete the program files ``outputs`` (paths), those that exist."""
+    for path in outputs:
+        path.unlink(missing_ok=True)
 
 
 def written_deviation(platform, written, target_path: CartesianPath):

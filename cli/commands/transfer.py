@@ -64,9 +64,9 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path,
               help="Draw the paths to FILE.png.")
-def command(clips, source, source_params, target, target_params, output, asf, fps, raw, direct, goal, via,
-            orientation, fit_workspace, cell, nnz, tol_mm, speed_scale, trajectories, bases, store,
-            upload, as_json, plot):
+def command(clips, source, source_params, target, target_params, output, asf, fps, raw,
+            direct, goal, via, orientation, fit_workspace, cell, nnz, tol_mm, speed_scale,
+            trajectories, bases, store, upload, as_json, plot):
     """Transfer CLIP (or the built-in demonstration) from one platform to another.
 
     The demonstration is coded on the source's motion dictionary, decoded
