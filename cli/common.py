@@ -118,6 +118,19 @@ def nonempty_path(ctx, param, value):
     return value
 
 
+def refuse_unused(ctx, names, because: str) -> None:
+    """UsageError when any option ``names`` (parameter names) was given on the command
+    line although ``because`` says it would have no effect (an option silently ignored
+    would let a user believe it was applied)."""
+    from click.core import ParameterSource
+
+    for param in ctx.command.params:
+        if param.name in names and \
+                ctx.get_parameter_source(param.name) == ParameterSource.COMMANDLINE:
+            option = next((o for o in param.opts if o.startswith("--")), param.opts[0])
+            raise click.UsageError(f"{option} has no effect {because}")
+
+
 def parse_floats(tokens, count: int | None, what: str, hint: str) -> list:
     """Numbers given as one or more comma- or space-separated tokens."""
     text = ",".join(tokens)

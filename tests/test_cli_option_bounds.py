@@ -133,3 +133,29 @@ def test_an_overlap_as_long_as_the_window_is_refused_before_learning(tmp_path, s
                  env={"STX_HOME": str(tmp_path / "home")})
     assert_one_line_error(result, 2, "--overlap: 0.3 s is not shorter than the window (0.3 s)")
     assert not (tmp_path / "home").exists() and not (tmp_path / "s.stx").exists()
+
+
+@pytest.mark.parametrize("extra, option", [
+    (["--nnz", "3"], "--nnz"), (["--tol", "2"], "--tol"), (["--bases", "25"], "--bases"),
+    (["--trajectories", "500"], "--trajectories")])
+def test_a_coding_option_with_direct_is_refused_not_ignored(tmp_path, extra, option):
+    out = tmp_path / "D.JBI"
+    result = run(*DEMO, "--direct", "-o", out, *extra, env={"STX_HOME": str(tmp_path / "home")})
+    assert_one_line_error(result, 2, f"{option} has no effect with --direct (it skips the "
+                                     "dictionary)")
+    assert not out.exists() and not (tmp_path / "home").exists()
+
+
+@pytest.mark.parametrize("extra, option", [
+    (["--bases", "25"], "--bases"), (["--seed", "1"], "--seed"),
+    (["--trajectories", "50"], "--trajectories"), (["--store", "s"], "--store")])
+def test_a_learning_option_with_a_dictionary_file_is_refused_not_ignored(tmp_path, extra,
+                                                                          option):
+    path = tmp_path / "p.csv"
+    path.write_text("t,x,y,z\n0,0,0,0\n0.5,0.1,0,0\n1,0.2,0,0\n")
+    (tmp_path / "d.npz").write_bytes(b"")  # refused before the file is opened
+    result = run("encode", path, "--from", "human", "--dictionary", tmp_path / "d.npz",
+                 "-o", tmp_path / "s.stx", *extra)
+    assert_one_line_error(result, 2, f"{option} has no effect with --dictionary (the file's "
+                                     "dictionary is used as it is)")
+    assert not (tmp_path / "s.stx").exists()

@@ -138,3 +138,22 @@ def _npy(array):
     buffer = io.BytesIO()
     np.save(buffer, array, allow_pickle=False)
     return buffer.getvalue()
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.01])
+def test_a_time_step_that_is_not_positive_is_refused(skill, tmp_path, dt):
+    files = members(skill_to_bytes(skill))
+    document = json.loads(files["skill.json"])
+    document["time"]["dt"] = dt
+    files["skill.json"] = json.dumps(document).encode()
+    (tmp_path / "t.stx").write_bytes(rezip(files))
+    with pytest.raises(InputError, match=r"skill.json: has an impossible time base .*dt "
+                                         r"-?0.0?1?\): the time step must be positive"):
+        read_skill(tmp_path / "t.stx")
+
+
+def test_a_skill_of_several_samples_needs_a_time_step(skill):
+    import dataclasses
+
+    with pytest.raises(InputError, match="needs a positive time step, got dt 0.0"):
+        dataclasses.replace(skill, dt=0.0, times=None)

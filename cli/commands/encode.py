@@ -3,7 +3,7 @@
 import click
 
 from ..common import (FiniteRange, echo_json, make_platform, nonempty_path, param_option,
-                      plot_path)
+                      plot_path, refuse_unused)
 from ._dictionary_options import learning_options, obtain_dictionary, store_option
 
 
@@ -67,6 +67,9 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
 
     if nnz is not None and tol is not None:
         raise click.UsageError("give --nnz or --tol, not both")
+    if dictionary_file is not None:
+        refuse_unused(click.get_current_context(), ("trajectories", "bases", "seed", "store"),
+                      "with --dictionary (the file's dictionary is used as it is)")
     if window is not None and overlap >= window:  # before the dictionary is learned
         raise click.BadParameter(f"{overlap:g} s is not shorter than the window "
                                  f"({window:g} s)", param_hint="--overlap")

@@ -3,7 +3,8 @@
 import click
 
 from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress, cell_option, echo_json,
-                      make_platform, nonempty_path, parse_floats, plot_path, registry)
+                      make_platform, nonempty_path, parse_floats, plot_path, refuse_unused,
+                      registry)
 
 
 def default_output(clip, controller_suffix: str) -> str:
@@ -89,6 +90,9 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
     """
     if nnz is not None and tol_mm is not None:
         raise click.UsageError("give either --nnz or --tol, not both")
+    if direct:
+        refuse_unused(click.get_current_context(), ("nnz", "tol_mm", "trajectories", "bases"),
+                      "with --direct (it skips the dictionary)")
     from stx.plugins.transfer import Transfer
 
     progress = Progress()

@@ -109,6 +109,9 @@ class Skill:
             object.__setattr__(self, "offsets", offsets)
         if self.n_samples < 1:
             raise InputError("a skill needs at least one time stamp")
+        if self.times is None and self.n_samples > 1 and not (self.dt and self.dt > 0):
+            raise InputError(f"a skill of {self.n_samples} samples needs a positive time step, "
+                             f"got dt {self.dt!r}")
         object.__setattr__(self, "support", support)
         object.__setattr__(self, "values", values)
         object.__setattr__(self, "anchor", anchor)

@@ -182,10 +182,12 @@ def read_skill(path) -> Skill:
             reader.fail(f"window: {exc.reason}", JSON_MEMBER)
         except (KeyError, TypeError, ValueError) as exc:
             reader.fail(f"window or time is incomplete ({type(exc).__name__}: {exc})", JSON_MEMBER)
-        if not (math.isfinite(t0) and n_samples >= 1 and (dt is None or (math.isfinite(dt)
-                                                                          and dt >= 0))):
-            reader.fail(f"has an impossible time base (t0 {t0}, {n_samples} samples, dt {dt})",
-                        JSON_MEMBER)
+        if not (math.isfinite(t0) and n_samples >= 1 and (dt is None or (
+                math.isfinite(dt) and (dt > 0 or dt == 0 and n_samples == 1)))):
+            step = "" if dt is None or n_samples == 1 or dt > 0 else \
+                ": the time step must be positive"
+            reader.fail(f"has an impossible time base (t0 {t0}, {n_samples} samples, dt {dt})"
+                        f"{step}", JSON_MEMBER)
         packed = reader.array("support.npy", np.uint8, (math.ceil(n_windows * n_bases / 8),))
         bits = np.unpackbits(packed)
         if bits[n_windows * n_bases:].any():
