@@ -32,6 +32,10 @@ class Recording:
         ``format``...), for reports. ``platform_parameters``, when present,
         are the keyword arguments that rebuild the platform model the path
         was computed with (a subject's ASF, a tool length).
+    coded : tuple (Skill, MotionDictionary), optional
+        When the recording is a skill file: its codes and the dictionary they
+        decode with. ``path`` is then the decoded path, and a transfer decodes
+        these codes (towards its goal) instead of coding the path again.
     """
 
     platform: str
@@ -39,6 +43,7 @@ class Recording:
     joints: JointTrajectory | None = None
     source: str = ""
     notes: Mapping[str, object] = field(default_factory=dict)
+    coded: tuple | None = None
 
     def __post_init__(self):
         if not isinstance(self.path, CartesianPath):

@@ -100,15 +100,20 @@ class Transfer:
         self.dictionary_params = dict(dictionary_params or {})
 
     # -- sources ----------------------------------------------------------------
-    def load(self, clip=None, platform: str = "human", model=None, **options) -> Recording:
+    def load(self, clip=None, platform: str | None = None, model=None, **options) -> Recording:
         """A demonstration: ``clip`` read by the reader that claims it, or the
         built-in demonstration when ``clip`` is None (human only).
 
+        ``platform`` is whose motion it is: default ``human``, or for a skill
+        file (``.stx``, what ``stx encode`` writes) the platform it names; the
+        skill's codes are then what the transfer decodes (``Recording.coded``).
         ``model`` is the source platform's instance to read it with (default: the
         registry's, with its default parameters). ``options`` go to the reader
         (``asf``, ``fps``, ``raw`` for motion capture).
         """
-        name = self.registry.platform_info(platform).name
+        if clip is not None and _is_skill_file(clip):
+            return self._load_skill(Path(clip), platform, model, options)
+        name = self.registry.platform_info(platform or "human").name
         if clip is None:
             if name != "human":
                 raise InputError(f"the built-in demonstration is a human one; give a "
@@ -123,17 +128,60 @@ class Transfer:
         options = {k: v for k, v in options.items() if v is not None and v is not False}
         if model is not None:
             options["platform"] = model
-        recording = reader.read(Path(clip), **options)
-        if len(recording.path) < 2:
-            raise InputError(f"{len(recording.path)} frame: a motion to transfer needs at "
-                             "least 2", source=clip)
-        if recording.path.duration > LONGEST_SOURCE:
-            raise InputError(f"the motion lasts {recording.path.duration:.0f} s; stx transfers "
-                             f"at most {LONGEST_SOURCE:.0f} s (an hour) at once: split it",
-                             source=clip)
+        recording = _transferable(reader.read(Path(clip), **options), clip)
         if recording.joints is not None and self.registry.drives(recording.platform):
             check_source_program(recording, self.source_platform(recording))
         return recording
+
+    @staticmethod
+    def platform_of(clip) -> str | None:
+        """The platform a skill file names, else None (the file does not say)."""
+        from stx.core.dictionary.skillfile import read_skill
+
+        return read_skill(clip).platform if _is_skill_file(clip) else None
+
+    def _load_skill(self, clip: Path, platform, model, options) -> Recording:
+        """A skill file as a recording: its path decoded at its own time stamps,
+        with its codes and their dictionary (beside it, as in a library, or in the
+        store) as ``coded``."""
+        from stx.core.dictionary.skill import decode_skill
+        from stx.core.dictionary.skillfile import read_skill
+        from stx.core.dictionary.store import find_dictionary
+
+        asf = options.pop("asf", None)
+        used = [key for key, value in options.items() if value is not None and value is not False]
+        if used:
+            raise InputError(f"a skill file is already coded: --{used[0]} does not apply",
+                             source=clip)
+        skill = read_skill(clip)
+        try:
+            name = self.registry.platform_info(skill.platform).name
+        except StxError as exc:
+            raise InputError(f"the skill is of platform {skill.platform!r}: {exc}",
+                             source=clip) from None
+        if skill.frame and skill.frame != name:
+            raise InputError(f"the skill of platform {name!r} is coded in frame "
+                             f"{skill.frame!r}, not its platform's", source=clip)
+        if platform is not None and self.registry.platform_info(platform).name != name:
+            raise InputError(f"the skill is of platform {name!r}, not {platform!r}",
+                             source=clip)
+        if model is not None and model.name != name:
+            raise InputError(f"the skill is of platform {name!r}; its model cannot be a "
+                             f"{model.name!r}", source=clip)
+        if asf is not None:  # whose arm it was: the skill's path alone does not say
+            if model is not None:
+                raise InputError("give --asf or --from-param asf=..., not both", source=clip)
+            model = self.registry.platform(name, asf=asf)
+        dictionary = find_dictionary(skill.dictionary_id, self.store, also=[clip.parent],
+                                     advice="keep the dictionary.npz it was coded with beside "
+                                            "it (as stx library does) or in the store")
+        path = decode_skill(skill, dictionary)
+        notes = {"format": "stx skill", "dictionary": dictionary.id, "codes": skill.nnz}
+        if model is not None:
+            notes["platform_parameters"] = dict(model.parameters)
+        recording = Recording(name, CartesianPath(path.t, path.positions, frame=name), None,
+                              str(clip), notes, coded=(skill, dictionary))
+        return _transferable(recording, clip)
 
     def source_platform(self, recording: Recording):
         """The platform model the recording's path was computed with."""
@@ -162,6 +210,8 @@ class Transfer:
         from stx.core.dictionary.skill import DEFAULT_TOLERANCE, decode_skill, encode_path
         from stx.core.dictionary.store import load_or_learn
 
+        if recording.coded is not None:
+            return self._decode_coded(recording, goal, nnz, tol_mm)
         progress = None
         if self.progress is not None:
             def progress(done, total):
@@ -186,6 +236,26 @@ class Transfer:
                                 recording.path.frame, recording.path.landmarks) \
             if len(decoded) == len(recording.path) else decoded
         return decoded, notes
+
+    @staticmethod
+    def _decode_coded(recording: Recording, goal, nnz, tol_mm):
+        """:meth:`reproduce` for a skill file: its own codes decoded (towards ``goal``)."""
+        from stx.core.dictionary.skill import decode_skill
+
+        if nnz is not None or tol_mm is not None:
+            raise InputError("a skill file's codes are used as they are: --nnz and --tol code "
+                             "a recording (stx encode codes the skill's path again)",
+                             source=recording.source)
+        skill, dictionary = recording.coded
+        path = recording.path
+        if goal is not None:
+            moved = decode_skill(skill, dictionary, goal=goal)
+            path = CartesianPath(moved.t, moved.positions, frame=path.frame)
+        notes = {"dictionary": dictionary.id, "codes": skill.nnz, "window": skill.window.duration,
+                 "overlap": skill.window.overlap, "windows": skill.n_windows,
+                 "reconstruction_rmse": skill.stats.get("rmse"),
+                 "reconstruction_max": skill.stats.get("max_error")}
+        return path, notes
 
     # -- the whole transfer ---------------------------------------------------------------
     def run(self, recording: Recording, target, output, *, direct: bool = False, goal=None,
@@ -320,6 +390,25 @@ class Transfer:
                 names = ", ".join(str(o) for o in outputs)
                 raise type(exc)(f"{exc}; the program is written ({names}), not sent") from None
         return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform)
+
+
+def _is_skill_file(clip) -> bool:
+    from stx.core.dictionary.skillfile import looks_like_skill
+
+    with open(clip, "rb") as handle:
+        return looks_like_skill(handle.read(64))
+
+
+def _transferable(recording: Recording, clip) -> Recording:
+    """``recording``, or InputError when it is too short or too long to transfer."""
+    if len(recording.path) < 2:
+        raise InputError(f"{len(recording.path)} frame: a motion to transfer needs at "
+                         "least 2", source=clip)
+    if recording.path.duration > LONGEST_SOURCE:
+        raise InputError(f"the motion lasts {recording.path.duration:.0f} s; stx transfers "
+                         f"at most {LONGEST_SOURCE:.0f} s (an hour) at once: split it",
+                         source=clip)
+    return recording
 
 
 def check_source_program(recording: Recording, platform) -> None:

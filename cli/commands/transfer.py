@@ -22,8 +22,8 @@ def default_output(clip, controller_suffix: str) -> str:
 
 @click.command(name="transfer")
 @click.argument("clips", nargs=-1, type=click.Path(exists=True, dir_okay=False))
-@click.option("--from", "source", default="human", show_default=True,
-              help="Platform the demonstration is of.")
+@click.option("--from", "source", default=None,
+              help="Platform the demonstration is of (default: human; a skill file's own).")
 @click.option("--from-param", "source_params", multiple=True, metavar="KEY=VALUE",
               help="A parameter of the source platform (repeatable), e.g. --from-param "
                    "tool_length=0.12 for the tool an HP3JC job was written for.")
@@ -70,6 +70,9 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
             trajectories, bases, store, upload, as_json, plot):
     """Transfer CLIP (or the built-in demonstration) from one platform to another.
 
+    CLIP is a recording (motion capture, Kinect skeletons, a path CSV), a
+    robot program, or a skill file (.stx) whose codes are decoded as they are.
+
     The demonstration is coded on the source's motion dictionary, decoded
     with DMPs, mapped through the chain of registrations into the target's
     base frame, solved by IK, retimed within the target's joint limits and
@@ -111,7 +114,9 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
     if source_params:  # the source as parametrized: the model its recording is read with
         if asf is not None and any(p.startswith("asf=") for p in source_params):
             raise click.UsageError("give --asf or --from-param asf=..., not both")
-        read_options["model"] = make_platform(source, source_params, hint="--from-param")
+        own = transfer.platform_of(clips[0]) if clips and source is None else None
+        read_options["model"] = make_platform(source or own or "human", source_params,
+                                              hint="--from-param")
     if len(clips) > 1:
         if plot:
             raise click.UsageError("--plot draws one transfer; give one clip")

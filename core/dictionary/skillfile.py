@@ -49,6 +49,14 @@ JSON_MEMBER = "skill.json"
 MAX_MEMBER_BYTES = 1 << 30
 
 
+def looks_like_skill(head: bytes) -> bool:
+    """Whether a file starting with ``head`` (its first bytes) is a skill file: a zip
+    whose first member is ``skill.json``, as :func:`skill_to_bytes` writes it."""
+    name = JSON_MEMBER.encode()
+    return head[:4] == b"PK\x03\x04" and head[26:28] == len(name).to_bytes(2, "little") \
+        and head[30:30 + len(name)] == name
+
+
 def _npy(array) -> bytes:
     buffer = io.BytesIO()
     np.save(buffer, np.ascontiguousarray(array), allow_pickle=False)

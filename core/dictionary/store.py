@@ -83,10 +83,12 @@ def load_or_learn(platform, store=None, n_trajectories: int = 10000, n_bases: in
     return dictionary
 
 
-def find_dictionary(dictionary_id: str, store=None, also=()) -> MotionDictionary:
+def find_dictionary(dictionary_id: str, store=None, also=(),
+                    advice: str = "pass --dictionary FILE") -> MotionDictionary:
     """The dictionary with id ``dictionary_id`` from ``also`` (files or folders) or the store.
 
-    Raises InputError naming where it looked when it is not found.
+    Raises InputError naming where it looked when it is not found, and what else
+    to do (``advice``).
     """
     places = []
     for item in also:
@@ -106,5 +108,4 @@ def find_dictionary(dictionary_id: str, store=None, also=()) -> MotionDictionary
             return dictionary
     where = ", ".join(str(Path(p)) for p in [*also, folder])
     raise InputError(f"dictionary {dictionary_id} was not found (looked in {where}); learn it "
-                     "with 'stx learn --platform NAME' using the same parameters, or pass "
-                     "--dictionary FILE")
+                     f"with 'stx learn --platform NAME' using the same parameters, or {advice}")
