@@ -393,10 +393,13 @@ class Transfer:
 
 
 def _is_skill_file(clip) -> bool:
+    """Whether ``clip`` is a skill file: as stx writes one, or any zip named ``.stx`` (so
+    that a damaged or re-packed skill gets the skill reader's own error)."""
     from stx.core.dictionary.skillfile import looks_like_skill
 
     with open(clip, "rb") as handle:
-        return looks_like_skill(handle.read(64))
+        head = handle.read(64)
+    return looks_like_skill(head) or (head[:2] == b"PK" and Path(clip).suffix.lower() == ".stx")
 
 
 def _transferable(recording: Recording, clip) -> Recording:

@@ -590,3 +590,21 @@ def test_a_skill_of_a_platform_no_plugin_provides_is_refused(demo_skill, tmp_pat
                  env={"STX_HOME": str(tmp_path / "home")})
     assert_one_line_error(result, 2, "odd.stx: the skill is of platform 'nosuch': unknown "
                                      "platform 'nosuch'")
+
+
+def test_a_repacked_skill_is_read_and_a_damaged_one_gets_the_skill_reader_s_error(
+        demo_skill, home, tmp_path):
+    import zipfile
+
+    from stx.plugins.registry import load_registry
+
+    t = Transfer(load_registry(), store=home)
+    with zipfile.ZipFile(demo_skill) as src, zipfile.ZipFile(tmp_path / "rev.stx", "w") as dst:
+        for name in reversed(src.namelist()):        # skill.json no longer first
+            dst.writestr(name, src.read(name))
+    np.testing.assert_array_equal(t.load(tmp_path / "rev.stx").path.positions,
+                                  t.load(demo_skill).path.positions)
+    (tmp_path / "cut.stx").write_bytes(demo_skill.read_bytes()[:1000])
+    with pytest.raises(InputError, match="cut.stx: not an stx skill file: it is not a "
+                                         "complete zip archive"):
+        t.load(tmp_path / "cut.stx")
