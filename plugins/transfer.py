@@ -47,6 +47,9 @@ ORIENTATIONS = ("source", "fixed", "free")
 #: duration (a 2 h program to Baxter: 74 s and 1 GB here, a 100 MB playback file;
 #: a 23 h one ran out of memory). Longer motions are split first.
 LONGEST_SOURCE = 3600.0
+#: A skill file's samples per second at most (a robot program read at 1 kHz has 1,000):
+#: its path is decoded at its own time stamps, and nothing else bounds their number.
+MAX_SOURCE_RATE = 2000.0
 #: Beyond this duration (s) a speed-scaled motion is the full-speed one slowed down
 #: (:func:`retime_for`): retiming within the scaled limits would take about 11 ms per
 #: second of motion, 6.6 s here.
@@ -154,6 +157,12 @@ class Transfer:
             raise InputError(f"a skill file is already coded: --{used[0]} does not apply",
                              source=clip)
         skill = read_skill(clip)
+        if skill.duration > LONGEST_SOURCE:  # before decoding it: that is its size
+            raise InputError(f"the skill lasts {skill.duration:.0f} s; stx transfers at most "
+                             f"{LONGEST_SOURCE:.0f} s (an hour) at once", source=clip)
+        if skill.n_samples > LONGEST_SOURCE * MAX_SOURCE_RATE:
+            raise InputError(f"the skill has {skill.n_samples:,} samples, more than an hour at "
+                             f"{MAX_SOURCE_RATE:g} Hz", source=clip)
         try:
             name = self.registry.platform_info(skill.platform).name
         except StxError as exc:

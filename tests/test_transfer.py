@@ -608,3 +608,26 @@ def test_a_repacked_skill_is_read_and_a_damaged_one_gets_the_skill_reader_s_erro
     with pytest.raises(InputError, match="cut.stx: not an stx skill file: it is not a "
                                          "complete zip archive"):
         t.load(tmp_path / "cut.stx")
+
+
+@pytest.mark.parametrize("n_samples, dt, message", [
+    (3701, 1.0, "the skill lasts 3700 s; stx transfers at most 3600 s"),
+    (10 ** 8, 1e-5, "the skill has 100,000,000 samples, more than an hour at 2000 Hz")])
+def test_a_skill_too_long_or_too_dense_is_refused_before_it_is_decoded(
+        demo_skill, tmp_path, n_samples, dt, message):
+    """Windows agree with the duration, so only these limits stop a decode of
+    gigabytes (no codes: the path would be the start point held)."""
+    import dataclasses
+
+    from stx.core.dictionary import read_skill, write_skill
+    from stx.plugins.registry import load_registry
+
+    skill = read_skill(demo_skill)
+    span = dt * (n_samples - 1)
+    windows = skill.window.count(span)
+    long = dataclasses.replace(skill, n_samples=n_samples, dt=dt, times=None,
+                               support=np.zeros((windows, skill.n_bases), bool),
+                               values=np.zeros(0, np.float16))
+    path = write_skill(long, tmp_path / "long.stx")
+    with pytest.raises(InputError, match=message):
+        Transfer(load_registry(), store=tmp_path / "empty").load(path)
