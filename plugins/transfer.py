@@ -212,21 +212,31 @@ class Transfer:
                                  progress=self.progress)
 
     # -- the dictionary path ----------------------------------------------------------
-    def reproduce(self, recording: Recording, platform, goal=None, nnz=None, tol_mm=None):
-        """The recording's path coded on the platform's dictionary and decoded
-        with DMPs (towards ``goal``, metres in the source frame). Returns
+    def reproduce(self, recording: Recording, platform, goal=None, nnz=None, tol_mm=None,
+                  dictionary=None):
+        """The recording's path coded on the platform's dictionary (``dictionary``, a
+        MotionDictionary of that platform, else the store's, learned on first use) and
+        decoded with DMPs (towards ``goal``, metres in the source frame). Returns
         (CartesianPath, notes)."""
         from stx.core.dictionary.skill import DEFAULT_TOLERANCE, decode_skill, encode_path
         from stx.core.dictionary.store import load_or_learn
 
         if recording.coded is not None:
+            if dictionary is not None and dictionary.id != recording.coded[1].id:
+                raise InputError(f"the skill was coded with dictionary {recording.coded[1].id}, "
+                                 f"not {dictionary.id}", source=recording.source)
             return self._decode_coded(recording, goal, nnz, tol_mm)
-        progress = None
-        if self.progress is not None:
-            def progress(done, total):
-                self.progress(done, total, f"learning the {platform.name} dictionary")
-        dictionary = load_or_learn(platform, store=self.store, progress=progress,
-                                   **self.dictionary_params)
+        if dictionary is not None:
+            if dictionary.platform and dictionary.platform != platform.name:
+                raise InputError(f"dictionary {dictionary.id} is for platform "
+                                 f"{dictionary.platform!r}, not the source's {platform.name!r}")
+        else:
+            progress = None
+            if self.progress is not None:
+                def progress(done, total):
+                    self.progress(done, total, f"learning the {platform.name} dictionary")
+            dictionary = load_or_learn(platform, store=self.store, progress=progress,
+                                       **self.dictionary_params)
         tol = None if nnz is not None else (DEFAULT_TOLERANCE if tol_mm is None else tol_mm / 1000)
         for window in CODING_WINDOWS if nnz is None else CODING_WINDOWS[-1:]:
             skill = encode_path(recording.path, dictionary, nnz=nnz, tol=tol, window=window,
@@ -270,7 +280,8 @@ class Transfer:
     def run(self, recording: Recording, target, output, *, direct: bool = False, goal=None,
             via: Sequence[str] = (), orientation: str | None = None, fit_workspace: bool = False,
             nnz: int | None = None, tol_mm: float | None = None, speed_scale: float = 1.0,
-            upload: str | None = None, cell=None, **write_options) -> TransferResult:
+            upload: str | None = None, cell=None, dictionary=None,
+            **write_options) -> TransferResult:
         """Transfer ``recording`` to platform ``target`` and write ``output``.
 
         Parameters
@@ -291,6 +302,8 @@ class Transfer:
         speed_scale : in (0, 1], scales the target's velocity limits down
             (acceleration by its square, jerk by its cube).
         upload : ``ftp://HOST/PATH`` to send the program to (INFORM jobs).
+        dictionary : MotionDictionary of the source platform to code with (default the
+            store's, learned on first use).
         cell : :class:`~stx.core.cell.Cell`, optional: a box in the target's base
             frame the arm must stay inside (:mod:`stx.plugins.cell_ik`); frames
             that leave it count as out of reach, and the program is checked
@@ -337,11 +350,14 @@ class Transfer:
         if goal is not None:
             goal_source = source2target.inverse().apply(np.asarray(goal, dtype=float))
         if not direct:
-            path, notes = self.reproduce(recording, src_platform, goal_source, nnz, tol_mm)
+            path, notes = self.reproduce(recording, src_platform, goal_source, nnz, tol_mm,
+                                         dictionary)
             report.update(notes)
         elif goal is not None:
             raise InputError("--goal needs the dictionary path (it moves the skill with DMPs); "
                              "drop --direct")
+        elif dictionary is not None:
+            raise InputError("a dictionary codes the dictionary path, which --direct skips")
         # the source's hand frame as the target's tool frame (R T(R_i) offset = T(R_i offset)),
         # so the fit below and the IK see the same orientations
         if path.orientations is not None:

@@ -137,7 +137,7 @@ def test_an_overlap_as_long_as_the_window_is_refused_before_learning(tmp_path, s
 
 @pytest.mark.parametrize("extra, option", [
     (["--nnz", "3"], "--nnz"), (["--tol", "2"], "--tol"), (["--bases", "25"], "--bases"),
-    (["--trajectories", "500"], "--trajectories")])
+    (["--trajectories", "500"], "--trajectories"), (["--dictionary", __file__], "--dictionary")])
 def test_a_coding_option_with_direct_is_refused_not_ignored(tmp_path, extra, option):
     out = tmp_path / "D.JBI"
     result = run(*DEMO, "--direct", "-o", out, *extra, env={"STX_HOME": str(tmp_path / "home")})

@@ -631,3 +631,33 @@ def test_a_skill_too_long_or_too_dense_is_refused_before_it_is_decoded(
     path = write_skill(long, tmp_path / "long.stx")
     with pytest.raises(InputError, match=message):
         Transfer(load_registry(), store=tmp_path / "empty").load(path)
+
+
+def test_a_dictionary_file_is_what_the_transfer_codes_with(home, tmp_path):
+    """--dictionary FILE: the demonstration is coded on that dictionary (8 bases here, not
+    the store's 25), and nothing is learned; one of another platform, or with a skill
+    coded on another dictionary, is refused."""
+    from stx.core.dictionary.model import MotionDictionary
+
+    small = tmp_path / "small"
+    learned = run("learn", "--platform", "human", "--trajectories", "200", "--bases", "8",
+                  "--store", small)
+    assert learned.exit_code == 0, learned.stderr
+    (file,) = (small / "dictionaries").glob("*.npz")
+    dictionary = MotionDictionary.load(file)
+    before = sorted(home.glob("dictionaries/*.npz"))
+    out = tmp_path / "SMALL.JBI"
+    result = run("transfer", "--to", "motoman", "--dictionary", file, "-o", out, "--json",
+                 env={"STX_HOME": str(home)})
+    assert result.exit_code == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert report["dictionary"] == dictionary.id and dictionary.n_bases == 8
+    assert report["codes"] <= 8 * report["windows"] and report["reachable_fraction"] == 1.0
+    assert sorted(home.glob("dictionaries/*.npz")) == before
+    other = MotionDictionary(dictionary.components, dictionary.reference, "motoman")
+    other.save(tmp_path / "motoman.npz")
+    assert_one_line_error(run("transfer", "--to", "motoman", "--dictionary",
+                              tmp_path / "motoman.npz", "-o", tmp_path / "M.JBI",
+                              env={"STX_HOME": str(home)}),
+                          2, "is for platform 'motoman', not the source's 'human'")
+    assert not (tmp_path / "M.JBI").exists()

@@ -54,6 +54,9 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--speed-scale", type=FiniteRange(0.01, 1), default=1.0,  # MIN_SPEED_SCALE
               show_default=True, help="Scale the robot's speed limits down (at 0.01 the motion "
                                       "takes 100 times as long).")
+@click.option("--dictionary", "dictionary_file", type=click.Path(exists=True, dir_okay=False),
+              help="Code with this dictionary file of the source platform (a library's "
+                   "dictionary.npz; default the store's, learned on first use).")
 @click.option("--trajectories", type=click.IntRange(10, MAX_TRAJECTORIES), default=10000,
               show_default=True,
               help="Potential trajectories a dictionary learned on first use is taught with.")
@@ -67,7 +70,7 @@ def default_output(clip, controller_suffix: str) -> str:
               help="Draw the paths to FILE.png.")
 def command(clips, source, source_params, target, target_params, output, asf, fps, raw,
             direct, goal, via, orientation, fit_workspace, cell, nnz, tol_mm, speed_scale,
-            trajectories, bases, store, upload, as_json, plot):
+            dictionary_file, trajectories, bases, store, upload, as_json, plot):
     """Transfer CLIP (or the built-in demonstration) from one platform to another.
 
     CLIP is a recording (motion capture, Kinect skeletons, a path CSV), a
@@ -93,9 +96,13 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
     """
     if nnz is not None and tol_mm is not None:
         raise click.UsageError("give either --nnz or --tol, not both")
+    context = click.get_current_context()
     if direct:
-        refuse_unused(click.get_current_context(), ("nnz", "tol_mm", "trajectories", "bases"),
+        refuse_unused(context, ("nnz", "tol_mm", "dictionary_file", "trajectories", "bases"),
                       "with --direct (it skips the dictionary)")
+    if dictionary_file is not None:
+        refuse_unused(context, ("trajectories", "bases"),
+                      "with --dictionary (the file's dictionary is used as it is)")
     from stx.plugins.transfer import Transfer
 
     progress = Progress()
@@ -110,6 +117,10 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
     options = dict(direct=direct, goal=goal_point, via=via, orientation=orientation,
                    fit_workspace=fit_workspace, nnz=nnz, tol_mm=tol_mm, speed_scale=speed_scale,
                    upload=upload, cell=cell)
+    if dictionary_file is not None:
+        from stx.core.dictionary.model import MotionDictionary
+
+        options["dictionary"] = MotionDictionary.load(dictionary_file)
     read_options = dict(asf=asf, fps=fps, raw=raw)
     if source_params:  # the source as parametrized: the model its recording is read with
         if asf is not None and any(p.startswith("asf=") for p in source_params):
