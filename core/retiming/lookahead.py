@@ -6,6 +6,7 @@ All in plain Python floats for the per-cycle hot path.
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 
 import numpy as np
@@ -103,11 +104,12 @@ class SpeedLookup:
 
     def lowest_speed(self, s_from: float, s_to: float, lo: int = 0) -> float:
         """Smallest grid-point speed from the interval of ``s_from`` to that of ``s_to``."""
-        return self.lowest(self.index(s_from, lo), min(self.index(s_to, lo) + 1, self.last))
+        # index() is at most N - 2, so index() + 1 is still a grid point
+        return self.lowest(self.index(s_from, lo), self.index(s_to, lo) + 1)
 
     def highest_speed(self, s_from: float, s_to: float, lo: int = 0) -> float:
         """Largest grid-point speed from the interval of ``s_from`` to that of ``s_to``."""
-        return -self._highest(self.index(s_from, lo), min(self.index(s_to, lo) + 1, self.last))
+        return -self._highest(self.index(s_from, lo), self.index(s_to, lo) + 1)
 
     def time_left(self, s: float, lo: int = 0) -> float:
         """Seconds the profile takes from ``s`` to its end."""
@@ -129,26 +131,37 @@ def braking_stays_under(profile: SpeedLookup, cursor: int, s, v, a, decel, jerk,
     each (the ramp denser near its start, where a profile that falls faster
     than the acceleration can follow is crossed first), the final ramp at a few.
     """
-    if v > profile.speed(s, cursor):
+    speed, index, lowest = profile.speed, profile.index, profile.lowest
+    if v > speed(s, cursor):
         return False
     phases = stop_phases(v, a, decel, jerk, jerk if unwind is None else unwind)
     if phases is None:
         return False
+    here = index(s, cursor)  # each phase starts where the last one ended
     for (duration, u), count, dense in zip(phases, (samples, samples, 3), (True, False, False)):
         s1 = s + (v + (a / 2 + u * duration / 6) * duration) * duration
         v1 = v + (a + u * duration / 2) * duration
-        # the phase's fastest speed under the profile's slowest over its stretch: no need to sample
+        there = index(s1, cursor)
+        # the phase's fastest speed under the profile's slowest over its stretch
+        # (profile.lowest_speed(s, s1)): no need to sample
         peak = v + a * a / (2 * jerk) if a > 0 and u < 0 and a < -u * duration else max(v, v1)
-        if peak > profile.lowest_speed(s, s1, cursor):
-            for k in range(1, count + 1):
-                t = duration * ((k / count) ** 2 if dense else k / count)
+        if peak > lowest(here, there + 1):
+            for fraction in _fractions(count, dense):
+                t = duration * fraction
                 vt = v + a * t + u * t * t / 2
                 if vt <= 0.0:
                     return True
-                if vt > profile.speed(s + v * t + a * t * t / 2 + u * t ** 3 / 6, cursor):
+                if vt > speed(s + v * t + a * t * t / 2 + u * t ** 3 / 6, cursor):
                     return False
-        s, v, a = s1, v1, a + u * duration
+        s, v, a, here = s1, v1, a + u * duration, there
     return True
+
+
+@functools.lru_cache(maxsize=None)
+def _fractions(count: int, dense: bool) -> tuple:
+    """The sample times of a phase as fractions of its duration: ``k / count`` for
+    k = 1..count, squared when ``dense`` (computed once per count)."""
+    return tuple((k / count) ** 2 if dense else k / count for k in range(1, count + 1))
 
 
 def stop_phases(v, a, decel, jerk, unwind):

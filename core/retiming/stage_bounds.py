@@ -29,7 +29,10 @@ def _segment_table(path):
     """``(moving joints, knots, coefficient rows per segment, tangents)`` of ``path``
     (read only; ``tangents`` (m - 1, dof): the largest ``max(|q'|, TANGENT_EPS)`` of
     each segment's FLOOR_SAMPLES points). Built once per path: the retimer runs the
-    stage on every piece between the path's stops, and again with tighter margins."""
+    stage on every piece between the path's stops, and again with tighter margins.
+
+    A segment's row of a joint with q = c3 tau^3 + c2 tau^2 + c1 tau + c0 holds
+    the factors :meth:`StageBounds._point` needs: ``(3 c3, 2 c2, c1, 6 c3, 2 |6 c3|)``."""
     c = path.coefficients  # (4, m - 1, dof), highest power first
     # a joint that does not move along the path (all its derivatives zero) bounds nothing
     moving = np.flatnonzero(np.any(c[:3] != 0.0, axis=(0, 1)))
@@ -37,7 +40,8 @@ def _segment_table(path):
     s = (path.knots[:-1, None] + np.diff(path.knots)[:, None] * u).ravel()
     tangents = np.maximum(np.abs(path(s, 1)), TANGENT_EPS).reshape(-1, FLOOR_SAMPLES, c.shape[2])
     c = c[:, :, moving]
-    segments = [list(zip(*(c[p, k].tolist() for p in range(3)), (6.0 * c[0, k]).tolist()))
+    segments = [list(zip((3.0 * c[0, k]).tolist(), (2.0 * c[1, k]).tolist(), c[2, k].tolist(),
+                         (6.0 * c[0, k]).tolist(), (2.0 * np.abs(6.0 * c[0, k])).tolist()))
                 for k in range(c.shape[1])]
     return moving, path.knots.tolist(), segments, tangents.max(axis=1)
 
@@ -122,10 +126,12 @@ class StageBounds:
         sweep = SWEEP * reach
         # within a cycle v grows by about |a| dt and s by v dt: 3 d2 v a + d3 v^3
         # then grows by up to 3 |a| dt (|d2| |a| + 2 |d3| v^2)
-        growth = 3.0 * (a if a > 0 else -a) * self.cycle
-        for (c0, c1, c2, c3x6), aa, jj, vl in zip(segment, self.acc, self.jerk, self.vel):
-            d1 = (3.0 * c0 * tau + 2.0 * c1) * tau + c2
-            d2 = c3x6 * tau + 2.0 * c1
+        abs_a = a if a > 0 else -a
+        growth = 3.0 * abs_a * self.cycle
+        for (c3x3, c2x2, c1, c3x6, c3x12abs), aa, jj, vl in zip(segment, self.acc, self.jerk,
+                                                                self.vel):
+            d1 = (c3x3 * tau + c2x2) * tau + c1
+            d2 = c3x6 * tau + c2x2
             ad = d1 if d1 > 0 else -d1
             ad2 = d2 if d2 > 0 else -d2
             g = 3.0 * d2 * v
@@ -148,7 +154,7 @@ class StageBounds:
                 # 3 d2 v a by 3 d2 v u dt: both act like a larger tangent
                 eff = ad + sweep * ad2
                 used = g * a + c
-                cycle_jerk = jj - growth * (ad2 * (a if a > 0 else -a) + 2.0 * abs(c3x6) * vv)
+                cycle_jerk = jj - growth * (ad2 * abs_a + c3x12abs * vv)
                 room = (cycle_jerk - (used if used > 0 else -used)) / eff
                 if room < jerk:
                     jerk = room
