@@ -35,6 +35,8 @@ def parse_params(values, hint: str = "--param") -> dict:
         key, sep, raw = item.partition("=")
         if not sep or not key:
             raise click.BadParameter(f"{item!r} is not KEY=VALUE", param_hint=hint)
+        if key in params:  # the last would silently win
+            raise click.BadParameter(f"{key} is given twice", param_hint=hint)
         try:
             params[key] = json.loads(raw)
         except json.JSONDecodeError:

@@ -28,7 +28,9 @@ def summary(recording) -> dict:
     out = {
         "clip": recording.source, "format": notes.get("format"),
         "frames": int(notes.get("frames", len(recording.path))),
-        "fps": float(notes.get("fps", 0.0)),
+        # a path CSV has no frame rate of its own: its mean sample rate
+        "fps": float(notes.get("fps", (len(recording.path) - 1) / recording.path.duration
+                               if recording.path.duration > 0 else 0.0)),
         "duration": float(recording.path.duration),
         "bones": list(notes.get("bones", [])),
         "glitches_repaired": int(notes.get("glitches_repaired", 0)),

@@ -20,6 +20,7 @@ Python use::
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -103,7 +104,8 @@ class Transfer:
         self.dictionary_params = dict(dictionary_params or {})
 
     # -- sources ----------------------------------------------------------------
-    def load(self, clip=None, platform: str | None = None, model=None, **options) -> Recording:
+    def load(self, clip=None, platform: str | None = None, model=None, dictionary=None,
+             **options) -> Recording:
         """A demonstration: ``clip`` read by the reader that claims it, or the
         built-in demonstration when ``clip`` is None (human only).
 
@@ -111,11 +113,13 @@ class Transfer:
         file (``.stx``, what ``stx encode`` writes) the platform it names; the
         skill's codes are then what the transfer decodes (``Recording.coded``).
         ``model`` is the source platform's instance to read it with (default: the
-        registry's, with its default parameters). ``options`` go to the reader
-        (``asf``, ``fps``, ``raw`` for motion capture).
+        registry's, with its default parameters; a skill's own, when it records
+        them). ``dictionary`` is a skill file's MotionDictionary, when it is neither
+        beside it nor in the store (recordings are coded by :meth:`run`).
+        ``options`` go to the reader (``asf``, ``fps``, ``raw`` for motion capture).
         """
-        if clip is not None and _is_skill_file(clip):
-            return self._load_skill(Path(clip), platform, model, options)
+        if clip is not None and is_skill_file(clip):
+            return self._load_skill(Path(clip), platform, model, options, dictionary)
         name = self.registry.platform_info(platform or "human").name
         if clip is None:
             if name != "human":
@@ -141,13 +145,13 @@ class Transfer:
         """The platform a skill file names, else None (the file does not say)."""
         from stx.core.dictionary.skillfile import read_skill
 
-        return read_skill(clip).platform if _is_skill_file(clip) else None
+        return read_skill(clip).platform if is_skill_file(clip) else None
 
-    def _load_skill(self, clip: Path, platform, model, options) -> Recording:
+    def _load_skill(self, clip: Path, platform, model, options, dictionary=None) -> Recording:
         """A skill file as a recording: its path decoded at its own time stamps,
-        with its codes and their dictionary (beside it, as in a library, or in the
-        store) as ``coded``."""
-        from stx.core.dictionary.skill import decode_skill
+        with its codes and their dictionary (``dictionary`` if given, else the one
+        beside it, as in a library, or in the store) as ``coded``."""
+        from stx.core.dictionary.skill import check_dictionary, decode_skill
         from stx.core.dictionary.skillfile import read_skill
         from stx.core.dictionary.store import find_dictionary
 
@@ -168,29 +172,64 @@ class Transfer:
         except StxError as exc:
             raise InputError(f"the skill is of platform {skill.platform!r}: {exc}",
                              source=clip) from None
-        if skill.frame and skill.frame != name:
+        try:  # the frame is the platform's base frame, perhaps by an alias
+            frame = self.registry.platform_info(skill.frame).name
+        except StxError:
+            frame = skill.frame
+        if frame != name:
             raise InputError(f"the skill of platform {name!r} is coded in frame "
                              f"{skill.frame!r}, not its platform's", source=clip)
+        if (skill.platform, skill.frame) != (name, name):  # named by an alias
+            skill = dataclasses.replace(skill, platform=name, frame=name)
         if platform is not None and self.registry.platform_info(platform).name != name:
             raise InputError(f"the skill is of platform {name!r}, not {platform!r}",
                              source=clip)
         if model is not None and model.name != name:
             raise InputError(f"the skill is of platform {name!r}; its model cannot be a "
                              f"{model.name!r}", source=clip)
-        if asf is not None:  # whose arm it was: the skill's path alone does not say
+        if asf is not None:  # whose arm it was
             if model is not None:
                 raise InputError("give --asf or --from-param asf=..., not both", source=clip)
-            model = self.registry.platform(name, asf=asf)
-        dictionary = find_dictionary(skill.dictionary_id, self.store, also=[clip.parent],
-                                     advice="keep the dictionary.npz it was coded with beside "
-                                            "it (as stx library does) or in the store")
-        path = decode_skill(skill, dictionary)
+            try:
+                model = self.registry.platform(name, asf=asf)
+            except TypeError:
+                raise InputError(f"--asf says whose arm a human skill is; this skill is of "
+                                 f"platform {name!r}", source=clip) from None
+        if model is None and skill.platform_parameters:
+            model = self._skill_model(clip, name, skill.platform_parameters)
+        try:
+            if dictionary is None:
+                dictionary = find_dictionary(
+                    skill.dictionary_id, self.store, also=[clip.parent], platform=name,
+                    advice="keep the dictionary.npz it was coded with beside it (as stx library "
+                           "does) or in the store, or give --dictionary FILE")
+            check_dictionary(skill, dictionary)
+            path = decode_skill(skill, dictionary)
+        except InputError as exc:
+            if exc.source is not None:
+                raise
+            raise InputError(exc.reason, source=clip) from None
         notes = {"format": "stx skill", "dictionary": dictionary.id, "codes": skill.nnz}
         if model is not None:
             notes["platform_parameters"] = dict(model.parameters)
         recording = Recording(name, CartesianPath(path.t, path.positions, frame=name), None,
                               str(clip), notes, coded=(skill, dictionary))
         return _transferable(recording, clip)
+
+    def _skill_model(self, clip, name: str, parameters: dict):
+        """The model a skill's path was measured with, from the parameters it records
+        (a human arm's ASF); the platform's default, with a warning, where they cannot
+        be rebuilt here (an ASF file on another machine)."""
+        import warnings
+
+        try:
+            return self.registry.platform(name, **parameters)
+        except (StxError, OSError, TypeError, ValueError) as exc:
+            given = ", ".join(f"{k}={v}" for k, v in parameters.items())
+            warnings.warn(f"{clip}: the skill was measured on {name} with {given}, which "
+                          f"cannot be built here ({exc}); it is registered as the default "
+                          f"{name} (--asf or --from-param says otherwise)", stacklevel=2)
+            return None
 
     def source_platform(self, recording: Recording):
         """The platform model the recording's path was computed with."""
@@ -318,6 +357,11 @@ class Transfer:
         ``outputs``, and with a cell ``cell`` (the written program's
         :class:`~stx.core.cell.CellReport`).
         """
+        if direct and dictionary is not None:
+            raise InputError("a dictionary codes the dictionary path, which --direct skips")
+        if direct and recording.coded is not None:
+            raise InputError("a skill file is its codes, which --direct would skip: leave "
+                             "--direct out", source=recording.source)
         src_platform = self.source_platform(recording)
         dst_platform = self.registry.platform(target) if isinstance(target, str) else target
         controller = self.registry.controller(dst_platform)
@@ -356,8 +400,6 @@ class Transfer:
         elif goal is not None:
             raise InputError("--goal needs the dictionary path (it moves the skill with DMPs); "
                              "drop --direct")
-        elif dictionary is not None:
-            raise InputError("a dictionary codes the dictionary path, which --direct skips")
         # the source's hand frame as the target's tool frame (R T(R_i) offset = T(R_i offset)),
         # so the fit below and the IK see the same orientations
         if path.orientations is not None:
@@ -417,7 +459,7 @@ class Transfer:
         return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform)
 
 
-def _is_skill_file(clip) -> bool:
+def is_skill_file(clip) -> bool:
     """Whether ``clip`` is a skill file: as stx writes one, or any zip named ``.stx`` (so
     that a damaged or re-packed skill gets the skill reader's own error)."""
     from stx.core.dictionary.skillfile import looks_like_skill

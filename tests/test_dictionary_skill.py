@@ -230,3 +230,16 @@ def test_plain_rollouts_are_integrated_once_per_window_duration(monkeypatch):
     turned = d.rollouts(u, transform=np.diag([1.0, -1.0, 1.0]), duration=0.3)
     assert len(calls) == 3           # another duration and a transform are integrated anew
     np.testing.assert_allclose(turned[:, :, 1], -short[:, :, 1], atol=1e-12)
+
+
+def test_stamps_rounded_to_a_microsecond_are_uniform_and_jitter_is_kept():
+    """A path CSV's 6-decimal stamps (120 Hz: steps of 0.008333 and 0.008334 s) are a
+    uniform grid (24 bytes, not 8 a sample); stamps off the grid by more are stored."""
+    from stx.core.dictionary.skill import _time_base
+
+    t = np.round(np.arange(600) / 120.0, 6)
+    t0, dt, times = _time_base(t)
+    assert times is None and t0 == 0.0 and abs(dt - 1 / 120) < 1e-8
+    assert np.abs(t0 + dt * np.arange(600) - t).max() <= 1e-6
+    jittered = t + np.where(np.arange(600) % 7 == 3, 2e-5, 0.0)
+    assert np.array_equal(_time_base(jittered)[2], jittered)

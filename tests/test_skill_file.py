@@ -148,7 +148,7 @@ def test_a_time_step_that_is_not_positive_is_refused(skill, tmp_path, dt):
     files["skill.json"] = json.dumps(document).encode()
     (tmp_path / "t.stx").write_bytes(rezip(files))
     with pytest.raises(InputError, match=r"skill.json: has an impossible time base .*dt "
-                                         r"-?0.0?1?\): the time step must be positive"):
+                                         r"-?0(\.01)?\): the time step must be positive"):
         read_skill(tmp_path / "t.stx")
 
 

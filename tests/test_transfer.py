@@ -25,7 +25,8 @@ def home(tmp_path_factory):
 
 
 def transfer(home, *args):
-    learn = [] if "--direct" in args else LEARN  # --direct learns nothing, and says so
+    # --direct and a skill source learn nothing, and say so
+    learn = [] if "--direct" in args or any(str(a).endswith(".stx") for a in args) else LEARN
     result = run("transfer", *args, *learn, "--json", env={"STX_HOME": str(home)})
     assert result.exit_code == 0, result.stderr
     return json.loads(result.stdout)

@@ -43,16 +43,23 @@ def command(skill_file, output, goal, start, time_scale, rate, dictionary_file, 
     from stx.core.dictionary.skill import check_dictionary, decode_skill
     from stx.core.dictionary.skillfile import read_skill
     from stx.core.dictionary.store import find_dictionary
+    from stx.core.errors import InputError
 
     goal_point = parse_point(goal, "--goal")
     start_point = parse_point(start, "--start")
     skill = read_skill(skill_file)
-    if dictionary_file is not None:
-        dictionary = MotionDictionary.load(dictionary_file)
+    try:
+        if dictionary_file is not None:
+            dictionary = MotionDictionary.load(dictionary_file)
+        else:
+            dictionary = find_dictionary(skill.dictionary_id, store,
+                                         also=[os.path.dirname(os.path.abspath(skill_file))],
+                                         platform=skill.platform)
         check_dictionary(skill, dictionary)
-    else:
-        dictionary = find_dictionary(skill.dictionary_id, store,
-                                     also=[os.path.dirname(os.path.abspath(skill_file))])
+    except InputError as exc:  # a dictionary that does not fit: say which skill
+        if exc.source is not None:
+            raise
+        raise InputError(exc.reason, source=skill_file) from None
     rows = (skill.duration * time_scale * rate + 1) if rate is not None else skill.n_samples
     if rows > MAX_ROWS:
         raise click.BadParameter(f"{skill.duration * time_scale:.6g} s at {rate:g} Hz is "

@@ -8,20 +8,47 @@ from ._dictionary_options import learning_options, obtain_dictionary, store_opti
 
 
 def read_path(clip, platform, asf, raw):
-    """The path of CLIP: a ``t,x,y,z`` CSV, else the clip as ``stx export`` reads it."""
+    """``(path, parameters)`` of CLIP: a ``t,x,y,z`` CSV, else the clip as ``stx export``
+    reads it, and the keyword arguments of the platform model it was measured with."""
     from stx.core.dictionary.pathcsv import looks_like_path_csv, read_path_csv
     from stx.core.errors import InputError
 
     with open(clip, "rb") as handle:
         head = handle.read(4096)
+    if asf is not None and platform.name != "human":
+        raise click.BadParameter(f"a skeleton is a human arm's; platform {platform.name!r} "
+                                 "has none", param_hint="--asf")
     if looks_like_path_csv(head):
-        return read_path_csv(clip, frame=platform.name)
+        parameters = dict(platform.parameters)
+        if asf is not None:  # whose arm the path was measured on
+            parameters["asf"] = asf
+        return read_path_csv(clip, frame=platform.name), parameters
     if platform.name != "human":
         raise InputError(f"only CSV t,x,y,z paths can be encoded for platform "
                          f"{platform.name!r}", source=clip)
     from ..sources import read_clip
 
-    return read_clip(clip, asf=asf, raw=raw).path
+    recording = read_clip(clip, asf=asf, raw=raw)
+    return recording.path, dict(recording.notes.get("platform_parameters", {}))
+
+
+def recorded_parameters(platform_name: str, parameters: dict) -> dict:
+    """The model parameters a skill records: those that differ from the platform's
+    defaults, files as absolute paths (so that the skill can be transferred from
+    another folder)."""
+    import os
+
+    from ..common import registry
+
+    defaults = registry().platform(platform_name).parameters
+    kept = {}
+    for key, value in parameters.items():
+        if value == defaults.get(key):
+            continue
+        if isinstance(value, str) and os.path.isfile(value):
+            value = os.path.abspath(value)
+        kept[key] = value
+    return kept
 
 
 @click.command(name="encode")
@@ -58,6 +85,7 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
     dictionary (learned first if it is not stored). Budget: --nnz K weights
     per window, or --tol MM of RMS error per window.
     """
+    import dataclasses
     import os
 
     from stx.core.dictionary.model import MotionDictionary
@@ -74,7 +102,7 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
         raise click.BadParameter(f"{overlap:g} s is not shorter than the window "
                                  f"({window:g} s)", param_hint="--overlap")
     plat = make_platform(source, params)
-    path = read_path(clip, plat, asf, raw)
+    path, measured_with = read_path(clip, plat, asf, raw)
     if window is not None and window > path.duration:
         # past its end a path is continued at its final velocity for a window to follow:
         # a window mostly past the end codes that continuation (3600 s on 13_17: 6.9 m RMS)
@@ -90,6 +118,8 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
                                              quiet=as_json)
     skill = encode_path(path, dictionary, nnz=nnz, tol=None if tol is None else tol / 1000,
                         window=window, overlap=overlap, platform=plat.name)
+    skill = dataclasses.replace(skill, platform_parameters=recorded_parameters(plat.name,
+                                                                               measured_with))
     write_skill(skill, output)
     stats = skill.stats
     target = (DEFAULT_TOLERANCE if nnz is None else None) if tol is None else tol / 1000
@@ -118,6 +148,13 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
         return
     click.echo(f"{output}: {len(path)} frames ({path.duration:.2f} s) as {skill.nnz} weights in "
                f"{skill.n_windows} windows, {skill.payload_bytes} bytes "
-               f"({out['compression']:.1f}x smaller than float32), file {file_bytes} bytes")
+               f"({_ratio(out['compression'])} than float32), file {file_bytes} bytes")
     click.echo(f"  reconstruction RMS {1000 * stats['rmse']:.3f} mm, max "
                f"{1000 * stats['max_error']:.3f} mm (dictionary {dictionary.id})")
+
+
+def _ratio(compression: float) -> str:
+    """'10.5x smaller', or for a path too short to gain from coding '2.5x larger'."""
+    if compression >= 1:
+        return f"{compression:.1f}x smaller"
+    return f"{1 / compression:.1f}x larger"

@@ -34,13 +34,18 @@ def command(clip, asf, fps, raw, format_, plot, as_json):
     rate = f"{info['fps']:g} Hz" + (" (assumed)" if notes.get("fps_assumed") else "")
     click.echo(f"{clip}: {info['format']}, {info['frames']} frames at {rate}, "
                f"{info['duration']:.3f} s")
-    click.echo(f"  arm: {' '.join(info['bones'])}  (skeleton: {notes.get('asf')}"
-               + (f", {notes['asf_source']}" if notes.get("asf_source") else "") + ")")
+    if info["bones"]:
+        click.echo(f"  arm: {' '.join(info['bones'])}  (skeleton: {notes.get('asf')}"
+                   + (f", {notes['asf_source']}" if notes.get("asf_source") else "") + ")")
+    else:  # a hand path CSV: no joints
+        asf = notes.get("platform_parameters", {}).get("asf")
+        click.echo(f"  arm: a hand path, no joints (registered as {asf or 'the built-in adult'})")
     spans = notes.get("glitch_frames") or notes.get("glitch_samples") or []
     where = ", ".join(f"{a}-{b}" for a, b in spans)
     click.echo(f"  glitches repaired: {info['glitches_repaired']}" + (f" ({where})" if where else ""))
     click.echo("  filter: " + (f"zero-phase low-pass {notes['cutoff_hz']:g} Hz"
-                               if notes.get("filtered") else "none (--raw)"))
+                               if notes.get("filtered") else
+                               "none (--raw)" if "filtered" in notes else "none (read as written)"))
     hand = info["hand_range"]
     for k, axis in enumerate("xyz"):
         click.echo(f"  hand {axis}: {hand['min'][k]:+.3f} .. {hand['max'][k]:+.3f} m "

@@ -103,7 +103,7 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
     if dictionary_file is not None:
         refuse_unused(context, ("trajectories", "bases"),
                       "with --dictionary (the file's dictionary is used as it is)")
-    from stx.plugins.transfer import Transfer
+    from stx.plugins.transfer import Transfer, is_skill_file
 
     progress = Progress()
     transfer = Transfer(registry(), store=store, progress=progress,
@@ -121,7 +121,10 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
         from stx.core.dictionary.model import MotionDictionary
 
         options["dictionary"] = MotionDictionary.load(dictionary_file)
-    read_options = dict(asf=asf, fps=fps, raw=raw)
+    read_options = dict(asf=asf, fps=fps, raw=raw, dictionary=options.get("dictionary"))
+    if clips and all(is_skill_file(clip) for clip in clips):
+        refuse_unused(context, ("trajectories", "bases"),
+                      "with a skill file (the dictionary it was coded with decodes it)")
     if source_params:  # the source as parametrized: the model its recording is read with
         if asf is not None and any(p.startswith("asf=") for p in source_params):
             raise click.UsageError("give --asf or --from-param asf=..., not both")

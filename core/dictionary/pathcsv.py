@@ -16,6 +16,11 @@ from ..errors import InputError
 from ..path import CartesianPath
 
 COLUMNS = ("t", "x", "y", "z")
+#: Largest coordinate (metres) a path may have: a robot cell or a motion-capture room is
+#: metres across; far beyond, the coding's arithmetic overflows (1e5 m made the Lasso NaN).
+MAX_COORDINATE = 1000.0
+#: Largest time stamp magnitude (seconds): a Unix time (1.7e9 s) is still exact to 1e-7 s.
+MAX_TIME = 1e10
 
 
 def looks_like_path_csv(head: bytes) -> bool:
@@ -56,6 +61,14 @@ def read_path_csv(path, frame: str = "") -> CartesianPath:
                              line=number) from None
         if not all(math.isfinite(v) for v in values):
             raise InputError("a value is NaN or infinite", source=path, line=number)
+        if abs(values[0]) > MAX_TIME:
+            raise InputError(f"time {values[0]:g} s is beyond +-{MAX_TIME:g} s", source=path,
+                             line=number)
+        far = max(abs(v) for v in values[1:])
+        if far > MAX_COORDINATE:
+            raise InputError(f"coordinate {far:g} m is beyond +-{MAX_COORDINATE:g} m, "
+                             "implausible for a path in a platform's frame", source=path,
+                             line=number)
         if rows and values[0] <= rows[-1][0]:
             raise InputError(f"time {values[0]!r} does not increase", source=path, line=number)
         rows.append(values)

@@ -31,8 +31,12 @@ from ..path import CartesianPath
 from .coding import SparseCoder
 from .windows import WindowSpec, reassemble, resample_windows
 
-#: relative spread of time steps below which time stamps count as uniform
+#: Time stamps count as uniform when each lies within this fraction of the step, or within
+#: TIME_RESOLUTION, of the uniform grid from the first to the last: a path CSV's stamps
+#: have 6 decimals (what stx export writes), so a 120 Hz clip's steps differ by 1e-6 s,
+#: and storing all its stamps cost 8 bytes a sample for nothing.
 UNIFORM_TOLERANCE = 1e-6
+TIME_RESOLUTION = 1e-6
 DEFAULT_TOLERANCE = 0.001  # metres, when no budget is given
 #: window durations (s) a tolerance-budgeted encoding chooses from, and the fixed default
 WINDOW_CHOICES = (0.2, 0.25, 0.3, 0.4, 0.5)
@@ -71,6 +75,9 @@ class Skill:
         ``{"nnz": k}`` or ``{"tol": metres}``.
     stats : dict
         Facts from encoding (``rmse``, ``max_error`` in metres, ...).
+    platform_parameters : dict
+        The keyword arguments of the platform model the path was measured with
+        (a human arm's ``asf``), when they are not the defaults; JSON values.
     """
 
     dictionary_id: str
@@ -87,6 +94,7 @@ class Skill:
     offsets: np.ndarray | None = None
     budget: dict = field(default_factory=dict)
     stats: dict = field(default_factory=dict)
+    platform_parameters: dict = field(default_factory=dict)
 
     def __post_init__(self):
         support = np.asarray(self.support, dtype=bool)
@@ -166,9 +174,9 @@ def _time_base(t: np.ndarray):
     """(t0, dt, times): dt when the stamps are uniform, else the stamps themselves."""
     if t.size == 1:
         return float(t[0]), 0.0, None
-    steps = np.diff(t)
     dt = float((t[-1] - t[0]) / (t.size - 1))
-    if np.abs(steps - dt).max() <= UNIFORM_TOLERANCE * dt:
+    grid = t[0] + dt * np.arange(t.size)
+    if np.abs(t - grid).max() <= max(UNIFORM_TOLERANCE * dt, TIME_RESOLUTION):
         return float(t[0]), dt, None
     return float(t[0]), None, t.copy()
 
@@ -282,6 +290,9 @@ def _encode(path, dictionary, nnz, tol, window, overlap, platform) -> "Skill":
 # -- decoding -------------------------------------------------------------------------
 def check_dictionary(skill: Skill, dictionary) -> None:
     """Refuse a dictionary the skill was not coded with (InputError)."""
+    if dictionary.platform and skill.platform and dictionary.platform != skill.platform:
+        raise InputError(f"dictionary {dictionary.id} is for platform {dictionary.platform!r}, "
+                         f"not the skill's {skill.platform!r}")
     if dictionary.id != skill.dictionary_id:
         raise InputError(f"this skill was coded with dictionary {skill.dictionary_id}, not "
                          f"{dictionary.id} ({dictionary.platform}); decoding it with another "

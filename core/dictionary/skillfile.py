@@ -6,7 +6,9 @@ Members:
     ``format`` ("stx-skill"), ``version``, ``dictionary_id``, ``platform``,
     ``frame``, ``window`` (duration, overlap, samples, reference),
     ``time`` (``t0``, ``n_samples``, ``dt`` or null), ``n_windows``,
-    ``n_bases``, ``budget``, ``stats``.
+    ``n_bases``, ``budget``, ``stats``, and ``platform_parameters`` when the
+    path was measured with a model other than the platform's default (a human
+    arm's ``asf``, as an absolute path).
 ``support.npy``
     uint8: the (n_windows x n_bases) boolean support, row-major, packed 8 to
     a byte (``numpy.packbits``).
@@ -47,6 +49,11 @@ FORMAT = "stx-skill"
 VERSION = 1
 JSON_MEMBER = "skill.json"
 MAX_MEMBER_BYTES = 1 << 30
+#: Plausibility bounds of what a skill file says: time stamps and durations (seconds; a
+#: Unix time is 1.7e9 s), samples, and coordinates (metres, as a path CSV's).
+MAX_TIME = 1e10
+MAX_SAMPLES = 10 ** 9
+MAX_COORDINATE = 1000.0
 
 
 def looks_like_skill(head: bytes) -> bool:
@@ -73,6 +80,8 @@ def skill_to_bytes(skill: Skill) -> bytes:
         "n_windows": skill.n_windows, "n_bases": skill.n_bases, "budget": skill.budget,
         "stats": skill.stats,
     }
+    if skill.platform_parameters:
+        document["platform_parameters"] = skill.platform_parameters
     members = {JSON_MEMBER: json.dumps(document, indent=1, sort_keys=True).encode(),
                "support.npy": _npy(np.packbits(skill.support.ravel())),
                "values.npy": _npy(skill.values.astype(np.float16)),
@@ -181,21 +190,23 @@ def read_skill(path) -> Skill:
         time = _field(reader, document, "time", dict, "an object")
         if n_windows < 1 or not 1 <= n_bases <= 4096:
             reader.fail(f"has {n_windows} windows of {n_bases} bases", JSON_MEMBER)
+        if not frame:
+            reader.fail("field 'frame' is empty, expected the frame's name", JSON_MEMBER)
         try:
             spec = WindowSpec.from_dict(window)
-            t0 = float(time["t0"])
-            n_samples = int(time["n_samples"])
-            dt = None if time.get("dt") is None else float(time["dt"])
         except InputError as exc:
             reader.fail(f"window: {exc.reason}", JSON_MEMBER)
         except (KeyError, TypeError, ValueError) as exc:
-            reader.fail(f"window or time is incomplete ({type(exc).__name__}: {exc})", JSON_MEMBER)
-        if not (math.isfinite(t0) and n_samples >= 1 and (dt is None or (
-                math.isfinite(dt) and (dt > 0 or dt == 0 and n_samples == 1)))):
+            reader.fail(f"window is incomplete ({type(exc).__name__}: {exc})", JSON_MEMBER)
+        t0 = _number(reader, time, "t0", "time.t0")
+        n_samples = _field(reader, time, "n_samples", int, "a whole number")
+        dt = None if time.get("dt") is None else _number(reader, time, "dt", "time.dt")
+        if not (abs(t0) <= MAX_TIME and 1 <= n_samples <= MAX_SAMPLES and (dt is None or (
+                (dt > 0 or dt == 0 and n_samples == 1) and dt * (n_samples - 1) <= MAX_TIME))):
             step = "" if dt is None or n_samples == 1 or dt > 0 else \
                 ": the time step must be positive"
-            reader.fail(f"has an impossible time base (t0 {t0}, {n_samples} samples, dt {dt})"
-                        f"{step}", JSON_MEMBER)
+            reader.fail(f"has an impossible time base (t0 {t0:g}, {n_samples:g} samples, dt "
+                        f"{dt if dt is None else format(dt, 'g')}){step}", JSON_MEMBER)
         packed = reader.array("support.npy", np.uint8, (math.ceil(n_windows * n_bases / 8),))
         bits = np.unpackbits(packed)
         if bits[n_windows * n_bases:].any():
@@ -208,10 +219,41 @@ def read_skill(path) -> Skill:
         times = reader.array("times.npy", np.float64, (n_samples,), required=dt is None)
         if times is not None and n_samples > 1 and (np.diff(times) <= 0).any():
             reader.fail("time stamps do not increase", "times.npy")
-        budget = document.get("budget") if isinstance(document.get("budget"), dict) else {}
-        stats = document.get("stats") if isinstance(document.get("stats"), dict) else {}
+        if times is not None and (times[0] != t0 or np.abs(times).max() > MAX_TIME):
+            reader.fail(f"time stamps run from {times[0]:g} s (t0 is {t0:g} s) to "
+                        f"{times[-1]:g} s", "times.npy")
+        for member, array in (("anchor.npy", anchor), ("offsets.npy", offsets)):
+            if array is not None and array.size and np.abs(array).max() > MAX_COORDINATE:
+                reader.fail(f"has a coordinate of {np.abs(array).max():g} m, beyond "
+                            f"+-{MAX_COORDINATE:g} m", member)
+        budget = document.get("budget", {})
+        if not isinstance(budget, dict):
+            reader.fail(f"field 'budget' is {budget!r}, expected an object", JSON_MEMBER)
+        stats = document.get("stats", {})
+        if not isinstance(stats, dict):
+            reader.fail(f"field 'stats' is {stats!r}, expected an object", JSON_MEMBER)
+        for key in ("rmse", "max_error"):  # reported by a transfer of the skill
+            if key in stats and not (_is_number(stats[key]) and stats[key] >= 0):
+                reader.fail(f"field 'stats.{key}' is {stats[key]!r}, expected metres >= 0",
+                            JSON_MEMBER)
+        parameters = document.get("platform_parameters", {})
+        if not isinstance(parameters, dict):
+            reader.fail(f"field 'platform_parameters' is {parameters!r}, expected an object",
+                        JSON_MEMBER)
         try:
             return Skill(dictionary_id, platform, frame, spec, t0, n_samples, dt, times, support,
-                         values, anchor, offsets, budget, stats)
+                         values, anchor, offsets, budget, stats, parameters)
         except InputError as exc:
             reader.fail(exc.reason)
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _number(reader, document, key, name):
+    """``document[key]`` as a finite float, or the reader's error naming field ``name``."""
+    value = document.get(key)
+    if not _is_number(value):
+        reader.fail(f"field {name!r} is {value!r}, expected a number", JSON_MEMBER)
+    return float(value)

@@ -84,28 +84,33 @@ def load_or_learn(platform, store=None, n_trajectories: int = 10000, n_bases: in
 
 
 def find_dictionary(dictionary_id: str, store=None, also=(),
-                    advice: str = "pass --dictionary FILE") -> MotionDictionary:
+                    advice: str = "pass --dictionary FILE",
+                    platform: str = "NAME") -> MotionDictionary:
     """The dictionary with id ``dictionary_id`` from ``also`` (files or folders) or the store.
 
-    Raises InputError naming where it looked when it is not found, and what else
-    to do (``advice``).
+    Raises InputError naming where it looked when it is not found (and the files
+    of ``also`` that are damaged), and what else to do: learn it for ``platform``,
+    or ``advice``.
     """
-    places = []
+    named = []
     for item in also:
         item = Path(item)
-        places.append(item / LIBRARY_DICTIONARY if item.is_dir() else item)
+        named.append(item / LIBRARY_DICTIONARY if item.is_dir() else item)
     folder = dictionary_dir(store)
-    if folder.is_dir():
-        places.extend(sorted(folder.glob("*.npz")))
+    places = named + (sorted(folder.glob("*.npz")) if folder.is_dir() else [])
+    damaged = []
     for candidate in places:
         if not candidate.is_file():
             continue
         try:
             dictionary = MotionDictionary.load(candidate)
-        except InputError:
+        except InputError as exc:
+            if candidate in named:  # the store's own are learned again when damaged
+                damaged.append(f"; {candidate} is damaged ({exc.reason})")
             continue
         if dictionary.id == dictionary_id:
             return dictionary
     where = ", ".join(str(Path(p)) for p in [*also, folder])
-    raise InputError(f"dictionary {dictionary_id} was not found (looked in {where}); learn it "
-                     f"with 'stx learn --platform NAME' using the same parameters, or {advice}")
+    raise InputError(f"dictionary {dictionary_id} was not found (looked in {where}"
+                     f"{''.join(damaged)}); learn it with 'stx learn --platform {platform}' "
+                     f"using the same parameters, or {advice}")
