@@ -660,5 +660,6 @@ def test_a_dictionary_file_is_what_the_transfer_codes_with(home, tmp_path):
     assert_one_line_error(run("transfer", "--to", "motoman", "--dictionary",
                               tmp_path / "motoman.npz", "-o", tmp_path / "M.JBI",
                               env={"STX_HOME": str(home)}),
-                          2, "is for platform 'motoman', not the source's 'human'")
+                          2, f"motoman.npz: dictionary {other.id} is for platform 'motoman', "
+                             "not the source's 'human'")
     assert not (tmp_path / "M.JBI").exists()

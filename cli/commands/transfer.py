@@ -118,9 +118,7 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
                    fit_workspace=fit_workspace, nnz=nnz, tol_mm=tol_mm, speed_scale=speed_scale,
                    upload=upload, cell=cell)
     if dictionary_file is not None:
-        from stx.core.dictionary.model import MotionDictionary
-
-        options["dictionary"] = MotionDictionary.load(dictionary_file)
+        options["dictionary"] = given_dictionary(transfer, dictionary_file, clips, source)
     read_options = dict(asf=asf, fps=fps, raw=raw, dictionary=options.get("dictionary"))
     if clips and all(is_skill_file(clip) for clip in clips):
         refuse_unused(context, ("trajectories", "bases"),
@@ -155,6 +153,23 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
         echo_json(report)
         return
     echo_summary(report)
+
+
+def given_dictionary(transfer, dictionary_file, clips, source):
+    """The MotionDictionary of ``--dictionary``; one of another platform than the
+    recordings' (``source``, default human; skill files are checked by id) fails now,
+    naming the file."""
+    from stx.core.dictionary.model import MotionDictionary
+    from stx.core.errors import InputError
+    from stx.plugins.transfer import is_skill_file
+
+    dictionary = MotionDictionary.load(dictionary_file)
+    recordings = not clips or not all(is_skill_file(c) for c in clips)
+    expected = transfer.registry.platform_info(source or "human").name
+    if recordings and dictionary.platform and dictionary.platform != expected:
+        raise InputError(f"dictionary {dictionary.id} is for platform {dictionary.platform!r}, "
+                         f"not the source's {expected!r}", source=dictionary_file)
+    return dictionary
 
 
 def echo_summary(report) -> None:
