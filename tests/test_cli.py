@@ -38,12 +38,19 @@ def test_platforms_json():
     assert by_name["baxter"]["joints"] == ["s0", "s1", "e0", "e1", "w0", "w1", "w2"]
     assert by_name["baxter"]["distribution"] == "stx"
     assert set(by_name["motoman"]) >= {"name", "aliases", "joints", "distribution"}
+    # the parameters --to-param and -p take, with the defaults of the reference sheets
+    assert by_name["motoman"]["parameters"]["tool_length"] == 0.045
+    assert by_name["motoman"]["parameters"]["base_height"] == 0.157
+    assert by_name["baxter"]["parameters"] == {"tool_length": 0.229525, "frame": "base"}
+    assert by_name["human"]["parameters"] == {"asf": None}
 
 
 def test_platforms_text():
     result = run("platforms")
     assert result.exit_code == 0
     assert "motoman (alias hp3jc): 6 joints s,l,u,r,b,t [stx]" in result.stdout
+    assert "    parameters (-p, --to-param, --from-param): tool_length=0.229525, frame=base\n" \
+        in result.stdout
 
 
 def test_fk_json_at_the_zero_pose():
