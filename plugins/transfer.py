@@ -357,11 +357,7 @@ class Transfer:
         ``outputs``, and with a cell ``cell`` (the written program's
         :class:`~stx.core.cell.CellReport`).
         """
-        if direct and dictionary is not None:
-            raise InputError("a dictionary codes the dictionary path, which --direct skips")
-        if direct and recording.coded is not None:
-            raise InputError("a skill file is its codes, which --direct would skip: leave "
-                             "--direct out", source=recording.source)
+        orientation = _checked_options(recording, direct, goal, dictionary, orientation)
         src_platform = self.source_platform(recording)
         dst_platform = self.registry.platform(target) if isinstance(target, str) else target
         controller = self.registry.controller(dst_platform)
@@ -378,14 +374,6 @@ class Transfer:
             parse_ftp_url(upload)
         source2target, chain_report = self.chain(src_platform, dst_platform, via)
         path = recording.path
-        if orientation is None:
-            orientation = "source" if path.orientations is not None else "fixed"
-        if orientation not in ORIENTATIONS:
-            raise InputError(f"orientation must be one of {', '.join(ORIENTATIONS)}, "
-                             f"got {orientation!r}")
-        if orientation == "source" and path.orientations is None:
-            raise InputError(f"{recording.source}: the source has no orientations; "
-                             "use --orientation fixed or free")
         report = {"source": recording.source, "from": src_platform.name,
                   "to": dst_platform.name, "path": chain_report.path,
                   "chain": chain_report.to_dict(), "orientation": orientation,
@@ -397,9 +385,6 @@ class Transfer:
             path, notes = self.reproduce(recording, src_platform, goal_source, nnz, tol_mm,
                                          dictionary)
             report.update(notes)
-        elif goal is not None:
-            raise InputError("--goal needs the dictionary path (it moves the skill with DMPs); "
-                             "drop --direct")
         # the source's hand frame as the target's tool frame (R T(R_i) offset = T(R_i offset)),
         # so the fit below and the IK see the same orientations
         if path.orientations is not None:
@@ -457,6 +442,29 @@ class Transfer:
                 names = ", ".join(str(o) for o in outputs)
                 raise type(exc)(f"{exc}; the program is written ({names}), not sent") from None
         return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform)
+
+
+def _checked_options(recording: Recording, direct, goal, dictionary, orientation) -> str:
+    """The orientation policy :meth:`Transfer.run` follows (its default resolved), or
+    InputError for options that contradict each other or the source: before any work."""
+    if direct and goal is not None:
+        raise InputError("--goal needs the dictionary path (it moves the skill with DMPs); "
+                         "drop --direct")
+    if direct and dictionary is not None:
+        raise InputError("a dictionary codes the dictionary path, which --direct skips")
+    if direct and recording.coded is not None:
+        raise InputError("a skill file is its codes, which --direct would skip: leave "
+                         "--direct out", source=recording.source)
+    has_orientations = recording.path.orientations is not None
+    if orientation is None:
+        return "source" if has_orientations else "fixed"
+    if orientation not in ORIENTATIONS:
+        raise InputError(f"orientation must be one of {', '.join(ORIENTATIONS)}, "
+                         f"got {orientation!r}")
+    if orientation == "source" and not has_orientations:
+        raise InputError(f"{recording.source}: the source has no orientations; "
+                         "use --orientation fixed or free")
+    return orientation
 
 
 def is_skill_file(clip) -> bool:

@@ -159,3 +159,16 @@ def test_a_learning_option_with_a_dictionary_file_is_refused_not_ignored(tmp_pat
     assert_one_line_error(result, 2, f"{option} has no effect with --dictionary (the file's "
                                      "dictionary is used as it is)")
     assert not (tmp_path / "s.stx").exists()
+
+
+def test_goal_with_direct_and_source_orientations_of_a_path_fail_before_registering(tmp_path):
+    home = tmp_path / "home"
+    result = run(*DEMO, "--direct", "--goal", "0.3,0,0.3", "-o", tmp_path / "D.JBI",
+                 env={"STX_HOME": str(home)})
+    assert_one_line_error(result, 2, "--goal needs the dictionary path")
+    path = tmp_path / "p.csv"
+    path.write_text("t,x,y,z\n0,0.1,0.2,0.3\n0.5,0.11,0.2,0.3\n")
+    result = run("transfer", path, "--to", "motoman", "--orientation", "source",
+                 "-o", tmp_path / "P.JBI", env={"STX_HOME": str(home)})
+    assert_one_line_error(result, 2, "p.csv: the source has no orientations")
+    assert not home.exists()   # no registration was computed first
