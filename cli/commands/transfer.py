@@ -93,6 +93,8 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
         stx transfer --to motoman --cell 'z>=0.05' --fit-workspace
 
         stx transfer clips/*.amc --to motoman --orientation free -o jobs
+
+        stx transfer lib/wash.stx --to baxter --goal 0.7,-0.3,0.2
     """
     if nnz is not None and tol_mm is not None:
         raise click.UsageError("give either --nnz or --tol, not both")
