@@ -44,8 +44,14 @@ class Cell:
     upper: np.ndarray
 
     def __post_init__(self):
-        lower = np.asarray(self.lower, dtype=float).reshape(3)
-        upper = np.asarray(self.upper, dtype=float).reshape(3)
+        try:  # copies, read-only: a caller's array changed later does not move the cell
+            lower = np.array(self.lower, dtype=float).reshape(3)
+            upper = np.array(self.upper, dtype=float).reshape(3)
+        except (TypeError, ValueError):
+            raise InputError(f"a cell's lower and upper bounds are 3 numbers each (x, y, z "
+                             f"metres), got {self.lower!r} and {self.upper!r}") from None
+        lower.setflags(write=False)
+        upper.setflags(write=False)
         if np.isnan(lower).any() or np.isnan(upper).any():
             raise InputError("a cell bound is not a number")
         if (lower > upper).any():
@@ -59,6 +65,8 @@ class Cell:
     def parse(cls, bounds: Sequence[str], source: str = "--cell") -> "Cell":
         """A cell from bounds such as ``"z>=0.02"`` or ``"x<=0.6"`` (metres); a repeated
         side keeps the tighter bound. InputError naming the bound if one does not parse."""
+        if isinstance(bounds, str):  # one bound, not its characters
+            bounds = [bounds]
         lower, upper = np.full(3, -np.inf), np.full(3, np.inf)
         for text in bounds:
             match = _BOUND.match(str(text))

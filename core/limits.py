@@ -136,6 +136,12 @@ class JointLimits:
     def check_positions(self, q, tol: float = 1e-9, what: str = "waypoint") -> None:
         """Raise LimitError naming the first sample and joint of ``q`` (n, dof) outside the limits."""
         q = np.atleast_2d(np.asarray(q, dtype=float))
+        if q.shape[-1] != len(self.joint_names):
+            raise ValidationError(f"{what}s have {q.shape[-1]} joints, the limits "
+                                  f"{len(self.joint_names)} ({', '.join(self.joint_names)})")
+        if not np.isfinite(q).all():
+            i, j = (int(v) for v in np.argwhere(~np.isfinite(q))[0])
+            raise ValidationError(f"{what} {i} has joint {self.joint_names[j]!r} at {q[i, j]}")
         bad = self.outside(q, tol)
         if bad.any():
             i, j = (int(v) for v in np.argwhere(bad)[0])

@@ -48,6 +48,10 @@ class Recording:
     def __post_init__(self):
         if not isinstance(self.path, CartesianPath):
             raise ValidationError("a recording's path must be a CartesianPath")
+        if self.path.frame and self.path.frame != self.platform:
+            raise ValidationError(f"a recording of platform {self.platform!r} has its path in "
+                                  f"frame {self.path.frame!r}: give the path in the "
+                                  f"platform's base frame")
         if self.joints is not None and len(self.joints) != len(self.path):
             raise ValidationError(f"recording has {len(self.path)} path samples but "
                                   f"{len(self.joints)} joint samples")

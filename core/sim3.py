@@ -33,7 +33,14 @@ class Sim3:
     translation: np.ndarray
 
     def __post_init__(self):
-        scale = float(self.scale)
+        try:
+            scale = float(self.scale)
+        except (TypeError, ValueError):
+            raise ValidationError(f"scale must be a positive finite number, got "
+                                  f"{self.scale!r}") from None
+        if np.shape(self.rotation) != (3, 3):
+            raise ValidationError(f"rotation must be one 3x3 matrix, got shape "
+                                  f"{np.shape(self.rotation)}")
         if not np.isfinite(scale) or scale <= 0:
             raise ValidationError(f"scale must be a positive finite number, got {self.scale!r}")
         object.__setattr__(self, "scale", scale)

@@ -36,6 +36,9 @@ class JointTrajectory:
     accelerations: np.ndarray | None = None
 
     def __post_init__(self):
+        if isinstance(self.joint_names, str) or self.joint_names is None:  # not its letters
+            raise ValidationError(f"joint_names must be a sequence of names, got "
+                                  f"{self.joint_names!r}")
         names = tuple(str(n) for n in self.joint_names)
         if len(set(names)) != len(names):
             raise ValidationError(f"joint names are not unique: {list(names)}")

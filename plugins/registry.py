@@ -117,6 +117,11 @@ class Registry:
     def platform_info(self, name: str) -> PlatformInfo:
         """The platform called ``name`` (or an alias); a URDF file's name
         (``PATH.urdf[#TIP]``) becomes a platform on first use (:mod:`.urdf`)."""
+        if isinstance(name, os.PathLike):  # a URDF file given as a Path
+            name = os.fspath(name)
+        if not isinstance(name, str):
+            raise InputError(f"a platform is named by a string (or a URDF file's path), got "
+                             f"{name!r}")
         table = self._platform_table()
         try:
             return table[name.lower()]

@@ -21,6 +21,7 @@ Python use::
 from __future__ import annotations
 
 import dataclasses
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -99,7 +100,7 @@ class Transfer:
 
             registry = load_registry()
         self.registry = registry
-        self.store = None if store is None else Path(store)
+        self.store = None if store is None else Path(store).expanduser()
         self.progress = progress
         self.dictionary_params = dict(dictionary_params or {})
 
@@ -118,8 +119,14 @@ class Transfer:
         beside it nor in the store (recordings are coded by :meth:`run`).
         ``options`` go to the reader (``asf``, ``fps``, ``raw`` for motion capture).
         """
-        if clip is not None and is_skill_file(clip):
-            return self._load_skill(Path(clip), platform, model, options, dictionary)
+        if clip is not None:
+            if not isinstance(clip, (str, os.PathLike)):
+                raise InputError(f"a clip is a file's path, got {clip!r}")
+            if not Path(clip).is_file():
+                raise InputError("no such file" if not Path(clip).exists() else
+                                 "is not a file", source=clip)
+            if is_skill_file(clip):
+                return self._load_skill(Path(clip), platform, model, options, dictionary)
         name = self.registry.platform_info(platform or "human").name
         if clip is None:
             if name != "human":
@@ -260,6 +267,9 @@ class Transfer:
         from stx.core.dictionary.skill import DEFAULT_TOLERANCE, decode_skill, encode_path
         from stx.core.dictionary.store import load_or_learn
 
+        if self.registry.platform_info(recording.platform).name != platform.name:
+            raise InputError(f"the recording is {recording.platform!r}'s, not "
+                             f"{platform.name!r}'s", source=recording.source)
         if recording.coded is not None:
             if dictionary is not None and dictionary.id != recording.coded[1].id:
                 raise InputError(f"the skill was coded with dictionary {recording.coded[1].id}, "
@@ -357,7 +367,10 @@ class Transfer:
         ``outputs``, and with a cell ``cell`` (the written program's
         :class:`~stx.core.cell.CellReport`).
         """
+        _transferable(recording, recording.source or "the recording")
         orientation = _checked_options(recording, direct, goal, dictionary, orientation)
+        _check_settings(direct=direct, fit_workspace=fit_workspace, nnz=nnz, tol_mm=tol_mm,
+                        speed_scale=speed_scale, goal=goal, cell=cell)
         src_platform = self.source_platform(recording)
         dst_platform = self.registry.platform(target) if isinstance(target, str) else target
         controller = self.registry.controller(dst_platform)
@@ -465,6 +478,50 @@ def _checked_options(recording: Recording, direct, goal, dictionary, orientation
         raise InputError(f"{recording.source}: the source has no orientations; "
                          "use --orientation fixed or free")
     return orientation
+
+
+def _check_settings(*, direct, fit_workspace, nnz, tol_mm, speed_scale, goal, cell) -> None:
+    """InputError for a setting of :meth:`Transfer.run` of the wrong kind or range (a
+    script's ``direct="false"`` would be true), before any work."""
+    import numbers
+
+    from stx.core.limits import MIN_SPEED_SCALE
+
+    for name, flag in (("direct", direct), ("fit_workspace", fit_workspace)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise InputError(f"{name} must be True or False, got {flag!r}")
+    if nnz is not None and tol_mm is not None:
+        raise InputError("give either nnz or tol_mm (the coding budget), not both")
+    if nnz is not None and not (isinstance(nnz, numbers.Integral) and not isinstance(nnz, bool)
+                                and nnz >= 1):
+        raise InputError(f"nnz (codes per window) must be a whole number >= 1, got {nnz!r}")
+    if tol_mm is not None and not (_is_real(tol_mm) and 0 < tol_mm <= 1000):
+        raise InputError(f"tol_mm (the coding tolerance) must be in (0, 1000] millimetres, "
+                         f"got {tol_mm!r}")
+    if not (_is_real(speed_scale) and MIN_SPEED_SCALE <= speed_scale <= 1):
+        raise InputError(f"speed_scale must be a number in [{MIN_SPEED_SCALE:g}, 1], got "
+                         f"{speed_scale!r}")
+    if goal is not None:
+        try:
+            point = np.asarray(goal, dtype=float)
+        except (TypeError, ValueError):
+            point = None
+        if point is None or point.shape != (3,) or not np.isfinite(point).all():
+            raise InputError(f"goal must be 3 finite numbers (metres in the target's base "
+                             f"frame), got {goal!r}")
+    if cell is not None:
+        from stx.core.cell import Cell
+
+        if not isinstance(cell, Cell):
+            raise InputError(f"cell must be a stx.core.cell.Cell (Cell.parse(['z>=0'])), got "
+                             f"{cell!r}")
+
+
+def _is_real(value) -> bool:
+    import numbers
+
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and \
+        bool(np.isfinite(value))
 
 
 def is_skill_file(clip) -> bool:

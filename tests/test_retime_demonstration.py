@@ -176,3 +176,22 @@ def test_a_fast_demonstration_is_slowed_without_ever_moving_back_along_the_path(
     # slower than the boxer (5.90 times); a retimer that braked into stops it could not
     # unwind (moving back along the path) and was then repaired by slowing down took 6.66
     assert 2.0 < notes["time_scale"] < 6.2
+
+
+def test_joints_are_matched_to_their_limits_by_name_not_by_column():
+    """Frames of joints (c, b, a) with limits of (a, b, c): each joint keeps its own
+    limits (the columns were taken by position: a joint moved at another's speed)."""
+    from stx.core.errors import ValidationError
+
+    q = dense_curve(600)
+    times = constant_speed_times(q, 5.0)      # fast: the limits bind
+    limits = limits3(velocity=(0.2, 1.5, 2.0))
+    in_order, _ = retime_demonstration(JointTrajectory(times, q, ["a", "b", "c"]), limits)
+    reversed_, _ = retime_demonstration(JointTrajectory(times, q[:, ::-1], ["c", "b", "a"]),
+                                        limits)
+    assert reversed_.duration == in_order.duration
+    _, positions, velocities, _ = sample(reversed_)
+    assert np.abs(velocities[:, 0]).max() <= 0.2 * (1 + 1e-9)   # joint a, the slow one
+    with pytest.raises(ValidationError, match=r"trajectory joints \['x', 'y', 'z'\] are not "
+                                              r"the limits' joints \['a', 'b', 'c'\]"):
+        retime_demonstration(JointTrajectory(times, q, ["x", "y", "z"]), limits)

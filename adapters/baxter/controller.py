@@ -99,11 +99,17 @@ class BaxterController:
         return [write_ros_json(trajectory, destination, self.platform, **options)]
 
     def check_destination(self, destination, **options) -> None:
-        """InputError now if :meth:`write` would refuse ``destination`` (its suffix)."""
+        """InputError now if :meth:`write` would refuse ``destination`` (its suffix, or an
+        option the format does not take)."""
         suffix = Path(destination).suffix.lower()
         if suffix not in self.formats:
             raise InputError(f"Baxter writes {' or '.join(self.formats)} files, not "
                              f"{suffix or 'no suffix'!r}", source=destination)
+        allowed = {".csv": {"left", "left_gripper", "right_gripper"}, ".json": {"indent"}}[suffix]
+        unknown = sorted(set(options) - allowed)
+        if unknown:
+            raise InputError(f"a Baxter {suffix} program takes no option {', '.join(unknown)}",
+                             source=destination)
 
     def read(self, file) -> JointTrajectory:
         """The right arm's trajectory from a playback CSV or a trajectory JSON

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from stx.core.errors import UnreachableError
+from stx.core.errors import InputError, UnreachableError
 from stx.core.path import CartesianPath
 from stx.core.recording import Recording
 
@@ -24,6 +24,9 @@ from .ik import solve_path
 from .inform import job_folder_and_name, write_jobs
 from .inform_reader import InformProgram, read_program
 from .reach import fit_workspace, reach_report
+
+#: The keyword options :func:`.inform.write_jobs` takes besides the destination and name.
+JOB_OPTIONS = frozenset({"max_points", "tolerance", "pl", "approach_vj", "date", "comment", "cell"})
 
 
 class MotomanController:
@@ -65,8 +68,13 @@ class MotomanController:
         return fit_workspace(self.platform, path, transform, orientation, **options)
 
     def check_destination(self, destination, name=None, **options) -> None:
-        """InputError now if :meth:`write` would refuse ``destination`` (its job name)."""
+        """InputError now if :meth:`write` would refuse ``destination`` (its job name, or
+        an option :func:`.inform.write_jobs` does not take)."""
         job_folder_and_name(destination, name)
+        unknown = sorted(set(options) - JOB_OPTIONS)
+        if unknown:
+            raise InputError(f"an INFORM job takes no option {', '.join(unknown)} (it takes "
+                             f"{', '.join(sorted(JOB_OPTIONS))})", source=destination)
 
     def write(self, trajectory, destination, name=None, **options) -> list:
         """Write ``trajectory`` as INFORM job(s); see :func:`.inform.write_jobs` for

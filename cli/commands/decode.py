@@ -5,10 +5,6 @@ import click
 from ..common import FiniteRange, echo_json, nonempty_path, plot_path
 from ._dictionary_options import parse_point, store_option
 
-#: Rows a decoded path CSV holds at most: a day at 100 Hz (a skill of 40 s stretched
-#: 1000 times at 10 kHz asked for 403 million rows, gigabytes of CSV).
-MAX_ROWS = 86400 * 100
-
 
 @click.command(name="decode")
 @click.argument("skill_file", metavar="SKILL", type=click.Path(exists=True, dir_okay=False))
@@ -40,7 +36,7 @@ def command(skill_file, output, goal, start, time_scale, rate, dictionary_file, 
 
     from stx.core.dictionary.model import MotionDictionary
     from stx.core.dictionary.pathcsv import write_path_csv
-    from stx.core.dictionary.skill import check_dictionary, decode_skill
+    from stx.core.dictionary.skill import MAX_DECODED_ROWS, check_dictionary, decode_skill
     from stx.core.dictionary.skillfile import read_skill
     from stx.core.dictionary.store import find_dictionary
     from stx.core.errors import InputError
@@ -61,10 +57,10 @@ def command(skill_file, output, goal, start, time_scale, rate, dictionary_file, 
             raise
         raise InputError(exc.reason, source=skill_file) from None
     rows = (skill.duration * time_scale * rate + 1) if rate is not None else skill.n_samples
-    if rows > MAX_ROWS:
+    if rows > MAX_DECODED_ROWS:
         raise click.BadParameter(f"{skill.duration * time_scale:.6g} s at {rate:g} Hz is "
-                                 f"{rows:.3g} rows; a decoded path holds at most {MAX_ROWS:,}",
-                                 param_hint="--rate")
+                                 f"{rows:.3g} rows; a decoded path holds at most "
+                                 f"{MAX_DECODED_ROWS:,}", param_hint="--rate")
     path = decode_skill(skill, dictionary, goal=goal_point, start=start_point,
                         time_scale=time_scale, rate=rate)
     write_path_csv(path, output)

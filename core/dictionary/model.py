@@ -161,7 +161,9 @@ class MotionDictionary:
 
         The coder codes windows against these, so encoder and decoder agree.
         """
-        return self.rollouts(np.linspace(0.0, 1.0, self.samples)).reshape(self.n_bases, -1)
+        atoms = self.rollouts(np.linspace(0.0, 1.0, self.samples)).reshape(self.n_bases, -1)
+        atoms.setflags(write=False)  # cached: a caller's edit would change every coding
+        return atoms
 
     # -- files -------------------------------------------------------------------------
     def meta(self) -> dict:

@@ -22,6 +22,8 @@ point (3 float64) or the window means (3 float32 each), and the time base.
 from __future__ import annotations
 
 import math
+import numbers
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +40,9 @@ from .windows import WindowSpec, reassemble, resample_windows
 UNIFORM_TOLERANCE = 1e-6
 TIME_RESOLUTION = 1e-6
 DEFAULT_TOLERANCE = 0.001  # metres, when no budget is given
+#: Samples a decoded path holds at most: a day at 100 Hz (a 40 s skill stretched 1000
+#: times at 10 kHz asked for 403 million, gigabytes).
+MAX_DECODED_ROWS = 86400 * 100
 #: window durations (s) a tolerance-budgeted encoding chooses from, and the fixed default
 WINDOW_CHOICES = (0.2, 0.25, 0.3, 0.4, 0.5)
 DEFAULT_WINDOW = 0.3
@@ -114,12 +119,21 @@ class Skill:
             if offsets.shape != (support.shape[0], 3) or not np.isfinite(offsets).all():
                 raise InputError(f"skill window means must be finite, shape "
                                  f"({support.shape[0]}, 3), got {offsets.shape}")
+            offsets = offsets.copy()
+            offsets.setflags(write=False)
             object.__setattr__(self, "offsets", offsets)
         if self.n_samples < 1:
             raise InputError("a skill needs at least one time stamp")
         if self.times is None and self.n_samples > 1 and not (self.dt and self.dt > 0):
             raise InputError(f"a skill of {self.n_samples} samples needs a positive time step, "
                              f"got dt {self.dt!r}")
+        if self.times is not None:
+            times = np.array(self.times, dtype=float)
+            times.setflags(write=False)
+            object.__setattr__(self, "times", times)
+        support, values, anchor = support.copy(), values.copy(), anchor.copy()
+        for array in (support, values, anchor):  # a skill is a value: read-only copies
+            array.setflags(write=False)
         object.__setattr__(self, "support", support)
         object.__setattr__(self, "values", values)
         object.__setattr__(self, "anchor", anchor)
@@ -189,7 +203,7 @@ def _check_budget(nnz, tol, n_bases):
             raise InputError(f"the number of non-zeros must be a whole number >= 0, got {nnz!r}")
         return int(min(nnz, n_bases)), None
     tol = DEFAULT_TOLERANCE if tol is None else tol
-    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol >= 0):
+    if not (_is_real(tol) and tol >= 0):
         raise InputError(f"the error tolerance must be a finite number >= 0 metres, got {tol!r}")
     return None, float(tol)
 
@@ -227,6 +241,10 @@ def encode_path(path: CartesianPath, dictionary, nnz: int | None = None,
     """
     if not isinstance(path, CartesianPath):
         raise InputError("encode_path needs a CartesianPath")
+    for what, name in (("path is in frame", path.frame), ("platform is", platform)):
+        if name and dictionary.platform and name != dictionary.platform:
+            raise InputError(f"the {what} {name!r}, but dictionary {dictionary.id} is "
+                             f"{dictionary.platform!r}'s")
     nnz, tol = _check_budget(nnz, tol, dictionary.n_bases)
     if len(path) < 2:
         raise InputError(f"a path needs at least 2 samples to be coded, got {len(path)}")
@@ -244,10 +262,25 @@ def encode_path(path: CartesianPath, dictionary, nnz: int | None = None,
                              f"{', '.join(f'{d:g}' for d in WINDOW_CHOICES)} s; give --window")
         meeting = [s for s in skills if s.stats["rmse"] <= tol]
         if meeting:
-            return min(meeting, key=lambda s: (s.payload_bytes, s.stats["rmse"]))
-        return min(skills, key=lambda s: (s.stats["rmse"], s.payload_bytes))
-    return _encode(path, dictionary, nnz, tol, DEFAULT_WINDOW if window is None else window,
-                   overlap, platform)
+            best = min(meeting, key=lambda s: (s.payload_bytes, s.stats["rmse"]))
+        else:
+            best = min(skills, key=lambda s: (s.stats["rmse"], s.payload_bytes))
+        _warn_if_empty(best, path, tol)
+        return best
+    skill = _encode(path, dictionary, nnz, tol, DEFAULT_WINDOW if window is None else window,
+                    overlap, platform)
+    _warn_if_empty(skill, path, tol)
+    return skill
+
+
+def _warn_if_empty(skill, path, tol) -> None:
+    """A tolerance that leaves a moving path without a single code is most likely
+    millimetres given as metres: say so."""
+    extent = float(np.ptp(path.positions, axis=0).max())
+    if tol is not None and skill.nnz == 0 and extent > 0:
+        warnings.warn(f"the tolerance {tol:g} m leaves no codes at all for a path "
+                      f"{extent:.3g} m across (RMS error {skill.stats['rmse']:.3g} m): the "
+                      "tolerance is in metres", stacklevel=3)
 
 
 def _encode(path, dictionary, nnz, tol, window, overlap, platform) -> "Skill":
@@ -375,11 +408,14 @@ def decode_skill(skill: Skill, dictionary, goal=None, start=None, time_scale: fl
     CartesianPath in the skill's frame.
     """
     check_dictionary(skill, dictionary)
-    if not (isinstance(time_scale, (int, float)) and math.isfinite(time_scale) and time_scale > 0):
+    if not (_is_real(time_scale) and time_scale > 0):
         raise InputError(f"the time scale must be a positive number, got {time_scale!r}")
-    if rate is not None and not (isinstance(rate, (int, float)) and math.isfinite(rate)
-                                 and rate > 0):
+    if rate is not None and not (_is_real(rate) and rate > 0):
         raise InputError(f"the output rate must be a positive number of Hz, got {rate!r}")
+    rows = skill.n_samples if rate is None else skill.duration * time_scale * rate + 1
+    if rows > MAX_DECODED_ROWS:
+        raise InputError(f"{skill.duration * time_scale:.6g} s at {rate:g} Hz is {rows:.3g} "
+                         f"samples; a decoded path holds at most {MAX_DECODED_ROWS:,}")
     codes = skill.codes()
     p0 = skill.anchor
     if rate is None:
@@ -403,6 +439,12 @@ def decode_skill(skill: Skill, dictionary, goal=None, start=None, time_scale: fl
         s = (t_out - t_out[0]) / (t_out[-1] - t_out[0])
         positions = positions + np.outer(10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5, ramp_to)
     return CartesianPath(t_out, positions, frame=skill.frame)
+
+
+def _is_real(value) -> bool:
+    """A finite real number (numpy's too), not a bool."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and \
+        math.isfinite(value)
 
 
 def _point(value, what):

@@ -36,7 +36,7 @@ def default_store() -> Path:
 
 def dictionary_dir(store=None) -> Path:
     """The folder holding dictionary files of ``store`` (a store root; None: the default)."""
-    return Path(store if store is not None else default_store()) / SUBDIR
+    return Path(store if store is not None else default_store()).expanduser() / SUBDIR
 
 
 def dictionary_key(platform, params: dict) -> str:
@@ -93,7 +93,7 @@ def find_dictionary(dictionary_id: str, store=None, also=(),
     or ``advice``.
     """
     named = []
-    for item in also:
+    for item in [also] if isinstance(also, (str, os.PathLike)) else also:
         item = Path(item)
         named.append(item / LIBRARY_DICTIONARY if item.is_dir() else item)
     folder = dictionary_dir(store)

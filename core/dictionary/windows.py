@@ -17,6 +17,7 @@ Window-relative times are fractions ``u`` in [0, 1] of the window's duration.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,16 +52,17 @@ class WindowSpec:
     reference: str = "start"
 
     def __post_init__(self):
-        if not (isinstance(self.duration, (int, float)) and math.isfinite(self.duration)
-                and self.duration > 0):
+        if not (_is_real(self.duration) and self.duration > 0):
             raise InputError(f"window duration must be a positive number of seconds, "
                              f"got {self.duration!r}")
-        if not (isinstance(self.overlap, (int, float)) and math.isfinite(self.overlap)
-                and 0 <= self.overlap < self.duration):
+        if not (_is_real(self.overlap) and 0 <= self.overlap < self.duration):
             raise InputError(f"window overlap must be in [0, {self.duration:g}) s, "
                              f"got {self.overlap!r}")
         if not isinstance(self.samples, (int, np.integer)) or self.samples < 4:
             raise InputError(f"a window needs at least 4 samples, got {self.samples!r}")
+        object.__setattr__(self, "duration", float(self.duration))  # numpy's numbers too
+        object.__setattr__(self, "overlap", float(self.overlap))
+        object.__setattr__(self, "samples", int(self.samples))
         if self.reference not in REFERENCES:
             raise InputError(f"window reference must be one of {REFERENCES}, "
                              f"got {self.reference!r}")
@@ -214,3 +216,9 @@ def reassemble(t_out, starts, spec: WindowSpec, evaluate) -> np.ndarray:
         raise InputError(f"time {t_out[np.argmax(missing)]:.6g} s lies outside the windows "
                          f"({starts[0]:.6g}..{starts[-1] + spec.duration:.6g} s)")
     return total / weight[:, None]
+
+
+def _is_real(value) -> bool:
+    """A finite real number (numpy's too), not a bool."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and \
+        math.isfinite(value)

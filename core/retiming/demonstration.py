@@ -29,6 +29,7 @@ def retime_demonstration(trajectory: JointTrajectory, limits, *, tolerance=WAYPO
     trajectory : JointTrajectory
         The frames (n, dof), radians, at their time stamps (s).
     limits : JointLimits
+        Of the same joints, in any order: the result has the limits' order.
     tolerance : float
         Thinning tolerance, radians (see :func:`.thin.thin_waypoints`).
     pace : bool
@@ -38,6 +39,9 @@ def retime_demonstration(trajectory: JointTrajectory, limits, *, tolerance=WAYPO
     ``notes``: ``waypoints`` (kept), ``thinning_tolerance`` (rad),
     ``time_scale`` (the motion's duration over the frames').
     """
+    if tuple(trajectory.joint_names) != tuple(limits.joint_names):
+        # the limits are matched to the columns by name, never by position
+        trajectory = trajectory.reordered(limits.joint_names, "the limits' joints")
     q, t = trajectory.positions, trajectory.t
     keep = thin_waypoints(q, tolerance, limits.lower, limits.upper)
     retimed = retime(q[keep], limits, times=t[keep] if pace else None, progress=progress)
