@@ -6,6 +6,7 @@ registration, so a small motoman dictionary is enough (no robot program is made)
 
 import dataclasses
 import json
+import os
 import zipfile
 
 import numpy as np
@@ -136,7 +137,7 @@ def test_a_skill_records_the_arm_it_was_measured_on(tmp_path, shared_data):
                  "--trajectories", "200", "--bases", "8", "--store", tmp_path / "store")
     assert result.exit_code == 0, result.stderr
     skill = read_skill(skill_file)
-    assert skill.platform_parameters == {"asf": str(asf.resolve())}
+    assert skill.platform_parameters == {"asf": os.path.abspath(asf)}
     t = Transfer(load_registry(), store=tmp_path / "store")
     recording = t.load(skill_file)
     registry = load_registry()
