@@ -120,6 +120,8 @@ class Cell:
     def outside(self, points) -> np.ndarray:
         """Distance (...,) metres from each point (..., 3) to the box; 0 inside."""
         p = np.asarray(points, dtype=float)
+        if p.shape[-1:] != (3,):
+            raise InputError(f"cell points are (..., 3) metres, got shape {p.shape}")
         gap = np.maximum(np.maximum(self.lower - p, p - self.upper), 0.0)
         return np.sqrt((gap ** 2).sum(axis=-1))
 
@@ -127,7 +129,10 @@ class Cell:
         """The shift (3,) metres that moves the bounding box of ``points`` (n, 3) inside
         the cell along each axis it leaves it by, no further; where the box is wider
         than the cell, the shift that centres it; 0 along axes it keeps to."""
-        p = np.asarray(points, dtype=float).reshape(-1, 3)
+        p = np.asarray(points, dtype=float)
+        if p.size == 0 or p.shape[-1] != 3:
+            raise InputError(f"cell points are (n >= 1, 3) metres, got shape {p.shape}")
+        p = p.reshape(-1, 3)
         low, high = p.min(axis=0), p.max(axis=0)
         below, above = self.lower - low, high - self.upper
         shift = np.where(below > 0, below, np.where(above > 0, -above, 0.0))

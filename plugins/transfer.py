@@ -267,6 +267,8 @@ class Transfer:
         from stx.core.dictionary.skill import DEFAULT_TOLERANCE, decode_skill, encode_path
         from stx.core.dictionary.store import load_or_learn
 
+        if isinstance(platform, str):  # a name, as elsewhere in the API
+            platform = self.registry.platform(platform)
         if self.registry.platform_info(recording.platform).name != platform.name:
             raise InputError(f"the recording is {recording.platform!r}'s, not "
                              f"{platform.name!r}'s", source=recording.source)

@@ -186,3 +186,22 @@ def test_a_platform_is_named_by_a_string_or_a_urdf_path(shared_data):
         registry.platform_info(42)
     urdf = shared_data / "robots" / "motoman_mh5" / "mh5.urdf"   # a Path works as its string
     assert registry.platform_info(urdf).name == registry.platform_info(str(urdf)).name
+
+
+def test_names_bare_arrays_and_empty_points_get_stx_errors(demo, tmp_path):
+    from stx.core.dictionary.store import load_or_learn
+    from stx.core.retiming.demonstration import retime_demonstration
+
+    with pytest.raises(InputError, match="load_or_learn needs a platform instance"):
+        load_or_learn("human", store=tmp_path)
+    limits = load_registry().platform("motoman").limits
+    with pytest.raises(ValidationError, match="retime_demonstration needs a JointTrajectory"):
+        retime_demonstration(np.zeros((5, 6)), limits)
+    cell = Cell.parse(["z>=0"])
+    with pytest.raises(InputError, match=r"cell points are \(..., 3\) metres, got shape \(5, 2\)"):
+        cell.outside(np.zeros((5, 2)))
+    with pytest.raises(InputError, match=r"got shape \(0, 3\)"):
+        cell.push(np.zeros((0, 3)))
+    transfer = Transfer(load_registry(), store=tmp_path / "store")
+    with pytest.raises(InputError, match="the recording is 'human''s, not 'motoman''s"):
+        transfer.reproduce(demo, "motoman")      # a platform given by its name

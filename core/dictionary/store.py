@@ -70,6 +70,9 @@ def load_or_learn(platform, store=None, n_trajectories: int = 10000, n_bases: in
     A stored file that cannot be read (corrupt, cut short) is warned about in
     one line naming it, then learned again and overwritten.
     """
+    if not hasattr(platform, "definition") or not hasattr(platform, "potential_trajectories"):
+        raise InputError(f"load_or_learn needs a platform instance (registry.platform(NAME)), "
+                         f"got {platform!r}")
     params = learning_params(n_trajectories=n_trajectories, n_bases=n_bases, seed=seed, **params)
     path = dictionary_path(platform, params, store)
     if path.is_file():

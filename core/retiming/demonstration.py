@@ -10,6 +10,7 @@ how much.
 
 from __future__ import annotations
 
+from ..errors import ValidationError
 from ..trajectory import JointTrajectory
 from .result import Retimed
 from .retimer import retime
@@ -39,6 +40,9 @@ def retime_demonstration(trajectory: JointTrajectory, limits, *, tolerance=WAYPO
     ``notes``: ``waypoints`` (kept), ``thinning_tolerance`` (rad),
     ``time_scale`` (the motion's duration over the frames').
     """
+    if not isinstance(trajectory, JointTrajectory):
+        raise ValidationError(f"retime_demonstration needs a JointTrajectory (times, positions "
+                              f"and joint names), got {type(trajectory).__name__}")
     if tuple(trajectory.joint_names) != tuple(limits.joint_names):
         # the limits are matched to the columns by name, never by position
         trajectory = trajectory.reordered(limits.joint_names, "the limits' joints")
