@@ -49,6 +49,9 @@ ORIENTATIONS = ("source", "fixed", "free")
 #: duration (a 2 h program to Baxter: 74 s and 1 GB here, a 100 MB playback file;
 #: a 23 h one ran out of memory). Longer motions are split first.
 LONGEST_SOURCE = 3600.0
+#: A skill whose reconstruction RMS (metres, as stx encode measured it) is above this is
+#: warned about when it is a source: ten times the default coding tolerance.
+COARSE_SKILL = 0.01
 #: A skill file's samples per second at most (a robot program read at 1 kHz has 1,000):
 #: its path is decoded at its own time stamps, and nothing else bounds their number.
 MAX_SOURCE_RATE = 2000.0
@@ -174,6 +177,13 @@ class Transfer:
         if skill.n_samples > LONGEST_SOURCE * MAX_SOURCE_RATE:
             raise InputError(f"the skill has {skill.n_samples:,} samples, more than an hour at "
                              f"{MAX_SOURCE_RATE:g} Hz", source=clip)
+        rmse = skill.stats.get("rmse")
+        if rmse is not None and rmse > COARSE_SKILL:  # the program follows the skill
+            import warnings
+
+            warnings.warn(f"{clip}: the skill reproduces the motion it was coded from to "
+                          f"{1000 * rmse:.1f} mm RMS only (its budget: {skill.budget}); the "
+                          "program follows the skill", stacklevel=3)
         try:
             name = self.registry.platform_info(skill.platform).name
         except StxError as exc:

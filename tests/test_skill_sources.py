@@ -195,3 +195,24 @@ def test_a_skill_whose_frame_is_its_platform_s_alias_is_read(coded, tmp_path):
     alias = edited(skill_file, tmp_path / "alias.stx", lambda d: d.update(platform="hp3jc", frame="hp3jc"))
     recording = Transfer(load_registry(), store=tmp_path).load(alias)
     assert recording.platform == "motoman"
+
+
+def test_a_coarse_skill_is_warned_about_when_it_is_a_source(coded, tmp_path):
+    """A skill coded with no codes (nnz=0) reproduces its motion to centimetres; its
+    transfer says so (a robot program would follow the skill, not the motion)."""
+    import warnings
+
+    _, dictionary = coded
+    coarse = encode_path(robot_path(seconds=2.0), dictionary, nnz=0, window=0.3)
+    assert coarse.stats["rmse"] > 0.01
+    path = write_skill(coarse, tmp_path / "coarse.stx")
+    dictionary.save(tmp_path / "dictionary.npz")
+    t = Transfer(load_registry(), store=tmp_path / "store")
+    with pytest.warns(UserWarning, match=r"coarse.stx: the skill reproduces the motion it was "
+                                         r"coded from to \d+\.\d mm RMS only \(its budget: "
+                                         r"\{'nnz': 0\}\)"):
+        t.load(path)
+    fine = encode_path(robot_path(seconds=2.0), dictionary, tol=1e-3, window=0.3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        t.load(write_skill(fine, tmp_path / "fine.stx"))
