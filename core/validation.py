@@ -6,11 +6,20 @@ every stage rejects bad arrays the same way.
 
 from __future__ import annotations
 
+import math
+import numbers
+
 import numpy as np
 
 from .errors import ValidationError
 
 ORTHONORMAL_TOL = 1e-6
+
+
+def is_real_number(value) -> bool:
+    """Whether ``value`` is one finite real number (numpy's scalars too), not a bool."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and \
+        math.isfinite(value)
 
 
 def frozen(array: np.ndarray) -> np.ndarray:

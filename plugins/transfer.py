@@ -20,7 +20,6 @@ Python use::
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,6 +32,14 @@ from stx.core.path import CartesianPath
 from stx.core.recording import Recording
 from stx.core.sim3 import Sim3
 
+from .skill_source import decode_coded, is_skill_file, load_skill
+from .transfer_checks import LONGEST_SOURCE, ORIENTATIONS, check_settings, checked_options, \
+    transferable
+
+__all__ = ["LONGEST_SOURCE", "ORIENTATIONS", "SLOWED_BEYOND", "Transfer", "TransferResult",
+           "check_source_program", "is_skill_file", "retime_for", "upload_outputs",
+           "written_deviation"]
+
 #: Windows a transfer codes the demonstration in: half-overlapping, the longest
 #: of these durations (seconds) whose skill meets the tolerance. Decoded windows
 #: are cross-faded where they overlap; without overlap each join is a small kink
@@ -43,18 +50,6 @@ from stx.core.sim3 import Sim3
 #: motions need the short windows to stay within the tolerance (13_17: 4.7 mm
 #: RMSE with 0.5/0.25 against 1.1 mm with 0.3/0.15).
 CODING_WINDOWS = (0.5, 0.3)
-ORIENTATIONS = ("source", "fixed", "free")
-#: The longest source motion (seconds) a transfer takes: demonstrations and robot
-#: programs run for minutes, while the retiming and the program grow with the
-#: duration (a 2 h program to Baxter: 74 s and 1 GB here, a 100 MB playback file;
-#: a 23 h one ran out of memory). Longer motions are split first.
-LONGEST_SOURCE = 3600.0
-#: A skill whose reconstruction RMS (metres, as stx encode measured it) is above this is
-#: warned about when it is a source: ten times the default coding tolerance.
-COARSE_SKILL = 0.01
-#: A skill file's samples per second at most (a robot program read at 1 kHz has 1,000):
-#: its path is decoded at its own time stamps, and nothing else bounds their number.
-MAX_SOURCE_RATE = 2000.0
 #: Beyond this duration (s) a speed-scaled motion is the full-speed one slowed down
 #: (:func:`retime_for`): retiming within the scaled limits would take about 11 ms per
 #: second of motion, 6.6 s here.
@@ -129,7 +124,8 @@ class Transfer:
                 raise InputError("no such file" if not Path(clip).exists() else
                                  "is not a file", source=clip)
             if is_skill_file(clip):
-                return self._load_skill(Path(clip), platform, model, options, dictionary)
+                return load_skill(self.registry, self.store, Path(clip), platform, model,
+                                  options, dictionary)
         name = self.registry.platform_info(platform or "human").name
         if clip is None:
             if name != "human":
@@ -145,7 +141,7 @@ class Transfer:
         options = {k: v for k, v in options.items() if v is not None and v is not False}
         if model is not None:
             options["platform"] = model
-        recording = _transferable(reader.read(Path(clip), **options), clip)
+        recording = transferable(reader.read(Path(clip), **options), clip)
         if recording.joints is not None and self.registry.drives(recording.platform):
             check_source_program(recording, self.source_platform(recording))
         return recording
@@ -156,97 +152,6 @@ class Transfer:
         from stx.core.dictionary.skillfile import read_skill
 
         return read_skill(clip).platform if is_skill_file(clip) else None
-
-    def _load_skill(self, clip: Path, platform, model, options, dictionary=None) -> Recording:
-        """A skill file as a recording: its path decoded at its own time stamps,
-        with its codes and their dictionary (``dictionary`` if given, else the one
-        beside it, as in a library, or in the store) as ``coded``."""
-        from stx.core.dictionary.skill import check_dictionary, decode_skill
-        from stx.core.dictionary.skillfile import read_skill
-        from stx.core.dictionary.store import find_dictionary
-
-        asf = options.pop("asf", None)
-        used = [key for key, value in options.items() if value is not None and value is not False]
-        if used:
-            raise InputError(f"a skill file is already coded: --{used[0]} does not apply",
-                             source=clip)
-        skill = read_skill(clip)
-        if skill.duration > LONGEST_SOURCE:  # before decoding it: that is its size
-            raise InputError(f"the skill lasts {skill.duration:.0f} s; stx transfers at most "
-                             f"{LONGEST_SOURCE:.0f} s (an hour) at once", source=clip)
-        if skill.n_samples > LONGEST_SOURCE * MAX_SOURCE_RATE:
-            raise InputError(f"the skill has {skill.n_samples:,} samples, more than an hour at "
-                             f"{MAX_SOURCE_RATE:g} Hz", source=clip)
-        rmse = skill.stats.get("rmse")
-        if rmse is not None and rmse > COARSE_SKILL:  # the program follows the skill
-            import warnings
-
-            warnings.warn(f"{clip}: the skill reproduces the motion it was coded from to "
-                          f"{1000 * rmse:.1f} mm RMS only (its budget: {skill.budget}); the "
-                          "program follows the skill", stacklevel=3)
-        try:
-            name = self.registry.platform_info(skill.platform).name
-        except StxError as exc:
-            raise InputError(f"the skill is of platform {skill.platform!r}: {exc}",
-                             source=clip) from None
-        try:  # the frame is the platform's base frame, perhaps by an alias
-            frame = self.registry.platform_info(skill.frame).name
-        except StxError:
-            frame = skill.frame
-        if frame != name:
-            raise InputError(f"the skill of platform {name!r} is coded in frame "
-                             f"{skill.frame!r}, not its platform's", source=clip)
-        if (skill.platform, skill.frame) != (name, name):  # named by an alias
-            skill = dataclasses.replace(skill, platform=name, frame=name)
-        if platform is not None and self.registry.platform_info(platform).name != name:
-            raise InputError(f"the skill is of platform {name!r}, not {platform!r}",
-                             source=clip)
-        if model is not None and model.name != name:
-            raise InputError(f"the skill is of platform {name!r}; its model cannot be a "
-                             f"{model.name!r}", source=clip)
-        if asf is not None:  # whose arm it was
-            if model is not None:
-                raise InputError("give --asf or --from-param asf=..., not both", source=clip)
-            try:
-                model = self.registry.platform(name, asf=asf)
-            except TypeError:
-                raise InputError(f"--asf says whose arm a human skill is; this skill is of "
-                                 f"platform {name!r}", source=clip) from None
-        if model is None and skill.platform_parameters:
-            model = self._skill_model(clip, name, skill.platform_parameters)
-        try:
-            if dictionary is None:
-                dictionary = find_dictionary(
-                    skill.dictionary_id, self.store, also=[clip.parent], platform=name,
-                    advice="keep the dictionary.npz it was coded with beside it (as stx library "
-                           "does) or in the store, or give --dictionary FILE")
-            check_dictionary(skill, dictionary)
-            path = decode_skill(skill, dictionary)
-        except InputError as exc:
-            if exc.source is not None:
-                raise
-            raise InputError(exc.reason, source=clip) from None
-        notes = {"format": "stx skill", "dictionary": dictionary.id, "codes": skill.nnz}
-        if model is not None:
-            notes["platform_parameters"] = dict(model.parameters)
-        recording = Recording(name, CartesianPath(path.t, path.positions, frame=name), None,
-                              str(clip), notes, coded=(skill, dictionary))
-        return _transferable(recording, clip)
-
-    def _skill_model(self, clip, name: str, parameters: dict):
-        """The model a skill's path was measured with, from the parameters it records
-        (a human arm's ASF); the platform's default, with a warning, where they cannot
-        be rebuilt here (an ASF file on another machine)."""
-        import warnings
-
-        try:
-            return self.registry.platform(name, **parameters)
-        except (StxError, OSError, TypeError, ValueError) as exc:
-            given = ", ".join(f"{k}={v}" for k, v in parameters.items())
-            warnings.warn(f"{clip}: the skill was measured on {name} with {given}, which "
-                          f"cannot be built here ({exc}); it is registered as the default "
-                          f"{name} (--asf or --from-param says otherwise)", stacklevel=2)
-            return None
 
     def source_platform(self, recording: Recording):
         """The platform model the recording's path was computed with."""
@@ -286,7 +191,7 @@ class Transfer:
             if dictionary is not None and dictionary.id != recording.coded[1].id:
                 raise InputError(f"the skill was coded with dictionary {recording.coded[1].id}, "
                                  f"not {dictionary.id}", source=recording.source)
-            return self._decode_coded(recording, goal, nnz, tol_mm)
+            return decode_coded(recording, goal, nnz, tol_mm)
         if dictionary is not None:
             if dictionary.platform and dictionary.platform != platform.name:
                 raise InputError(f"dictionary {dictionary.id} is for platform "
@@ -316,26 +221,6 @@ class Transfer:
                                 recording.path.frame, recording.path.landmarks) \
             if len(decoded) == len(recording.path) else decoded
         return decoded, notes
-
-    @staticmethod
-    def _decode_coded(recording: Recording, goal, nnz, tol_mm):
-        """:meth:`reproduce` for a skill file: its own codes decoded (towards ``goal``)."""
-        from stx.core.dictionary.skill import decode_skill
-
-        if nnz is not None or tol_mm is not None:
-            raise InputError("a skill file's codes are used as they are: --nnz and --tol code "
-                             "a recording (stx encode codes the skill's path again)",
-                             source=recording.source)
-        skill, dictionary = recording.coded
-        path = recording.path
-        if goal is not None:
-            moved = decode_skill(skill, dictionary, goal=goal)
-            path = CartesianPath(moved.t, moved.positions, frame=path.frame)
-        notes = {"dictionary": dictionary.id, "codes": skill.nnz, "window": skill.window.duration,
-                 "overlap": skill.window.overlap, "windows": skill.n_windows,
-                 "reconstruction_rmse": skill.stats.get("rmse"),
-                 "reconstruction_max": skill.stats.get("max_error")}
-        return path, notes
 
     # -- the whole transfer ---------------------------------------------------------------
     def run(self, recording: Recording, target, output, *, direct: bool = False, goal=None,
@@ -379,9 +264,9 @@ class Transfer:
         ``outputs``, and with a cell ``cell`` (the written program's
         :class:`~stx.core.cell.CellReport`).
         """
-        _transferable(recording, recording.source or "the recording")
-        orientation = _checked_options(recording, direct, goal, dictionary, orientation)
-        _check_settings(direct=direct, fit_workspace=fit_workspace, nnz=nnz, tol_mm=tol_mm,
+        transferable(recording, recording.source or "the recording")
+        orientation = checked_options(recording, direct, goal, dictionary, orientation)
+        check_settings(direct=direct, fit_workspace=fit_workspace, nnz=nnz, tol_mm=tol_mm,
                         speed_scale=speed_scale, goal=goal, cell=cell)
         src_platform = self.source_platform(recording)
         dst_platform = self.registry.platform(target) if isinstance(target, str) else target
@@ -467,95 +352,6 @@ class Transfer:
                 names = ", ".join(str(o) for o in outputs)
                 raise type(exc)(f"{exc}; the program is written ({names}), not sent") from None
         return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform)
-
-
-def _checked_options(recording: Recording, direct, goal, dictionary, orientation) -> str:
-    """The orientation policy :meth:`Transfer.run` follows (its default resolved), or
-    InputError for options that contradict each other or the source: before any work."""
-    if direct and goal is not None:
-        raise InputError("--goal needs the dictionary path (it moves the skill with DMPs); "
-                         "drop --direct")
-    if direct and dictionary is not None:
-        raise InputError("a dictionary codes the dictionary path, which --direct skips")
-    if direct and recording.coded is not None:
-        raise InputError("a skill file is its codes, which --direct would skip: leave "
-                         "--direct out", source=recording.source)
-    has_orientations = recording.path.orientations is not None
-    if orientation is None:
-        return "source" if has_orientations else "fixed"
-    if orientation not in ORIENTATIONS:
-        raise InputError(f"orientation must be one of {', '.join(ORIENTATIONS)}, "
-                         f"got {orientation!r}")
-    if orientation == "source" and not has_orientations:
-        raise InputError(f"{recording.source}: the source has no orientations; "
-                         "use --orientation fixed or free")
-    return orientation
-
-
-def _check_settings(*, direct, fit_workspace, nnz, tol_mm, speed_scale, goal, cell) -> None:
-    """InputError for a setting of :meth:`Transfer.run` of the wrong kind or range (a
-    script's ``direct="false"`` would be true), before any work."""
-    import numbers
-
-    from stx.core.limits import MIN_SPEED_SCALE
-
-    for name, flag in (("direct", direct), ("fit_workspace", fit_workspace)):
-        if not isinstance(flag, (bool, np.bool_)):
-            raise InputError(f"{name} must be True or False, got {flag!r}")
-    if nnz is not None and tol_mm is not None:
-        raise InputError("give either nnz or tol_mm (the coding budget), not both")
-    if nnz is not None and not (isinstance(nnz, numbers.Integral) and not isinstance(nnz, bool)
-                                and nnz >= 1):
-        raise InputError(f"nnz (codes per window) must be a whole number >= 1, got {nnz!r}")
-    if tol_mm is not None and not (_is_real(tol_mm) and 0 < tol_mm <= 1000):
-        raise InputError(f"tol_mm (the coding tolerance) must be in (0, 1000] millimetres, "
-                         f"got {tol_mm!r}")
-    if not (_is_real(speed_scale) and MIN_SPEED_SCALE <= speed_scale <= 1):
-        raise InputError(f"speed_scale must be a number in [{MIN_SPEED_SCALE:g}, 1], got "
-                         f"{speed_scale!r}")
-    if goal is not None:
-        try:
-            point = np.asarray(goal, dtype=float)
-        except (TypeError, ValueError):
-            point = None
-        if point is None or point.shape != (3,) or not np.isfinite(point).all():
-            raise InputError(f"goal must be 3 finite numbers (metres in the target's base "
-                             f"frame), got {goal!r}")
-    if cell is not None:
-        from stx.core.cell import Cell
-
-        if not isinstance(cell, Cell):
-            raise InputError(f"cell must be a stx.core.cell.Cell (Cell.parse(['z>=0'])), got "
-                             f"{cell!r}")
-
-
-def _is_real(value) -> bool:
-    import numbers
-
-    return isinstance(value, numbers.Real) and not isinstance(value, bool) and \
-        bool(np.isfinite(value))
-
-
-def is_skill_file(clip) -> bool:
-    """Whether ``clip`` is a skill file: as stx writes one, or any zip named ``.stx`` (so
-    that a damaged or re-packed skill gets the skill reader's own error)."""
-    from stx.core.dictionary.skillfile import looks_like_skill
-
-    with open(clip, "rb") as handle:
-        head = handle.read(64)
-    return looks_like_skill(head) or (head[:2] == b"PK" and Path(clip).suffix.lower() == ".stx")
-
-
-def _transferable(recording: Recording, clip) -> Recording:
-    """``recording``, or InputError when it is too short or too long to transfer."""
-    if len(recording.path) < 2:
-        raise InputError(f"{len(recording.path)} frame: a motion to transfer needs at "
-                         "least 2", source=clip)
-    if recording.path.duration > LONGEST_SOURCE:
-        raise InputError(f"the motion lasts {recording.path.duration:.0f} s; stx transfers "
-                         f"at most {LONGEST_SOURCE:.0f} s (an hour) at once: split it",
-                         source=clip)
-    return recording
 
 
 def check_source_program(recording: Recording, platform) -> None:

@@ -22,7 +22,6 @@ point (3 float64) or the window means (3 float32 each), and the time base.
 from __future__ import annotations
 
 import math
-import numbers
 import warnings
 from dataclasses import dataclass, field
 
@@ -30,6 +29,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..path import CartesianPath
+from ..validation import is_real_number
 from .coding import SparseCoder
 from .windows import WindowSpec, reassemble, resample_windows
 
@@ -203,7 +203,7 @@ def _check_budget(nnz, tol, n_bases):
             raise InputError(f"the number of non-zeros must be a whole number >= 0, got {nnz!r}")
         return int(min(nnz, n_bases)), None
     tol = DEFAULT_TOLERANCE if tol is None else tol
-    if not (_is_real(tol) and tol >= 0):
+    if not (is_real_number(tol) and tol >= 0):
         raise InputError(f"the error tolerance must be a finite number >= 0 metres, got {tol!r}")
     return None, float(tol)
 
@@ -408,9 +408,9 @@ def decode_skill(skill: Skill, dictionary, goal=None, start=None, time_scale: fl
     CartesianPath in the skill's frame.
     """
     check_dictionary(skill, dictionary)
-    if not (_is_real(time_scale) and time_scale > 0):
+    if not (is_real_number(time_scale) and time_scale > 0):
         raise InputError(f"the time scale must be a positive number, got {time_scale!r}")
-    if rate is not None and not (_is_real(rate) and rate > 0):
+    if rate is not None and not (is_real_number(rate) and rate > 0):
         raise InputError(f"the output rate must be a positive number of Hz, got {rate!r}")
     rows = skill.n_samples if rate is None else skill.duration * time_scale * rate + 1
     if rows > MAX_DECODED_ROWS:
@@ -440,11 +440,6 @@ def decode_skill(skill: Skill, dictionary, goal=None, start=None, time_scale: fl
         positions = positions + np.outer(10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5, ramp_to)
     return CartesianPath(t_out, positions, frame=skill.frame)
 
-
-def _is_real(value) -> bool:
-    """A finite real number (numpy's too), not a bool."""
-    return isinstance(value, numbers.Real) and not isinstance(value, bool) and \
-        math.isfinite(value)
 
 
 def _point(value, what):

@@ -39,6 +39,7 @@ import numpy as np
 
 from ..atomic import write_bytes_atomic
 from ..errors import InputError
+from ..validation import is_real_number
 from .skill import Skill
 from .windows import WindowSpec
 
@@ -233,7 +234,7 @@ def read_skill(path) -> Skill:
         if not isinstance(stats, dict):
             reader.fail(f"field 'stats' is {stats!r}, expected an object", JSON_MEMBER)
         for key in ("rmse", "max_error"):  # reported by a transfer of the skill
-            if key in stats and not (_is_number(stats[key]) and stats[key] >= 0):
+            if key in stats and not (is_real_number(stats[key]) and stats[key] >= 0):
                 reader.fail(f"field 'stats.{key}' is {stats[key]!r}, expected metres >= 0",
                             JSON_MEMBER)
         parameters = document.get("platform_parameters", {})
@@ -247,13 +248,10 @@ def read_skill(path) -> Skill:
             reader.fail(exc.reason)
 
 
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
 
 def _number(reader, document, key, name):
     """``document[key]`` as a finite float, or the reader's error naming field ``name``."""
     value = document.get(key)
-    if not _is_number(value):
+    if not is_real_number(value):
         reader.fail(f"field {name!r} is {value!r}, expected a number", JSON_MEMBER)
     return float(value)

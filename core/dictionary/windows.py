@@ -17,12 +17,12 @@ Window-relative times are fractions ``u`` in [0, 1] of the window's duration.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InputError
+from ..validation import is_real_number
 
 REFERENCES = ("start", "mean")
 
@@ -52,10 +52,10 @@ class WindowSpec:
     reference: str = "start"
 
     def __post_init__(self):
-        if not (_is_real(self.duration) and self.duration > 0):
+        if not (is_real_number(self.duration) and self.duration > 0):
             raise InputError(f"window duration must be a positive number of seconds, "
                              f"got {self.duration!r}")
-        if not (_is_real(self.overlap) and 0 <= self.overlap < self.duration):
+        if not (is_real_number(self.overlap) and 0 <= self.overlap < self.duration):
             raise InputError(f"window overlap must be in [0, {self.duration:g}) s, "
                              f"got {self.overlap!r}")
         if not isinstance(self.samples, (int, np.integer)) or self.samples < 4:
@@ -216,9 +216,3 @@ def reassemble(t_out, starts, spec: WindowSpec, evaluate) -> np.ndarray:
         raise InputError(f"time {t_out[np.argmax(missing)]:.6g} s lies outside the windows "
                          f"({starts[0]:.6g}..{starts[-1] + spec.duration:.6g} s)")
     return total / weight[:, None]
-
-
-def _is_real(value) -> bool:
-    """A finite real number (numpy's too), not a bool."""
-    return isinstance(value, numbers.Real) and not isinstance(value, bool) and \
-        math.isfinite(value)
