@@ -26,3 +26,17 @@ def assert_one_line_error(result, code=2, contains=""):
     assert lines[0].startswith("Error: ")
     assert "Traceback" not in result.stderr
     assert contains in lines[0], lines[0]
+
+
+#: Small dictionaries keep the suite fast; the CLI's default is the thesis's 10,000.
+LEARN = ["--trajectories", "1000"]
+
+
+def transfer_json(home, *args):
+    """``stx transfer ARGS --json`` with the store ``home``, learning small dictionaries;
+    the report (asserting exit 0)."""
+    # --direct and a skill source learn nothing, and say so
+    learn = [] if "--direct" in args or any(str(a).endswith(".stx") for a in args) else LEARN
+    result = run("transfer", *args, *learn, "--json", env={"STX_HOME": str(home)})
+    assert result.exit_code == 0, result.stderr
+    return json.loads(result.stdout)
