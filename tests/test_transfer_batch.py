@@ -98,3 +98,60 @@ def test_a_batch_uploads_every_clip_s_program(home, clips, tmp_path, ftp_server)
         (job,) = report["outputs"]
         arrived = (folder / job.split("/")[-1]).read_text().splitlines()
         assert arrived == open(job, newline="").read().splitlines()
+
+
+def _job_text(path):
+    """A job's lines but its ///DATE (the minute it was written)."""
+    return [line for line in open(path, newline="").read().split("\r\n")
+            if not line.startswith("///DATE")]
+
+
+def test_jobs_give_the_same_programs_reports_and_warnings_in_the_clips_order(
+        home, shared_data, tmp_path):
+    """--jobs 2: the first clip in the process, the rest in two workers; the outcome is
+    the batch without --jobs, clip by clip: programs, reports, a worker's warning and a
+    failed clip, all in the clips' order."""
+    from stx.adapters.human.demo import builtin_demonstration
+    from stx.core.dictionary import read_skill, write_skill
+    from stx.core.dictionary.pathcsv import write_path_csv
+    import dataclasses
+
+    env = {"STX_HOME": str(home)}
+    demo = write_path_csv(builtin_demonstration().path, tmp_path / "wipe.csv")
+    shutil.copy(demo, tmp_path / "wash.csv")
+    skill = tmp_path / "arm.stx"
+    assert run("encode", demo, "--from", "human", "--asf", shared_data / "cmu" / "13.asf",
+               "-o", skill, *LEARN, env=env).exit_code == 0
+    # a skill measured on an ASF this machine does not have: warned about, default arm
+    moved = write_skill(dataclasses.replace(read_skill(skill),
+                                            platform_parameters={"asf": "/no/such.asf"}),
+                        tmp_path / "moved.stx")
+    bad = tmp_path / "notes.txt"
+    bad.write_text("not a recording\n")
+    clips = [demo, moved, bad, tmp_path / "wash.csv"]
+    outcomes = {}
+    for jobs in (1, 2):
+        out = tmp_path / f"jobs{jobs}"
+        result = run("transfer", *clips, "--to", "motoman", "--orientation", "free", *LEARN,
+                     "-o", out, "--json", "--jobs", jobs, env=env)
+        assert result.exit_code == 2, result.stderr  # the bad file's input error
+        outcomes[jobs] = (out, json.loads(result.stdout), result.stderr)
+    (_, data1, err1), (out2, data2, err2) = outcomes[1], outcomes[2]
+    assert [r["source"] for r in data2["transfers"]] == [str(demo), str(moved),
+                                                         str(tmp_path / "wash.csv")]
+    assert [f["source"] for f in data2["failed"]] == [str(bad)]
+    assert data2["failed"] == data1["failed"]
+    assert "transferring 3 clips, up to 2 at a time" in err2
+    for err in (err1, err2):
+        lines = [line for line in err.splitlines()
+                 if line.startswith(("[", "Warning:", "Error:"))]
+        assert [line.split(" ")[0] for line in lines] == [
+            "[1/4]", "[2/4]", "Warning:", "[3/4]", "Error:", "[4/4]"], err
+        assert "moved.stx: the skill was measured on human with asf=/no/such.asf" in lines[2]
+    for first, second in zip(data1["transfers"], data2["transfers"]):
+        # the same but where the files are, and whether a registration was computed first
+        assert {k: v for k, v in first.items() if k not in ("outputs", "chain")} == \
+            {k: v for k, v in second.items() if k not in ("outputs", "chain")}
+        (job1,), (job2,) = first["outputs"], second["outputs"]
+        assert job2.startswith(str(out2))
+        assert _job_text(job1) == _job_text(job2) and len(_job_text(job1)) > 100

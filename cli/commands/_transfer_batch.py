@@ -1,4 +1,4 @@
-"""``stx transfer`` with several clips: one program each, one clip after the other.
+"""``stx transfer`` with several clips: one program each, in order or up to --jobs at once.
 
 Each program goes to its own folder, ``FOLDER/<clip stem>/<NAME>``, so a
 job's part files never meet another clip's. Program names stay unique
@@ -8,10 +8,18 @@ clip whose program (or a part of it) would take a name an earlier clip's
 program has is reported as failed and its files removed, before it is
 uploaded. A clip that fails is reported and the batch goes on; the exit
 code is the largest of the failures' (0 when every clip was written).
+
+With ``--jobs N`` the clips are transferred one after the other until one
+is written (that one computes what the store lacks, with its progress bars),
+then the rest in up to N worker processes (:mod:`stx.plugins.batch`), with
+one progress bar over the clips. Their summaries, warnings and errors are
+then reported in the clips' order, as without ``--jobs``: each clip's warnings
+after its ``[k/N]`` line.
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -19,50 +27,94 @@ import click
 from ..common import echo_json
 
 
-def transfer_batch(transfer, clips, source: str, target, folder, read_options: dict,
-                   options: dict, progress, as_json: bool) -> int:
-    """Transfer each of ``clips`` with ``transfer.run(..., **options)`` to ``target`` (a
-    platform name or instance); returns the exit code."""
-    from stx.core.errors import StxError
-    from stx.plugins.transfer import upload_outputs
+def transfer_batch(transfer, clips, settings, folder, progress, as_json: bool,
+                   jobs: int = 1) -> int:
+    """Transfer each of ``clips`` with ``transfer`` as ``settings`` (a
+    :class:`~stx.plugins.batch.BatchSettings`) say, up to ``jobs`` at once; returns
+    the exit code."""
+    from dataclasses import replace
 
-    from .transfer import default_output, echo_summary
+    from stx.plugins.batch import transfer_clip, transfer_in_workers
+
+    from .transfer import default_output
 
     destinations = _destinations(clips, Path(folder or "."),
-                                 transfer.registry.controller(target).formats[0], default_output)
-    upload = options.get("upload")
-    options = {**options, "upload": None}  # uploaded once its names are known to be unique
-    reports, failures, names = [], [], {}
-    for number, clip in enumerate(clips, start=1):
-        click.echo(f"[{number}/{len(clips)}] {clip}", err=True)
-        destination = destinations[clip]
-        made = not destination.parent.exists()
+                                 transfer.registry.controller(settings.target).formats[0],
+                                 default_output)
+    upload = settings.options.get("upload")
+    # uploaded once its names are known to be unique
+    settings = replace(settings, options={**settings.options, "upload": None})
+    batch = _Batch(len(clips), upload, as_json)
+    pending = list(clips)
+    while pending and (jobs == 1 or not batch.reports):
+        clip = pending.pop(0)
+        batch.announce(clip)
         try:
-            destination.parent.mkdir(parents=True, exist_ok=True)
-            recording = transfer.load(clip, source, **read_options)
-            result = transfer.run(recording, target, destination, **options)
-            _claim_names(result.outputs, clip, names)
-            if upload:
-                result.report["uploaded"] = upload_outputs(result.outputs, upload)
-        except (StxError, OSError) as exc:
-            message = " ".join(str(exc).split()) or type(exc).__name__
-            failures.append({"source": str(clip), "error": message,
-                             "exit_code": exc.exit_code if isinstance(exc, StxError) else 2})
-            click.echo(f"Error: {message if str(clip) in message else f'{clip}: {message}'}",
-                       err=True)
-            if made and destination.parent.is_dir() and not any(destination.parent.iterdir()):
-                destination.parent.rmdir()
-            continue
+            outcome = transfer_clip(transfer, settings, clip, destinations[clip],
+                                    record_warnings=True)
         finally:
             progress.close()
-        reports.append(result.report)
-        if not as_json:
-            echo_summary(result.report)
-    if as_json:
-        echo_json({"transfers": reports, "failed": failures})
-    elif failures:
-        click.echo(f"{len(failures)} of {len(clips)} clips failed", err=True)
-    return max((f["exit_code"] for f in failures), default=0)
+        batch.finish(outcome)
+    if pending:
+        label = f"transferring {len(pending)} clips, up to {min(jobs, len(pending))} at a time"
+        with click.progressbar(length=len(pending), label=label, file=sys.stderr) as bar:
+            outcomes = transfer_in_workers(settings, [(c, destinations[c]) for c in pending],
+                                           min(jobs, len(pending)),
+                                           done=lambda outcome: bar.update(1))
+        for outcome in outcomes:
+            batch.announce(outcome.clip)
+            batch.finish(outcome)
+    return batch.close()
+
+
+class _Batch:
+    """What the batch has reported so far: the clips' reports, failures and program names."""
+
+    def __init__(self, total: int, upload, as_json: bool):
+        self.total, self.upload, self.as_json = total, upload, as_json
+        self.reports, self.failures, self.names = [], [], {}
+        self.number = 0
+
+    def announce(self, clip) -> None:
+        self.number += 1
+        click.echo(f"[{self.number}/{self.total}] {clip}", err=True)
+
+    def finish(self, outcome) -> None:
+        """Claim the program's names, upload it and print its summary, or report why not."""
+        from stx.core.errors import StxError
+        from stx.plugins.transfer import upload_outputs
+
+        from .transfer import echo_summary
+
+        for message in outcome.warnings:
+            click.echo(f"Warning: {message}", err=True)
+        clip, report = outcome.clip, outcome.report
+        if report is not None:
+            try:
+                _claim_names(outcome.outputs, clip, self.names)
+                if self.upload:
+                    report["uploaded"] = upload_outputs(outcome.outputs, self.upload)
+            except (StxError, OSError) as exc:
+                code = exc.exit_code if isinstance(exc, StxError) else 2
+                report = None
+                outcome = type(outcome)(clip, error=" ".join(str(exc).split()), exit_code=code)
+        if report is None:
+            message = outcome.error
+            self.failures.append({"source": clip, "error": message,
+                                  "exit_code": outcome.exit_code})
+            click.echo(f"Error: {message if clip in message else f'{clip}: {message}'}",
+                       err=True)
+            return
+        self.reports.append(report)
+        if not self.as_json:
+            echo_summary(report)
+
+    def close(self) -> int:
+        if self.as_json:
+            echo_json({"transfers": self.reports, "failed": self.failures})
+        elif self.failures:
+            click.echo(f"{len(self.failures)} of {self.total} clips failed", err=True)
+        return max((f["exit_code"] for f in self.failures), default=0)
 
 
 def _destinations(clips, folder: Path, suffix: str, default_output) -> dict:

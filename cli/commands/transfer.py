@@ -3,8 +3,8 @@
 import click
 
 from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress, cell_option, echo_json,
-                      make_platform, nonempty_path, parse_floats, plot_path, refuse_unused,
-                      registry)
+                      make_platform, nonempty_path, parse_floats, parse_params, plot_path,
+                      refuse_unused, registry)
 
 
 def default_output(clip, controller_suffix: str) -> str:
@@ -65,12 +65,14 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--store", type=click.Path(file_okay=False), callback=nonempty_path,
               help="Cache of registrations and dictionaries (default $STX_HOME).")
 @click.option("--upload", callback=nonempty_path, help="Send the program to ftp://HOST/PATH.")
+@click.option("--jobs", type=click.IntRange(1, 256), default=1, show_default=True,
+              help="Clips transferred at once, each in its own process (with several clips).")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
 @click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path,
               help="Draw the paths to FILE.png.")
 def command(clips, source, source_params, target, target_params, output, asf, fps, raw,
             direct, goal, via, orientation, fit_workspace, cell, nnz, tol_mm, speed_scale,
-            dictionary_file, trajectories, bases, store, upload, as_json, plot):
+            dictionary_file, trajectories, bases, store, upload, jobs, as_json, plot):
     """Transfer CLIP (or the built-in demonstration) from one platform to another.
 
     CLIP is a recording (motion capture, Kinect skeletons, a path CSV), a
@@ -84,7 +86,8 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
     ROS JSON for a plugin's robot with no controller of its own). Dictionaries and
     registrations are computed on first use and cached. Several clips are
     transferred one after the other, each program in its own folder under
-    -o (default: here), named after the clip.
+    -o (default: here), named after the clip; --jobs N transfers up to N at
+    once.
 
         stx transfer --from human --to motoman
 
@@ -92,7 +95,7 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
 
         stx transfer --to motoman --cell 'z>=0.05' --fit-workspace
 
-        stx transfer clips/*.amc --to motoman --orientation free -o jobs
+        stx transfer clips/*.amc --to motoman --orientation free --jobs 4
 
         stx transfer lib/wash.stx --to baxter --goal 0.7,-0.3,0.2
     """
@@ -110,6 +113,7 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
     progress = Progress()
     transfer = Transfer(registry(), store=store, progress=progress,
                         dictionary_params={"n_trajectories": trajectories, "n_bases": bases})
+    raw_target = target
     target_name = transfer.registry.platform_info(target).name
     if target_params:  # the target as parametrized: its own registration, IK and limits
         target = make_platform(target, target_params, hint="--to-param")
@@ -125,19 +129,29 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
     if clips and all(is_skill_file(clip) for clip in clips):
         refuse_unused(context, ("trajectories", "bases"),
                       "with a skill file (the dictionary it was coded with decodes it)")
+    model_name = None
     if source_params:  # the source as parametrized: the model its recording is read with
         if asf is not None and any(p.startswith("asf=") for p in source_params):
             raise click.UsageError("give --asf or --from-param asf=..., not both")
         own = transfer.platform_of(clips[0]) if clips and source is None else None
-        read_options["model"] = make_platform(source or own or "human", source_params,
-                                              hint="--from-param")
+        model_name = source or own or "human"
+        read_options["model"] = make_platform(model_name, source_params, hint="--from-param")
     if len(clips) > 1:
         if plot:
             raise click.UsageError("--plot draws one transfer; give one clip")
+        from stx.core.dictionary.store import default_store
+        from stx.plugins.batch import BatchSettings
+
         from ._transfer_batch import transfer_batch
 
-        code = transfer_batch(transfer, clips, source, target, output, read_options,
-                              options, progress, as_json)
+        settings = BatchSettings(
+            target=raw_target, target_params=parse_params(target_params, "--to-param"),
+            source=source, model=model_name,
+            model_params=parse_params(source_params, "--from-param"),
+            read_options={k: v for k, v in read_options.items() if k != "model"},
+            options=options, store=str(transfer.store or default_store()),
+            dictionary_params=transfer.dictionary_params)
+        code = transfer_batch(transfer, clips, settings, output, progress, as_json, jobs)
         raise click.exceptions.Exit(code)
     clip = clips[0] if clips else None
     recording = transfer.load(clip, source, **read_options)
