@@ -104,12 +104,19 @@ def transfer_clip(transfer, settings: BatchSettings, clip, destination: Path,
                 message = f"{exc.filename}: {exc.strerror or message}"
             outcome = ClipOutcome(str(clip), error=message,
                                   exit_code=exc.exit_code if isinstance(exc, StxError) else 2)
-            if made and destination.parent.is_dir() and not any(destination.parent.iterdir()):
-                destination.parent.rmdir()
+            _remove_if_empty(destination.parent, made)
+        except BaseException:  # interrupted (Ctrl-C): no empty folder is left either
+            _remove_if_empty(destination.parent, made)
+            raise
     if caught:
         outcome = ClipOutcome(outcome.clip, outcome.report, outcome.error, outcome.exit_code,
                               tuple(" ".join(str(w.message).split()) for w in caught))
     return outcome
+
+
+def _remove_if_empty(folder: Path, made: bool) -> None:
+    if made and folder.is_dir() and not any(folder.iterdir()):
+        folder.rmdir()
 
 
 def _platforms(registry, settings: BatchSettings):
