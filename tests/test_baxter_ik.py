@@ -214,6 +214,11 @@ def test_unreachable_points_are_counted_and_fail(arm, ik):
     beyond = np.linalg.norm(path.positions - pts[0], axis=1) - reach
     with pytest.raises(UnreachableError, match=r"path points are out of baxter's reach: worst") as info:
         ik.solve(path)
+    assert "--orientation free" not in str(info.value)  # it is free: nothing to suggest
+    with pytest.raises(UnreachableError, match=r"out of baxter's reach: worst .* with the tool "
+                                               r"turned as asked \(orientation fixed\); "
+                                               r"--orientation free leaves the turn to the arm"):
+        ik.solve(CartesianPath(t[::10], path.positions[::10], frame="baxter"), orientation="fixed")
     report = info.value.report
     assert report["unreachable_count"] >= (beyond > 0).sum() > 0
     assert report["worst_frame"] == 299

@@ -53,6 +53,26 @@ def test_report_counts_the_ik_verdict_and_the_worst_distance():
     assert set(report.to_dict()) >= {"frames", "unreachable", "reachable_fraction", "worst_distance"}
 
 
+def test_the_report_counts_the_points_a_free_orientation_would_reach():
+    """A line at the flange's height with the tool held down: the far points are out of
+    reach, and of those the ones whose tool point the free policy's field holds are
+    counted; the free IK (closed form, not the rasterized field) reaches the same ones,
+    to a frame (6 mm apart, the field's cell is 3 mm)."""
+    t = np.linspace(0, 1, 101)
+    x = np.linspace(0.3, 0.9, 101)
+    path = CartesianPath(t, np.column_stack([x, np.zeros(101), np.full(101, GEOM.d1 - GEOM.l6)]))
+    report = reach_report(ROBOT, solve_path(ROBOT, path, "fixed"))
+    free = solve_path(ROBOT, path, "free")
+    out_fixed = ~solve_path(ROBOT, path, "fixed").valid
+    expected = int((out_fixed & free.valid).sum())
+    assert 5 < expected < out_fixed.sum()           # some, not all: a real boundary
+    assert abs(report.free_inside - expected) <= 1
+    assert f"{report.free_inside} of them are within the tool's reach with the orientation " \
+           "left to the arm (--orientation free)" in report.message()
+    assert reach_report(ROBOT, free).free_inside == 0   # already free: nothing to suggest
+    assert "--orientation free" not in reach_report(ROBOT, free).message()
+
+
 
 def test_report_measures_only_the_frames_the_ik_cannot_serve(monkeypatch):
     from stx.adapters.motoman import workspace

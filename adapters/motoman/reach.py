@@ -61,6 +61,9 @@ class ReachReport(Reach):
     #: of those, how many each joint blocks: ``((name, frames), ...)``, most first
     #: (the joints beyond their limits in the branch that misses them least)
     blocking: tuple = ()
+    #: unreachable frames outside the workspace of the orientation asked for whose tool
+    #: point lies inside the free orientation's workspace (0 when it is ``free``)
+    free_inside: int = 0
 
     def message(self, suggest_fit: bool = True) -> str:
         """What is out of reach and why, with the options that may help."""
@@ -71,6 +74,9 @@ class ReachReport(Reach):
                          f"(worst {self.worst_distance * 1000:.1f} mm outside the workspace at "
                          f"frame {self.worst_frame})" + ("; --fit-workspace scales and shifts "
                                                          "the path to fit" if suggest_fit else ""))
+            if self.free_inside:
+                parts.append(f"{self.free_inside} of them are within the tool's reach with "
+                             f"the orientation left to the arm (--orientation free)")
         if self.beyond_limits:
             which = ", ".join(f"{name!r} at {count}" + (" of them" if k == 0 else "")
                               for k, (name, count) in enumerate(self.blocking))
@@ -90,7 +96,7 @@ class ReachReport(Reach):
                 "reachable_fraction": self.reachable_fraction,
                 "worst_distance": self.worst_distance, "worst_frame": self.worst_frame,
                 "beyond_limits": self.beyond_limits, "blocking": dict(self.blocking),
-                "orientation": self.orientation}
+                "free_inside": self.free_inside, "orientation": self.orientation}
 
 
 def _field_points(geom: HP3JCGeometry, positions, rotations, free: bool) -> np.ndarray:
@@ -112,8 +118,12 @@ def reach_report(platform, result: IKResult) -> ReachReport:
     beyond = (~np.asarray(result.valid, dtype=bool)) & (outside <= 0.0)
     blocking = () if free or not beyond.any() else _blocking_joints(
         geom, result.targets[beyond], result.rotations[beyond], platform.joint_names)
+    free_inside = 0
+    if not free and (outside > 0.0).any():  # would leaving the orientation open help?
+        free_inside = int((signed_distance(geom, result.targets[outside > 0.0], True)
+                           <= 0.0).sum())
     return ReachReport(len(result.t), int((~result.valid).sum()), float(outside[worst]),
-                       worst, result.orientation, int(beyond.sum()), blocking)
+                       worst, result.orientation, int(beyond.sum()), blocking, free_inside)
 
 
 def _blocking_joints(geom: HP3JCGeometry, positions, rotations, names) -> tuple:
