@@ -105,12 +105,28 @@ def plot_path(ctx, param, value):
     if value is None:
         return None
     path = Path(str(value))
-    if not str(value).strip() or path.suffix.lower() != ".png":
+    if not str(value).strip() or path.suffix.lower() != ".png" \
+            or str(value).endswith(("/", os.sep)):
         raise click.BadParameter(f"{str(value)!r} is not a .png file")
     folder = next((p for p in path.absolute().parents if p.exists()), None)
-    if folder is None or not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+    if folder is None or not folder.is_dir() or not _can_write_in(folder):
         raise click.BadParameter(f"cannot write {value}: {folder} is not a writable folder")
     return value
+
+
+def _can_write_in(folder) -> bool:
+    """Whether a file can be made in ``folder``: tried, since permissions alone do not tell
+    (root passes ``os.access`` on read-only and virtual file systems such as /sys)."""
+    import os
+    import tempfile
+
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return False
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".stx-probe-"):
+            return True
+    except OSError:
+        return False
 
 
 def nonempty_path(ctx, param, value):

@@ -44,21 +44,26 @@ def summary(recording) -> dict:
 
 
 def plot_path(recording, png, title: str = "") -> Path:
-    """Draw the hand path (and the arm's landmarks at the first sample) in 3D into ``png``."""
-    from stx.core.plotting import equal_axes, pyplot, save_figure
+    """Draw the hand path, its start, and the arm's landmarks at the first sample in 3D
+    into ``png``; the title names the clip, its format, frames and duration."""
+    from stx.core.plotting import equal_axes, frame_view, pyplot, save_figure
 
     plt = pyplot()
     path = recording.path
-    hand = path.positions
-    fig = plt.figure(figsize=(6, 6))
+    view = frame_view(path.frame)   # a person's frame is y up: drawn upright
+    hand = view.points(path.positions)
+    fig = plt.figure(figsize=(7, 7))
     ax = fig.add_subplot(projection="3d")
-    # ASF frame is y up: draw x (left), z (forward) on the floor and y upward
-    ax.plot(hand[:, 0], hand[:, 2], hand[:, 1], lw=0.8, label="hand")
+    ax.plot(*hand.T, lw=0.8, label="hand")
+    ax.scatter(*hand[0], color="tab:blue", s=25, label="hand at t = 0")
     arm = [path.landmarks[k][0] for k in ("shoulder", "elbow", "wrist") if k in path.landmarks]
     if arm:
-        xs, ys, zs = zip(*(arm + [hand[0]]))
-        ax.plot(xs, zs, ys, "o-", color="grey", label="arm at t = 0")
-    equal_axes(ax, labels=("x (m, left)", "z (m, forward)", "y (m, up)"))
-    ax.set_title(title or Path(recording.source).name)
-    ax.legend(loc="upper left")
-    return save_figure(fig, png, dpi=100)
+        points = view.points(arm + [path.positions[0]])
+        ax.plot(*points.T, "o-", color="grey", label="shoulder, elbow, wrist at t = 0")
+    equal_axes(ax, hand, *([points] if arm else []), labels=view.labels)
+    name = title or Path(recording.source).name
+    fmt = recording.notes.get("format")
+    ax.set_title(f"{name}\n{fmt + ', ' if fmt else ''}{len(path)} frames, "
+                 f"{path.duration:.1f} s ({path.frame} frame)", fontsize=10)
+    ax.legend(loc="upper left", fontsize=8)
+    return save_figure(fig, png, dpi=110)

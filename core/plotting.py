@@ -44,6 +44,35 @@ def save_figure(fig, path, dpi: int = 110, tight: bool = False) -> Path:
 
 
 XYZ_LABELS = ("x (m)", "y (m)", "z (m)")
+#: Ticks per axis of a 3-D panel: more run into each other ("0.700.750.80").
+TICKS_3D = 5
+
+
+class FrameView:
+    """How a frame's points are drawn in a 3-D panel: which coordinate goes along the
+    panel's x, y and z (the vertical) axes, and their labels.
+
+    Robots' base frames are z up, drawn as they are. The human platform's frame is
+    the ASF's, y up (x to the subject's left, z forward): it is drawn with y
+    vertical, so a person's motion stands upright as it does in the recording.
+    """
+
+    def __init__(self, order=(0, 1, 2), labels=XYZ_LABELS):
+        self.order, self.labels = tuple(order), tuple(labels)
+
+    def points(self, points) -> np.ndarray:
+        """``points`` (..., 3), metres, in the panel's axis order."""
+        return np.asarray(points, dtype=float)[..., list(self.order)]
+
+
+Y_UP = FrameView((0, 2, 1), ("x (m, left)", "z (m, forward)", "y (m, up)"))
+#: Frames drawn with another axis vertical than z (by frame name).
+FRAME_VIEWS = {"human": Y_UP}
+
+
+def frame_view(frame) -> FrameView:
+    """The :class:`FrameView` of frame ``frame`` (a name; z up unless listed)."""
+    return FRAME_VIEWS.get(frame, FrameView())
 
 
 def equal_axes(ax, *points, labels=XYZ_LABELS) -> None:
@@ -65,21 +94,45 @@ def equal_axes(ax, *points, labels=XYZ_LABELS) -> None:
     for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
         setter(c - half, c + half)
     ax.set_box_aspect((1, 1, 1))
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(TICKS_3D))
 
 
 def draw_cell_sides(ax, cell: dict) -> None:
     """The cell's closed sides (``{"lower": [...], "upper": [...]}``, None for open;
-    metres) as translucent planes across the axes' extent."""
-    limits = [ax.get_xlim(), ax.get_ylim(), ax.get_zlim()]
-    for side in ("lower", "upper"):
+    metres) as translucent planes, named in the legend (``z >= 0`` ...).
+
+    mplot3d does not clip a surface to the axes, so the view (a cube, as
+    :func:`equal_axes` leaves it) is widened to take in the sides that lie within
+    one view's width of it; a side farther away is named in the legend but not drawn,
+    as it would shrink the path to a dot.
+    """
+    limits = np.array([ax.get_xlim(), ax.get_ylim(), ax.get_zlim()], dtype=float)
+    width = float((limits[:, 1] - limits[:, 0]).max())
+    sides, drawn = [], []
+    for side, sign in (("lower", ">="), ("upper", "<=")):
         for k, value in enumerate(cell[side]):
             if value is None:
                 continue
-            i, j = (a for a in range(3) if a != k)
-            u, v = np.meshgrid(limits[i], limits[j])
-            coords = [None, None, None]
-            coords[i], coords[j], coords[k] = u, v, np.full_like(u, value)
-            ax.plot_surface(*coords, color="tab:gray", alpha=0.2)
+            near = limits[k, 0] - width <= value <= limits[k, 1] + width
+            sides.append(f"{'xyz'[k]} {sign} {value:g}" + ("" if near else " (out of view)"))
+            if near:
+                drawn.append((k, value))
+                limits[k] = min(limits[k, 0], value), max(limits[k, 1], value)
+    half = float((limits[:, 1] - limits[:, 0]).max()) / 2
+    centre = limits.mean(axis=1)
+    limits = np.column_stack([centre - half, centre + half])
+    for k, value in drawn:
+        i, j = (a for a in range(3) if a != k)
+        u, v = np.meshgrid(limits[i], limits[j])
+        coords = [None, None, None]
+        coords[i], coords[j], coords[k] = u, v, np.full_like(u, value)
+        ax.plot_surface(*coords, color="tab:gray", alpha=0.2)
+    if sides:  # a proxy line: surfaces have no legend entry
+        ax.plot([], [], [], color="tab:gray", alpha=0.5, lw=6,
+                label=f"cell: {', '.join(sides)} (m)")
     ax.set_xlim(limits[0])
     ax.set_ylim(limits[1])
     ax.set_zlim(limits[2])

@@ -1,6 +1,9 @@
-"""``stx verify --plot``: a program's tool path and its joint speeds against the limits."""
+"""``stx verify --plot``: a program's tool path, its joint speeds against the limits and its
+joint positions within their ranges."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 
@@ -8,40 +11,100 @@ from .deviation import dense_joint_path
 from .plotting import draw_cell_sides, equal_axes, pyplot, save_figure
 from .verification import Verification, segment_speeds
 
+#: Above this many segments a joint's trace is drawn as its envelope (the largest value
+#: per bin of time): 35,000 segments of seven joints are a solid carpet otherwise.
+ENVELOPE_ABOVE = 2000
+ENVELOPE_BINS = 800
 
-def plot_verification(platform, report: Verification, path, cell=None):
-    """Two panels into ``path``: the tool path of the program's joint moves (base frame,
-    metres; with a :class:`~stx.core.cell.Cell`, its sides and the stretches outside it
-    in red) and each joint's segment speed as a fraction of its limit against time."""
+
+def plot_verification(platform, report: Verification, path, cell=None, program=None):
+    """Three panels into ``path`` (PNG):
+
+    * the tool path of the program's joint moves (base frame, metres); with a
+      :class:`~stx.core.cell.Cell`, its sides, and the points (tool, or a joint's
+      origin) where the arm leaves it, in red;
+    * each joint's speed between consecutive positions as a fraction of its limit;
+    * each joint's position within its range (0 at the lower limit, 1 at the upper).
+
+    ``program``, the file verified, names the figure.
+    """
+    return save_figure(draw_verification(platform, report, cell, program), path)
+
+
+def draw_verification(platform, report: Verification, cell=None, program=None):
+    """The figure of :func:`plot_verification` (a matplotlib Figure, not yet saved)."""
     plt = pyplot()
     trajectory = report.trajectory
-    dense, _ = dense_joint_path(trajectory.positions)
-    tool = platform.tool_positions(dense)
-    fig = plt.figure(figsize=(12, 5))
-    left = fig.add_subplot(1, 2, 1, projection="3d")
-    left.plot(*tool.T, color="tab:green", lw=1, label="tool path")
-    if cell is not None:
-        names, depth = cell.depths(platform, dense)
-        out = depth.max(axis=1) > 0
-        if out.any():
-            left.scatter(*tool[out].T, s=3, color="tab:red", label="outside the cell")
-    equal_axes(left, tool)
-    if cell is not None:
-        draw_cell_sides(left, cell.to_dict())
-    left.legend(loc="upper left", fontsize=8)
-    verdict = "OK" if report.ok else f"{len(report.violations)} violations"
-    left.set_title(f"{platform.name}: {len(trajectory)} positions, {verdict}")
-    right = fig.add_subplot(1, 2, 2)
+    fig = plt.figure(figsize=(14, 6.5))
+    grid = fig.add_gridspec(2, 2, width_ratios=(1, 1.25), hspace=0.35, wspace=0.12)
+    _tool_path(fig.add_subplot(grid[:, 0], projection="3d"), platform, trajectory, cell)
+    speeds, positions = fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, 1])
+    names = list(trajectory.joint_names)
     if len(trajectory) > 1:
         middle = (trajectory.t[1:] + trajectory.t[:-1]) / 2
-        fraction = segment_speeds(trajectory) / platform.limits.velocity
-        for j, name in enumerate(trajectory.joint_names):
-            right.plot(middle, fraction[:, j], lw=1, label=name)
-    right.axhline(1.0, color="black", ls="--", lw=1, label="limit")
-    right.set_xlabel("time (s)")
-    right.set_ylabel("speed / limit")
-    right.set_ylim(bottom=0.0)
-    right.legend(loc="upper right", fontsize=8, ncol=2)
-    right.set_title("joint speeds between positions")
-    fig.tight_layout()
-    return save_figure(fig, path)
+        _traces(speeds, middle, segment_speeds(trajectory) / platform.limits.velocity, names)
+    limits = platform.limits
+    _traces(positions, trajectory.t,
+            (trajectory.positions - limits.lower) / (limits.upper - limits.lower), names)
+    speeds.axhline(1.0, color="black", ls="--", lw=1, label="limit")
+    speeds.set_ylim(0.0, 1.15)
+    speeds.set_ylabel("speed / limit")
+    speeds.set_title("joint speed between consecutive positions (mean over each segment)",
+                     fontsize=9)
+    for value in (0.0, 1.0):
+        positions.axhline(value, color="black", ls="--", lw=1)
+    positions.set_ylim(-0.08, 1.08)
+    positions.set_ylabel("position in range")
+    positions.set_xlabel("time (s)")
+    positions.set_title("joint position: 0 at the lower limit, 1 at the upper", fontsize=9)
+    speeds.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    verdict = "OK" if report.ok else f"{len(report.violations)} violations"
+    name = Path(program).name if program is not None else "program"
+    fig.suptitle(f"{name} on {platform.name}: {len(trajectory)} positions, "
+                 f"{trajectory.t[-1] - trajectory.t[0]:.1f} s, {verdict}", fontsize=10)
+    fig.subplots_adjust(left=0.02, right=0.9, top=0.9, bottom=0.08)
+    return fig
+
+
+def _tool_path(ax, platform, trajectory, cell) -> None:
+    dense, _ = dense_joint_path(trajectory.positions)
+    tool = platform.tool_positions(dense)
+    ax.plot(*tool.T, color="black", lw=1, label="tool path")
+    shown = [tool]
+    if cell is not None:
+        from .cell import checked_points
+
+        names, depth = cell.depths(platform, dense)
+        out = depth > 0                                            # (n, points)
+        if out.any():
+            _, frames = checked_points(platform)
+            origins = platform.fk_all(dense[out.any(axis=1)])[:, frames][..., :3, 3]
+            outside = origins[out[out.any(axis=1)]]                # (m, 3)
+            which = [names[k] for k in np.flatnonzero(out.any(axis=0))]
+            ax.scatter(*outside.T, s=4, color="tab:red",
+                       label=f"outside the cell ({', '.join(which)})")
+            shown.append(outside)
+    equal_axes(ax, *shown)
+    if cell is not None:
+        draw_cell_sides(ax, cell.to_dict())
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title("tool path of the joint moves (base frame)", fontsize=9)
+
+
+def _traces(ax, t, values, names) -> None:
+    """One line per joint (columns of ``values``); a long program as its envelope."""
+    if len(t) > ENVELOPE_ABOVE:
+        edges = np.linspace(t[0], t[-1], ENVELOPE_BINS + 1)
+        bins = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, ENVELOPE_BINS - 1)
+        centres = (edges[1:] + edges[:-1]) / 2
+        for j, name in enumerate(names):
+            top = np.full(ENVELOPE_BINS, np.nan)
+            low = np.full(ENVELOPE_BINS, np.nan)
+            np.fmax.at(top, bins, values[:, j])
+            np.fmin.at(low, bins, values[:, j])
+            line, = ax.plot(centres, top, lw=0.8, label=name)
+            ax.fill_between(centres, low, top, color=line.get_color(), alpha=0.25, lw=0)
+    else:
+        for j, name in enumerate(names):
+            ax.plot(t, values[:, j], lw=1, label=name)
+    ax.grid(alpha=0.3)

@@ -66,6 +66,8 @@ class TransferResult:
     trajectory : JointTrajectory, the retimed joint motion that was written.
     transform : Sim3, source frame -> target base frame, as applied.
     platform : the target platform instance.
+    deviation : ndarray (n,), metres from each point of ``target_path`` to the tool
+        path of the program as written (read back), or None.
     """
 
     report: dict
@@ -74,6 +76,7 @@ class TransferResult:
     trajectory: object
     transform: Sim3
     platform: object
+    deviation: np.ndarray | None = None
 
 
 class Transfer:
@@ -351,7 +354,8 @@ class Transfer:
             except StxError as exc:  # the program is good: say where it is
                 names = ", ".join(str(o) for o in outputs)
                 raise type(exc)(f"{exc}; the program is written ({names}), not sent") from None
-        return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform)
+        return TransferResult(report, outputs, target_path, trajectory, source2target, dst_platform,
+                              deviation)
 
 
 def check_source_program(recording: Recording, platform) -> None:

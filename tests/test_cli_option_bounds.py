@@ -2,6 +2,8 @@
 line naming the option, exit 2, no output (found by fuzzing every option; before, these
 were tracebacks, numpy warnings, or a program written and then the error)."""
 
+import os
+
 import pytest
 
 from clihelpers import assert_one_line_error, run
@@ -42,6 +44,19 @@ def test_a_plot_into_a_folder_that_cannot_be_written_fails_first(tmp_path):
     assert_one_line_error(result, 2, f"cannot write {afile / 'p.png'}: {afile} is not a "
                                      "writable folder")
     assert not out.exists()
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux's /proc")
+def test_a_plot_into_a_folder_no_file_can_be_made_in_fails_first(tmp_path):
+    """/proc passes os.access for root, but no file can be made there: the probe finds
+    out before the export is written. A name ending in a slash is a folder, not a PNG."""
+    out = tmp_path / "e.csv"
+    result = run("export", "--plot", "/proc/p.png", "-o", out)
+    assert_one_line_error(result, 2, "cannot write /proc/p.png: /proc is not a writable folder")
+    assert not out.exists()
+    assert_one_line_error(run("export", "--plot", f"{tmp_path}/p.png/", "-o", out), 2,
+                          "is not a .png file")
+    assert not out.exists() and not (tmp_path / "p.png").exists()
 
 
 @pytest.mark.parametrize("args, message", [

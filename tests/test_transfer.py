@@ -498,3 +498,26 @@ def test_a_dictionary_file_is_what_the_transfer_codes_with(home, tmp_path):
                           2, f"motoman.npz: dictionary {other.id} is for platform 'motoman', "
                              "not the source's 'human'")
     assert not (tmp_path / "M.JBI").exists()
+
+
+def test_the_transfer_figure_shows_the_person_upright_and_the_deviation_as_written(
+        home, tmp_path):
+    """The figure's three panels: the demonstration in the human frame (y up on the
+    vertical axis), the target path against the tool path in the robot's base frame,
+    and the deviation of the program as written from each target point."""
+    from stx.plugins.registry import load_registry
+    from stx.plugins.transfer_plot import draw_transfer
+
+    t = Transfer(load_registry(), store=home, dictionary_params={"n_trajectories": 1000})
+    recording = t.load()
+    result = t.run(recording, "motoman", tmp_path / "D.JBI")
+    fig = draw_transfer(recording, result)
+    source, target, deviation = fig.axes
+    assert source.get_zlabel() == "y (m, up)" and target.get_zlabel() == "z (m)"
+    xs, ys, zs = source.get_lines()[0].get_data_3d()
+    np.testing.assert_array_equal(zs, recording.path.positions[:, 1])
+    np.testing.assert_array_equal(ys, recording.path.positions[:, 2])
+    curve = deviation.get_lines()[0]
+    np.testing.assert_array_equal(curve.get_xdata(), result.target_path.t)
+    assert curve.get_ydata().max() == pytest.approx(1000 * result.report["max_deviation"])
+    assert "time scale" in fig._suptitle.get_text()

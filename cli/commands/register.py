@@ -65,8 +65,7 @@ def command(source, target, source_params, target_params, source_cloud, target_c
         from stx.core.sim3 import Sim3
 
         plot_registration(plot, points[0], points[1], Sim3.from_dict(out),
-                          labels=(out["source"], out["target"]),
-                          title=f"{out['source']} -> {out['target']}: rms {out['rms']:.4f} m")
+                          labels=(out["source"], out["target"]), title=_plot_title(out))
         out["plot"] = plot
     if as_json:
         echo_json(out)
@@ -151,3 +150,16 @@ def _standard_guess(spec):
     a, b = reg.platform(names[0]), reg.platform(names[1])
     p, q, _ = matched_paths(a, b, declared_motions(reg, a.name, b.name))
     return guess_from_correspondences(p, q)
+
+
+def _plot_title(out: dict) -> str:
+    """The figure's title: the similarity found and how well it fits."""
+    import numpy as np
+
+    rotation = np.array(out["rotation"], dtype=float)
+    angle = np.degrees(np.arccos(np.clip((np.trace(rotation) - 1) / 2, -1, 1)))
+    shift = " ".join(f"{1000 * v:+.0f}" for v in out["translation"])
+    return (f"{out['source']} -> {out['target']}: scale {out['scale']:.4f}, rotation "
+            f"{angle:.1f} deg, translation ({shift}) mm\nrms {1000 * out['rms']:.1f} mm, "
+            f"inliers {100 * out['inlier_fraction']:.1f} % of the source points, "
+            f"{out['iterations']} iterations")

@@ -48,7 +48,7 @@ def command(program, platform, as_json, cell, plot, params):
     if plot:
         from stx.core.verification_plot import plot_verification
 
-        data["plot"] = str(plot_verification(plat, report, plot, cell))
+        data["plot"] = str(plot_verification(plat, report, plot, cell, program=program))
     if as_json:
         echo_json({"program": program, "platform": plat.name, **data})
     else:
