@@ -46,6 +46,11 @@ def save_figure(fig, path, dpi: int = 110, tight: bool = False) -> Path:
 XYZ_LABELS = ("x (m)", "y (m)", "z (m)")
 #: Ticks per axis of a 3-D panel: more run into each other ("0.700.750.80").
 TICKS_3D = 5
+#: Above this many samples a joint's trace is drawn as its envelope (the band between
+#: the least and the largest value per bin of time): 35,000 segments of seven joints
+#: are a solid carpet otherwise.
+ENVELOPE_ABOVE = 2000
+ENVELOPE_BINS = 800
 
 
 class FrameView:
@@ -136,3 +141,29 @@ def draw_cell_sides(ax, cell: dict) -> None:
     ax.set_xlim(limits[0])
     ax.set_ylim(limits[1])
     ax.set_zlim(limits[2])
+
+
+def joint_traces(ax, t, values, names) -> None:
+    """One line per joint against time: ``t`` (n,) seconds, ``values`` (n, dof), labelled
+    ``names``; over ENVELOPE_ABOVE samples each joint as its envelope (ENVELOPE_BINS
+    bins: the band between the least and the largest value, its edges as lines)."""
+    t = np.asarray(t, dtype=float)
+    values = np.asarray(values, dtype=float)
+    if len(t) > ENVELOPE_ABOVE:
+        edges = np.linspace(t[0], t[-1], ENVELOPE_BINS + 1)
+        bins = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, ENVELOPE_BINS - 1)
+        centres = (edges[1:] + edges[:-1]) / 2
+        for j, name in enumerate(names):
+            top = np.full(ENVELOPE_BINS, -np.inf)
+            low = np.full(ENVELOPE_BINS, np.inf)
+            np.maximum.at(top, bins, values[:, j])
+            np.minimum.at(low, bins, values[:, j])
+            empty = ~np.isfinite(top)
+            top[empty], low[empty] = np.nan, np.nan
+            line, = ax.plot(centres, top, lw=0.8, label=name)
+            ax.plot(centres, low, lw=0.8, color=line.get_color())
+            ax.fill_between(centres, low, top, color=line.get_color(), alpha=0.25, lw=0)
+    else:
+        for j, name in enumerate(names):
+            ax.plot(t, values[:, j], lw=1, label=name)
+    ax.grid(alpha=0.3)

@@ -8,14 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from .deviation import dense_joint_path
-from .plotting import draw_cell_sides, equal_axes, pyplot, save_figure
+from .plotting import draw_cell_sides, equal_axes, joint_traces, pyplot, save_figure
 from .verification import Verification, segment_speeds
-
-#: Above this many segments a joint's trace is drawn as its envelope (the largest value
-#: per bin of time): 35,000 segments of seven joints are a solid carpet otherwise.
-ENVELOPE_ABOVE = 2000
-ENVELOPE_BINS = 800
-
 
 def plot_verification(platform, report: Verification, path, cell=None, program=None):
     """Three panels into ``path`` (PNG):
@@ -42,9 +36,9 @@ def draw_verification(platform, report: Verification, cell=None, program=None):
     names = list(trajectory.joint_names)
     if len(trajectory) > 1:
         middle = (trajectory.t[1:] + trajectory.t[:-1]) / 2
-        _traces(speeds, middle, segment_speeds(trajectory) / platform.limits.velocity, names)
+        joint_traces(speeds, middle, segment_speeds(trajectory) / platform.limits.velocity, names)
     limits = platform.limits
-    _traces(positions, trajectory.t,
+    joint_traces(positions, trajectory.t,
             (trajectory.positions - limits.lower) / (limits.upper - limits.lower), names)
     speeds.axhline(1.0, color="black", ls="--", lw=1, label="limit")
     speeds.set_ylim(0.0, 1.15)
@@ -89,22 +83,3 @@ def _tool_path(ax, platform, trajectory, cell) -> None:
         draw_cell_sides(ax, cell.to_dict())
     ax.legend(loc="upper left", fontsize=8)
     ax.set_title("tool path of the joint moves (base frame)", fontsize=9)
-
-
-def _traces(ax, t, values, names) -> None:
-    """One line per joint (columns of ``values``); a long program as its envelope."""
-    if len(t) > ENVELOPE_ABOVE:
-        edges = np.linspace(t[0], t[-1], ENVELOPE_BINS + 1)
-        bins = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, ENVELOPE_BINS - 1)
-        centres = (edges[1:] + edges[:-1]) / 2
-        for j, name in enumerate(names):
-            top = np.full(ENVELOPE_BINS, np.nan)
-            low = np.full(ENVELOPE_BINS, np.nan)
-            np.fmax.at(top, bins, values[:, j])
-            np.fmin.at(low, bins, values[:, j])
-            line, = ax.plot(centres, top, lw=0.8, label=name)
-            ax.fill_between(centres, low, top, color=line.get_color(), alpha=0.25, lw=0)
-    else:
-        for j, name in enumerate(names):
-            ax.plot(t, values[:, j], lw=1, label=name)
-    ax.grid(alpha=0.3)

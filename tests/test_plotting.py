@@ -75,7 +75,8 @@ def test_the_verification_figure_shows_speeds_and_positions_against_the_limits()
     from stx.core import JointTrajectory
     from stx.core.cell import Cell
     from stx.core.verification import verify_trajectory
-    from stx.core.verification_plot import ENVELOPE_BINS, draw_verification
+    from stx.core.plotting import ENVELOPE_BINS
+    from stx.core.verification_plot import draw_verification
 
     robot = MotomanHP3JC()
     lo, hi = robot.limits.lower, robot.limits.upper

@@ -171,3 +171,32 @@ def test_a_joint_called_t_reads_back_with_the_time_first(tmp_path):
               ["s", "t", "l", "u", "r", "b", "t"])
     with pytest.raises(InputError, match=r"late.csv:1: the first column must be 't'"):
         read_trajectory_csv(tmp_path / "late.csv", names)
+
+
+def test_the_plot_shows_each_joint_against_each_limit_as_checked(tmp_path):
+    """--plot: the figure's curves are the motion's own derivatives as fractions of the
+    limits; their peaks are the fractions the 1 kHz check reports, and the positions
+    span the waypoints' within the joints' ranges."""
+    from stx.core.retiming import retime
+    from stx.core.retiming.plot import draw_retimed
+
+    q = baxter_waypoints()
+    src = write_csv(tmp_path / "path.csv", q)
+    data = run_json("retime", src, "--robot", "baxter", "-o", tmp_path / "out.csv", "--plot",
+                    tmp_path / "r.png")
+    assert data["plot"] == str(tmp_path / "r.png")
+    assert (tmp_path / "r.png").read_bytes().startswith(b"\x89PNG")
+    limits = BaxterRightArm().limits
+    result = retime(q, limits)
+    position, velocity, acceleration, jerk = draw_retimed(result).axes
+    for ax, kind in ((velocity, "velocity"), (acceleration, "acceleration"), (jerk, "jerk")):
+        for name in NAMES:
+            # the joint's line, and its envelope's lower edge (same colour) if it has one
+            (top,) = [line for line in ax.get_lines() if line.get_label() == name]
+            curves = [line for line in ax.get_lines() if line.get_color() == top.get_color()]
+            peak = max(np.nanmax(np.abs(c.get_ydata())) for c in curves)
+            assert peak == pytest.approx(result.limit_fractions[name][kind], rel=1e-9), (kind, name)
+    first = position.get_lines()[0]
+    lo, hi = limits.lower[0], limits.upper[0]
+    assert np.nanmin(first.get_ydata()) <= (q[:, 0].min() - lo) / (hi - lo) + 1e-3
+    assert np.nanmax(first.get_ydata()) <= 1.0

@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import echo_json, make_platform, nonempty_path, param_option
+from ..common import echo_json, make_platform, nonempty_path, param_option, plot_path
 
 
 @click.command(name="retime")
@@ -21,8 +21,11 @@ from ..common import echo_json, make_platform, nonempty_path, param_option
               help="Scale velocity by F, acceleration by F^2 and jerk by F^3 (0.01 <= F <= 1: "
                    "the motion up to 100 times as long).")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object on stdout.")
+@click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path, metavar="FILE.png",
+              help="Draw the joints' positions, velocities, accelerations and jerks against "
+                   "their limits to FILE.png.")
 @param_option
-def command(path, robot, output, rate, limits_file, speed_scale, as_json, params):
+def command(path, robot, output, rate, limits_file, speed_scale, as_json, plot, params):
     """Retime the joint waypoints in PATH (CSV: a header of the robot's joint
     names, one row per waypoint, radians) into a trajectory that starts and
     ends at rest, follows the spline through the waypoints and never exceeds a
@@ -65,6 +68,14 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, params
         bar.update(1000 - bar.pos)
     trajectory = result.to_trajectory(rate)
     write_trajectory_csv(output, trajectory)
+    if plot:
+        from pathlib import Path
+
+        from stx.core.retiming.plot import plot_retimed
+
+        plot_retimed(result, plot, title=f"{Path(path).name} retimed for {plat.name}"
+                     + (f" at speed scale {speed_scale:g}" if speed_scale != 1 else "")
+                     + f": {len(waypoints)} waypoints, {result.duration:.2f} s")
 
     largest = {kind: max(f[kind] for f in result.limit_fractions.values())
                for kind in ("velocity", "acceleration", "jerk")}
@@ -76,7 +87,8 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, params
                    "limits": {name: {k: v[k] for k in ("lower", "upper", "velocity",
                                                        "acceleration", "jerk")}
                               for name, v in limits.to_dict().items()},
-                   "largest_fraction": largest, "limit_fractions": result.limit_fractions})
+                   "largest_fraction": largest, "limit_fractions": result.limit_fractions,
+                   **({"plot": plot} if plot else {})})
         return
     click.echo(f"{output}: {len(trajectory)} samples at {rate:g} Hz, {result.duration:.3f} s "
                f"from {len(waypoints)} waypoints; largest use of the limits: "
