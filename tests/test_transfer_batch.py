@@ -110,7 +110,7 @@ def test_jobs_give_the_same_programs_reports_and_warnings_in_the_clips_order(
         home, shared_data, tmp_path):
     """--jobs 2: the first clip in the process, the rest in two workers; the outcome is
     the batch without --jobs, clip by clip: programs, reports, a worker's warning and a
-    failed clip, all in the clips' order."""
+    failed clip, all in the clips' order, for a target with parameters."""
     from stx.adapters.human.demo import builtin_demonstration
     from stx.core.dictionary import read_skill, write_skill
     from stx.core.dictionary.pathcsv import write_path_csv
@@ -132,8 +132,10 @@ def test_jobs_give_the_same_programs_reports_and_warnings_in_the_clips_order(
     outcomes = {}
     for jobs in (1, 2):
         out = tmp_path / f"jobs{jobs}"
-        result = run("transfer", *clips, "--to", "motoman", "--orientation", "free", *LEARN,
-                     "-o", out, "--json", "--jobs", jobs, env=env)
+        # a parametrized target: the workers make it again from its name and parameters
+        result = run("transfer", *clips, "--to", "motoman", "--to-param", "tool_length=0.12",
+                     "--orientation", "free", *LEARN, "-o", out, "--json", "--jobs", jobs,
+                     env=env)
         assert result.exit_code == 2, result.stderr  # the bad file's input error
         outcomes[jobs] = (out, json.loads(result.stdout), result.stderr)
     (_, data1, err1), (out2, data2, err2) = outcomes[1], outcomes[2]
@@ -155,3 +157,9 @@ def test_jobs_give_the_same_programs_reports_and_warnings_in_the_clips_order(
         (job1,), (job2,) = first["outputs"], second["outputs"]
         assert job2.startswith(str(out2))
         assert _job_text(job1) == _job_text(job2) and len(_job_text(job1)) > 100
+    # and the parameter was applied: the default tool makes another program
+    plain = run("transfer", demo, "--to", "motoman", "--orientation", "free", *LEARN, "-o",
+                tmp_path / "PLAIN.JBI", env=env)
+    assert plain.exit_code == 0, plain.stderr
+    (parametrized,) = data2["transfers"][0]["outputs"]
+    assert _job_text(tmp_path / "PLAIN.JBI")[2:] != _job_text(parametrized)[2:]  # but names
