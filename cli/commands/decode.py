@@ -28,9 +28,13 @@ def command(skill_file, output, goal, start, time_scale, rate, dictionary_file, 
             plot):
     """Decode SKILL into a path CSV (t,x,y,z) in the source platform's frame.
 
-    The path is the weighted combination of the bases' DMP rollouts; --goal
-    and --start move it (its shape is kept), --time-scale stretches it in
-    time. Without --rate the rows are at the clip's original time stamps.
+    The path is the weighted combination of the bases' DMP rollouts;
+    --time-scale stretches it in time. --goal and --start move it: a reach
+    (a motion that ends well away from its start) is turned and scaled onto
+    the new start and goal, its shape kept; a motion that ends near its start
+    (wiping) is moved to the new start and the rest of the goal's offset is
+    blended in over its duration, its size kept. Without --rate the rows are
+    at the clip's original time stamps.
     """
     import os
 
@@ -77,7 +81,11 @@ def command(skill_file, output, goal, start, time_scale, rate, dictionary_file, 
         moved = path if (goal_point or start_point) else None
         plain = decode_skill(skill, dictionary, time_scale=time_scale, rate=rate) \
             if moved is not None else path
-        plot_goal_change(plain, moved, plot, title=f"{os.path.basename(skill_file)}")
+        asked = [f"{name} ({', '.join(f'{v:.3f}' for v in point)}) m"
+                 for name, point in (("start", start_point), ("goal", goal_point)) if point]
+        title = ", ".join([os.path.basename(skill_file), *asked, f"time scale {time_scale:g}",
+                           f"frame {skill.frame or skill.platform}"])
+        plot_goal_change(plain, moved, plot, title=title, goal=goal_point, start=start_point)
         out["plot"] = plot
     if as_json:
         echo_json(out)

@@ -139,9 +139,17 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
     if plot:
         from stx.core.dictionary.plots import plot_reconstruction
 
+        budget = (f"at most {nnz} weight{'' if nnz == 1 else 's'} per window" if target is None
+                  else f"tolerance {1000 * target:g} mm RMS per window")
+        spec = skill.window
+        overlap_text = f", {spec.overlap:g} s overlap" if spec.overlap else ""
         plot_reconstruction(path, decode_skill(skill, dictionary), plot,
-                            title=f"{os.path.basename(clip)}: {skill.nnz} weights in "
-                                  f"{skill.n_windows} windows")
+                            title=f"{os.path.basename(clip)} on {plat.name}: {budget}, "
+                                  f"{spec.duration:g} s windows{overlap_text}; {skill.nnz} "
+                                  f"weights in {skill.n_windows} windows; dictionary "
+                                  f"{dictionary.id}",
+                            window_starts=spec.starts(skill.t0, skill.duration),
+                            window_duration=spec.duration, tolerance_m=target)
         out["plot"] = plot
     if as_json:
         echo_json(out)

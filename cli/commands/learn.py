@@ -47,7 +47,10 @@ def command(platform_name, trajectories, bases, seed, store, as_json, plot, para
         codes = coder.code_all(X, tol=DEFAULT_TOLERANCE)
         errors = np.sqrt(np.mean(((X - codes @ dictionary.atoms) ** 2).reshape(len(X), -1, 3)
                                  .sum(axis=2), axis=1))
-        plot_dictionary(dictionary, errors, plot)
+        windows = (f"{len(X)} held-out windows, one from each of {len(X)} new potential\n"
+                   f"trajectories (seed {seed + 1}; training: seed {seed}), coded to "
+                   f"{1000 * DEFAULT_TOLERANCE:g} mm RMS")
+        plot_dictionary(dictionary, errors, plot, windows=windows, tolerance_m=DEFAULT_TOLERANCE)
         out["plot"] = plot
     if as_json:
         echo_json(out)
