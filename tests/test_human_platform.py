@@ -144,6 +144,26 @@ def test_definitions_differ_between_subjects(generic, subject13):
     assert HumanArm().definition_hash() == generic.definition_hash()
 
 
+def test_an_arm_is_keyed_by_its_bones_not_by_where_its_asf_lies(subject13, shared_data,
+                                                                 tmp_path, monkeypatch):
+    """The same ASF named relatively, or copied, keys the same dictionaries and
+    registrations (before, each spelling of the path learned its own); the generic
+    skeleton passed parsed is the generic arm, with no file to rebuild it from."""
+    import shutil
+
+    copy = tmp_path / "subject.asf"
+    shutil.copy(shared_data / "cmu" / "13.asf", copy)
+    monkeypatch.chdir(shared_data / "cmu")
+    for same in (HumanArm(asf="13.asf"), HumanArm(asf=copy)):
+        assert same.definition_hash() == subject13.definition_hash()
+        assert same.parameters["asf"] != subject13.parameters["asf"]   # named otherwise
+    parsed = HumanArm(generic_skeleton())
+    assert parsed.parameters == {"asf": None}
+    assert parsed.definition_hash() == HumanArm().definition_hash()
+    other = (shared_data / "cmu" / "14.asf")
+    assert HumanArm(asf=other).definition_hash() != subject13.definition_hash()
+
+
 def test_potential_trajectories_stay_within_the_arms_reach(subject13):
     paths = subject13.potential_trajectories(n=200, samples=30, seed=3)
     assert paths.shape == (200, 30, 3)

@@ -521,3 +521,22 @@ def test_the_transfer_figure_shows_the_person_upright_and_the_deviation_as_writt
     np.testing.assert_array_equal(curve.get_xdata(), result.target_path.t)
     assert curve.get_ydata().max() == pytest.approx(1000 * result.report["max_deviation"])
     assert "time scale" in fig._suptitle.get_text()
+
+
+def test_a_clip_with_no_asf_beside_it_is_read_and_registered_as_the_generic_arm(tmp_path,
+                                                                               shared_data):
+    """07_05.amc alone in a folder: read with the built-in adult, whose recording names no
+    ASF file, so the transfer's source platform is the generic arm (before: "built-in
+    generic adult: no such ASF file")."""
+    import shutil
+
+    from stx.adapters.human.platform import HumanArm
+    from stx.plugins.registry import load_registry
+
+    clip = tmp_path / "clip.amc"
+    shutil.copy(shared_data / "cmu" / "07_05.amc", clip)
+    t = Transfer(load_registry(), store=tmp_path / "store")
+    recording = t.load(clip)
+    assert recording.notes["asf_source"].startswith("none found")
+    assert recording.notes["platform_parameters"] == {"asf": None}
+    assert t.source_platform(recording).definition_hash() == HumanArm().definition_hash()

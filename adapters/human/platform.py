@@ -90,7 +90,8 @@ class HumanArm(ChainPlatform):
         skeleton = load_skeleton(asf)
         chain = arm_chain(skeleton)
         limits = _limits(skeleton)
-        source = None if asf is None else skeleton.source
+        # the built-in skeleton however given (a reader passes it parsed) is no file's
+        source = None if asf is None or skeleton.source == GENERIC_SOURCE else skeleton.source
         self.skeleton = skeleton
         bones = skeleton.bones
         self.segment_lengths = {
@@ -103,6 +104,12 @@ class HumanArm(ChainPlatform):
         super().__init__(chain, limits, {"asf": source})
         self.home = self._hanging_home()
         self._motions = None
+
+    def definition(self) -> dict:
+        """What keys this arm's dictionaries and registrations in a store: its chain and
+        limits, which the ASF's bones make, and not the ASF's path. The same ASF named
+        from another folder, or a copy of it, is the same arm and finds the same cache."""
+        return {**super().definition(), "parameters": {}}
 
     @property
     def skeleton_name(self) -> str:
