@@ -110,7 +110,7 @@ def stages(home: str, out: Path, repeats: int = REPEATS) -> dict:
         trajectory, _ = timed("thin + retime", lambda: T.retime_for(dst, joints))
         outputs = timed("write the job", lambda: controller.write(trajectory, out))
         timed("read back + deviation", lambda: T.written_deviation(
-            dst, controller.read(Path(outputs[0])).positions, target))
+            dst, controller.read(Path(outputs[0])).positions, target))  # both ways
     return {name: float(np.median(values)) for name, values in timings.items()}
 
 

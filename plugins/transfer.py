@@ -262,7 +262,10 @@ class Transfer:
         ``reachable_fraction``, ``worst_distance`` (m), ``time_scale``, ``stops``
         (waypoints between the first and the last where the motion comes to rest)
         and ``stop_times`` (when, s),
-        ``max_deviation`` and ``rms_deviation`` (m), ``transform`` (scale,
+        ``max_deviation`` (m: the farthest the program's tool path and the target path
+        are apart, either way), ``rms_deviation`` (m: RMS of the target points' distances
+        to the tool path), ``excursion`` (``max``, m: the farthest the tool path leaves
+        the target path, and ``t``, s: when, in the program), ``transform`` (scale,
         rotation, translation actually applied), ``path`` (the chain),
         ``outputs``, and with a cell ``cell`` (the written program's
         :class:`~stx.core.cell.CellReport`).
@@ -341,11 +344,16 @@ class Transfer:
                 write_options = {**write_options, "cell": cell}
         outputs = [Path(p) for p in controller.write(trajectory, output, **write_options)]
         written = _read_back(controller, outputs)
-        deviation = written_deviation(dst_platform, written, target_path)
+        deviation, away, away_t = written_deviation(dst_platform, written.positions,
+                                                    target_path, written.t)
         if cell is not None:
-            report["cell"] = _written_in_cell(dst_platform, written, cell, outputs).to_dict()
-        report.update({"max_deviation": float(deviation.max()),
+            report["cell"] = _written_in_cell(dst_platform, written.positions, cell,
+                                              outputs).to_dict()
+        farthest = int(np.argmax(away))
+        report.update({"max_deviation": float(max(deviation.max(), away[farthest])),
                        "rms_deviation": float(np.sqrt(np.mean(deviation ** 2))),
+                       "excursion": {"max": float(away[farthest]),
+                                     "t": float(away_t[farthest])},
                        "transform": source2target.to_dict(),
                        "outputs": [str(p) for p in outputs]})
         if upload:
@@ -421,11 +429,11 @@ def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, pr
                         "retime_max_deviation": float(retimed.max_deviation)}
 
 
-def _read_back(controller, outputs) -> np.ndarray:
-    """The joint positions (m, dof) of the program ``outputs`` as ``controller`` reads it;
+def _read_back(controller, outputs):
+    """The JointTrajectory of the program ``outputs`` as ``controller`` reads it;
     a program that does not read back is removed again (its InputError says so)."""
     try:
-        return controller.read(outputs[0]).positions
+        return controller.read(outputs[0])
     except InputError as exc:
         _remove(outputs)
         raise InputError(f"the program written does not read back, so it was removed: "
@@ -452,12 +460,24 @@ def _remove(outputs) -> None:
         path.unlink(missing_ok=True)
 
 
-def written_deviation(platform, written, target_path: CartesianPath):
-    """Distance (n,) metres from each target point to the tool path of a program
-    as written: its points ``written`` (m, dof; radians, read back), joints
-    interpolated linearly between them (joint moves,
-    :func:`~stx.core.deviation.dense_joint_path`), forward kinematics."""
+def written_deviation(platform, written, target_path: CartesianPath, times=None):
+    """How far the tool path of a program as written and the target path are apart,
+    both ways: ``(along (n,), away (m,), when (m,))``.
+
+    The tool path is the program's points ``written`` (k, dof; radians, read back)
+    with the joints interpolated linearly between them (joint moves,
+    :func:`~stx.core.deviation.dense_joint_path`), through forward kinematics.
+    ``along``: metres from each target point to the tool path (how closely the
+    program follows it). ``away``: metres from each of the m samples of the tool
+    path to the target path, which shows where the tool leaves it (a joint that
+    turns fast between two close points, a wrist flip at a stop). ``when``: the time
+    (s, ``times`` (k,) of the program's points; default their indices) of the point
+    each sample's move starts from.
+    """
     from stx.core.deviation import dense_joint_path, path_deviation
 
-    dense, _ = dense_joint_path(written)
-    return path_deviation(target_path.positions, platform.tool_positions(dense))
+    dense, index = dense_joint_path(written)
+    tool = platform.tool_positions(dense)
+    when = (np.arange(len(written)) if times is None else np.asarray(times, float))[index]
+    return (path_deviation(target_path.positions, tool),
+            path_deviation(tool, target_path.positions), when)

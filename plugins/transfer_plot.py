@@ -7,6 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
+#: Where the tool leaves the path by this much (m) or more, the figure marks it.
+EXCURSION_MARKED = 0.005
+
 
 def plot_transfer(recording, result, destination) -> Path:
     """Draw a transfer into ``destination`` (PNG), three panels:
@@ -81,6 +84,13 @@ def _target(ax, result) -> None:
     if report.get("stop_times"):  # where the program comes to rest on the way
         at = np.searchsorted(result.trajectory.t, report["stop_times"]).clip(0, len(tool) - 1)
         ax.scatter(*tool[at].T, s=14, color="tab:red", label=f"at rest ({len(at)})")
+    excursion = report.get("excursion")
+    if excursion and excursion["max"] >= EXCURSION_MARKED:
+        # the program's move that leaves the path farthest starts at excursion["t"]
+        start = min(np.searchsorted(result.trajectory.t, excursion["t"]), len(tool) - 1)
+        ax.scatter(*tool[start], s=40, marker="x", color="tab:orange",
+                   label=f"leaves the path by up to {1000 * excursion['max']:.0f} mm "
+                         f"(t = {excursion['t']:.1f} s)")
     equal_axes(ax, target, tool)
     if "cell" in report:
         draw_cell_sides(ax, report["cell"]["cell"])
@@ -102,4 +112,4 @@ def _deviation(ax, result) -> None:
     ax.set_ylabel("deviation (mm)")
     ax.set_ylim(bottom=0.0)
     ax.grid(alpha=0.3)
-    ax.set_title("program's tool path from each target point", fontsize=9)
+    ax.set_title("distance of each target point to the program's tool path", fontsize=9)

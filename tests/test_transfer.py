@@ -35,6 +35,8 @@ def test_builtin_demo_becomes_a_verified_inform_job(demo_job, home):
     assert report["path"] == ["human", "baxter", "motoman"]
     assert report["frames"] == 900 and report["reachable_fraction"] == 1.0
     assert report["max_deviation"] < 2e-3 and report["rms_deviation"] <= report["max_deviation"]
+    assert report["excursion"]["max"] <= report["max_deviation"]
+    assert 0.0 <= report["excursion"]["t"] <= report["duration"]
     assert set(report["transform"]) == {"scale", "rotation", "translation"}
     assert report["outputs"] == [str(out)] and out.read_bytes().startswith(b"/JOB\r\n//NAME DEMO\r\n")
     verified = run("verify", out, "--to", "motoman", "--json")
@@ -519,7 +521,8 @@ def test_the_transfer_figure_shows_the_person_upright_and_the_deviation_as_writt
     np.testing.assert_array_equal(ys, recording.path.positions[:, 2])
     curve = deviation.get_lines()[0]
     np.testing.assert_array_equal(curve.get_xdata(), result.target_path.t)
-    assert curve.get_ydata().max() == pytest.approx(1000 * result.report["max_deviation"])
+    assert curve.get_ydata().max() == pytest.approx(1000 * result.deviation.max())
+    assert result.report["max_deviation"] >= result.deviation.max()
     assert "time scale" in fig._suptitle.get_text()
 
 
@@ -540,3 +543,48 @@ def test_a_clip_with_no_asf_beside_it_is_read_and_registered_as_the_generic_arm(
     assert recording.notes["asf_source"].startswith("none found")
     assert recording.notes["platform_parameters"] == {"asf": None}
     assert t.source_platform(recording).definition_hash() == HumanArm().definition_hash()
+
+
+def test_the_deviation_is_measured_both_ways_so_a_tool_leaving_the_path_shows():
+    """A program whose S axis turns 1.2 rad between two points while the target is the
+    straight line between their tool points: every target point lies near the tool's
+    arc only at the ends, and the arc bulges away from the line. Both directions are
+    checked against brute force on the joint move sampled independently."""
+    from stx.adapters.motoman import MotomanHP3JC
+    from stx.core import CartesianPath
+    from stx.plugins.transfer import written_deviation
+
+    robot = MotomanHP3JC()
+    q = np.zeros((2, 6))
+    q[0, 0], q[1, 0] = -0.6, 0.6
+    q[:, 1], q[:, 2] = 0.3, -0.2
+    ends = robot.tool_positions(q)
+    line = ends[0] + np.linspace(0, 1, 201)[:, None] * (ends[1] - ends[0])
+    along, away, when = written_deviation(robot, q, CartesianPath(np.linspace(0, 2, 201), line),
+                                          times=[0.0, 2.0])
+    arc = robot.tool_positions(q[0] + np.linspace(0, 1, 4001)[:, None] * (q[1] - q[0]))
+    line_dense = ends[0] + np.linspace(0, 1, 40001)[:, None] * (ends[1] - ends[0])
+
+    def nearest(points, to):
+        return np.array([np.linalg.norm(to - p, axis=1).min() for p in points])
+
+    radius = np.hypot(*ends[0][:2])
+    sagitta = radius * (1 - np.cos(0.6))            # the arc's bulge from its chord
+    assert away.max() == pytest.approx(sagitta, abs=3e-4)
+    assert away.max() == pytest.approx(nearest(arc[::20], line_dense).max(), abs=3e-4)
+    assert along.max() == pytest.approx(nearest(line[::5], arc).max(), abs=3e-4)
+    assert set(when) <= {0.0, 2.0} and when[np.argmax(away)] == 0.0
+    # a wrist flip (R and T half a turn, B mirrored) at a standstill: the tool point and
+    # orientation are the same at both ends, so the target is one point; it lies on the
+    # tool path (along 0), but the tool swings around the wrist centre in between
+    flip = np.array([[0.0, 0.3, -0.2, 0.2, 0.8, 0.1],
+                     [0.0, 0.3, -0.2, 0.2 + np.pi, -0.8, 0.1 + np.pi]])
+    frames = robot.fk_all(flip)[:, -1]
+    np.testing.assert_allclose(frames[0], frames[1], atol=1e-12)
+    still = CartesianPath(np.linspace(0, 1, 10), np.repeat(frames[:1, :3, 3], 10, axis=0))
+    along, away, _ = written_deviation(robot, flip, still)
+    swing = robot.tool_positions(flip[0] + np.linspace(0, 1, 4001)[:, None] * (flip[1] - flip[0]))
+    assert along.max() < 1e-9
+    assert away.max() == pytest.approx(np.linalg.norm(swing - frames[0, :3, 3], axis=1).max(),
+                                       abs=1e-6)
+    assert away.max() > 0.1                           # the tool is 0.135 m from the wrist

@@ -7,6 +7,10 @@ from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress, cell_option, echo
                       refuse_unused, registry)
 
 
+#: The summary says where the tool leaves the path by this much (m) or more.
+EXCURSION_NOTED = 0.005
+
+
 def default_output(clip, controller_suffix: str) -> str:
     """The program's file name from the clip's (``DEMO`` without one): a valid job name."""
     import re
@@ -213,5 +217,10 @@ def echo_summary(report) -> None:
                    "where its spline would leave a joint's range or bend too tightly)")
     click.echo(f"  path deviation max {1000 * report['max_deviation']:.2f} mm, "
                f"rms {1000 * report['rms_deviation']:.2f} mm")
+    excursion = report.get("excursion")
+    if excursion and excursion["max"] >= EXCURSION_NOTED:
+        click.echo(f"  the tool leaves the path by up to {1000 * excursion['max']:.0f} mm "
+                   f"(t = {excursion['t']:.2f} s: a joint turning fast between two close "
+                   "points, or the arm changing posture at a stop)")
     for out in report["outputs"]:
         click.echo(f"  wrote {out}")
