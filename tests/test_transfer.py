@@ -161,6 +161,12 @@ def test_example_script_chains_human_baxter_motoman(home, tmp_path):
     assert floor.returncode == 0, floor.stderr
     verified = run("verify", tmp_path / "DEMO.JBI", "--to", "motoman", "--cell", "z>=0.05")
     assert verified.exit_code == 0, verified.stdout
+    missing = subprocess.run([sys.executable, str(REPO / "examples" / "chain_robots.py"),
+                              str(tmp_path / "no_such.amc")], capture_output=True, text=True,
+                             env=env)
+    assert missing.returncode == 2 and "Traceback" not in missing.stderr
+    assert missing.stderr.strip().splitlines() == [f"Error: {tmp_path / 'no_such.amc'}: no such "
+                                                   "file"]
 
 
 def test_the_job_keeps_the_demonstration_pace(demo_job):
