@@ -92,8 +92,12 @@ def test_library_add_and_stats(store, robot_csv, tmp_path):
         csv = write_path_csv(robot_path(seconds, seed=seed), tmp_path / f"p{k}.csv")
         skills.append(tmp_path / f"s{k}.stx")
         run_json("encode", csv, "--from", "motoman", "-o", skills[-1], *SMALL, "--store", store)
-    result = run("library", "add", lib, *skills, "--store", store)
+    result = run("library", "add", lib, *skills[:2], "--store", store)
     assert result.exit_code == 0, result.stderr
+    added = run_json("library", "add", lib, *skills[1:], "--store", store)
+    assert added == {"library": str(lib), "skills": [
+        {"file": str(lib / "s1.stx"), "action": "unchanged"},
+        {"file": str(lib / "s2.stx"), "action": "added"}]}
     stats = run_json("library", "stats", lib)
     assert stats["skills"] == 3 and stats["n_bases"] == 25
     frames = 301 + 201 + 401

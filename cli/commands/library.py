@@ -49,7 +49,9 @@ def stats(directory, as_json):
 @click.option("--replace", is_flag=True,
               help="Replace a different skill of the same name already in the library.")
 @store_option
-def add(directory, skills, dictionary_file, replace, store):
+@click.option("--json", "as_json", is_flag=True,
+              help='One JSON object on stdout: {"library": DIR, "skills": [{"file", "action"}]}.')
+def add(directory, skills, dictionary_file, replace, store, as_json):
     """Copy SKILL files into the library DIR (the first brings its dictionary).
 
     Each lands as DIR/NAME.stx. Every skill is checked first; on any error
@@ -68,6 +70,12 @@ def add(directory, skills, dictionary_file, replace, store):
             os.path.dirname(os.path.abspath(skill_path))])
 
     dictionary = MotionDictionary.load(dictionary_file) if dictionary_file else None
-    for target, action in add_skills(directory, skills, dictionary=dictionary, find=find,
-                                     replace=replace):
+    done = add_skills(directory, skills, dictionary=dictionary, find=find, replace=replace)
+    if as_json:
+        from ..common import echo_json
+
+        echo_json({"library": directory, "skills": [{"file": str(target), "action": action}
+                                                    for target, action in done]})
+        return
+    for target, action in done:
         click.echo(f"{action} {target}")
