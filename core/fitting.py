@@ -50,6 +50,19 @@ SEARCH_FRAMES = 120
 CENTRE_TRAJECTORIES = 500
 
 
+def fit_words(scale_factor: float, shift) -> str:
+    """What a fit did, in words: ``scaled by 0.5218 about its centroid and shifted by
+    (-66.4, 24.2, -66.1) mm``, leaving out a part that did nothing (a factor that
+    rounds to 1, a shift under 0.05 mm) and never printing -0.0."""
+    parts = []
+    if round(float(scale_factor), 4) < 1.0:
+        parts.append(f"scaled by {scale_factor:.4f} about its centroid")
+    mm = [round(float(v) * 1000, 1) + 0.0 for v in shift]
+    if any(mm):
+        parts.append(f"shifted by ({mm[0]:.1f}, {mm[1]:.1f}, {mm[2]:.1f}) mm")
+    return " and ".join(parts) or "moved by less than 0.05 mm"
+
+
 @dataclass(frozen=True)
 class Reach:
     """How much of a path the IK reached: ``frames``, ``unreachable``, ``worst_distance`` (m)."""
@@ -88,9 +101,7 @@ class IKFit:
     into: str = "the workspace"
 
     def message(self) -> str:
-        dx, dy, dz = self.shift * 1000
-        return (f"fitted the path into {self.into}: scaled by {self.scale_factor:.4f} about its "
-                f"centroid and shifted by ({dx:.1f}, {dy:.1f}, {dz:.1f}) mm "
+        return (f"fitted the path into {self.into}: {fit_words(self.scale_factor, self.shift)} "
                 f"({self.before.unreachable} points were outside it, worst "
                 f"{self.before.worst_distance * 1000:.1f} mm)")
 

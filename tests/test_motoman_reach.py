@@ -217,3 +217,13 @@ def test_with_the_orientation_free_the_report_does_not_suggest_freeing_it():
     assert "the source tool orientation there needs a joint beyond its limits" in held.message()
     assert held.message().endswith("--orientation free leaves the orientation open")
     assert free.message().startswith("24 of 517 points are out of the arm's reach")
+
+
+def test_a_fit_says_only_what_it_did_and_never_minus_zero():
+    from stx.core.fitting import fit_words
+
+    assert fit_words(0.5218, [-0.0664, 0.0242, -0.0661]) == \
+        "scaled by 0.5218 about its centroid and shifted by (-66.4, 24.2, -66.1) mm"
+    assert fit_words(0.1914, [-1e-6, 2e-5, -4e-5]) == "scaled by 0.1914 about its centroid"
+    assert fit_words(0.99999, [-0.0006, 0.0016, 0.0182]) == "shifted by (-0.6, 1.6, 18.2) mm"
+    assert fit_words(1.0, [0.0, -0.0, 0.0]) == "moved by less than 0.05 mm"

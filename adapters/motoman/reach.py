@@ -173,9 +173,9 @@ class FitReport:
     def message(self) -> str:
         if not self.changed:
             return "the path fits the workspace as registered"
-        dx, dy, dz = self.shift * 1000
-        return (f"fitted the path into the workspace: scaled by {self.scale_factor:.4f} about its "
-                f"centroid and shifted by ({dx:.1f}, {dy:.1f}, {dz:.1f}) mm "
+        from stx.core.fitting import fit_words
+
+        return (f"fitted the path into the workspace: {fit_words(self.scale_factor, self.shift)} "
                 f"({self._before()}; margin {self.margin * 1000:.0f} mm)")
 
     def _before(self) -> str:
