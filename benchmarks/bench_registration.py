@@ -118,8 +118,9 @@ def compare(trials: int):
     try:
         for name, gate in GATES.items():
             methods[f"Open3D ICP ({name} gate)"] = open3d_runner(gate)
-    except ImportError:
-        print("open3d is not installed (pip install '.[bench]'); timing stx alone")
+    except ImportError as exc:  # not installed, or its wheel's system libraries missing
+        print(f"open3d cannot be imported ({exc}; pip install '.[bench]', and see the "
+              "README on libusb); timing stx alone")
     print(f"Scale-ICP benchmark: {POINTS} HP3JC tool points, {trials} trials per case, "
           f"{int(100 * REMOVED)} % of the target removed, 1 mm noise")
     summary = {}
