@@ -56,7 +56,9 @@ def stream(path, name, *options):
     ({"w1": {"velocity": 150}}, "joint 'w1': velocity 150 rad/s is outside"),
     ({"e1": {"acceleration": 1e-3}}, "joint 'e1': acceleration 0.001 rad/s^2 is outside "
                                      "[0.01, 10000] rad/s^2"),
-    ({"w2": {"jerk": 1e7}}, "joint 'w2': jerk 1e+07 rad/s^3 is outside [0.01, 1e+06] rad/s^3"),
+    ({"w2": {"jerk": 1e7}}, "joint 'w2': jerk 10000000 rad/s^3 is outside [0.01, 1e+06] rad/s^3"),
+    # not rounded to look like the bound it exceeds
+    ({"w2": {"jerk": 1000001}}, "joint 'w2': jerk 1000001 rad/s^3 is outside [0.01, 1e+06]"),
 ])
 def test_limits_outside_the_plausible_range_name_file_joint_and_value(tmp_path, waypoints, spec,
                                                                       shown):

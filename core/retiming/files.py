@@ -170,7 +170,7 @@ def _limit_value(value, joint: str, key: str, path) -> float:
         raise InputError(f"joint {joint!r}: {key} must be a positive number, "
                          f"got {describe(value)}", source=path)
     if not is_plausible(key, number):
-        raise InputError(f"joint {joint!r}: {key} {number:g} {UNITS[key]} is outside "
+        raise InputError(f"joint {joint!r}: {key} {number:.15g} {UNITS[key]} is outside "
                          f"{plausible_range(key)}, the range stx accepts", source=path)
     return number
 
