@@ -31,7 +31,7 @@ from pathlib import Path
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 KINECT = ["msr_action3d/a01_s01_e01_skeleton3D.txt", "msr_action3d/a05_s01_e01_skeleton3D.txt",
           "msr_action3d/a09_s01_e01_skeleton3D.txt", "msr_action3d/a12_s01_e01_skeleton3D.txt",
-          "msr_daily_activity3d/a01_s01_e01_skeleton.txt", "msrc12/P1_1_3A_p06.csv",
+          "msr_daily_activity3d/guitar.txt", "msrc12/P1_1_3A_p06.csv",
           "msrc12/P1_1_6A_p19.csv", "msrc12/P1_1_8A_p19.csv", "utkinect/joints_s01_e01.txt"]
 CMU = ["07_05.amc", "14_20.amc"]
 

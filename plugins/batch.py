@@ -142,16 +142,26 @@ def transfer_in_workers(settings: BatchSettings, jobs, workers: int, done=None) 
 
     context = multiprocessing.get_context("spawn")
     outcomes = {}
+    # the largest files first, so that a long clip does not run alone at the end
+    order = sorted(range(len(jobs)), key=lambda i: -_size(jobs[i][0]))
     with ProcessPoolExecutor(max_workers=workers, mp_context=context,
                              initializer=_start_worker, initargs=(settings,)) as pool:
-        futures = {pool.submit(_transfer_in_worker, str(clip), str(destination)): index
-                   for index, (clip, destination) in enumerate(jobs)}
+        futures = {pool.submit(_transfer_in_worker, str(jobs[i][0]), str(jobs[i][1])): i
+                   for i in order}
         for future in as_completed(futures):
             outcome = future.result()
             outcomes[futures[future]] = outcome
             if done is not None:
                 done(outcome)
     return [outcomes[index] for index in range(len(jobs))]
+
+
+def _size(clip) -> int:
+    """The clip file's size in bytes (0 if it cannot be read: it fails in its worker)."""
+    try:
+        return Path(clip).stat().st_size
+    except OSError:
+        return 0
 
 
 _WORKER = {}  # the worker process's Transfer and settings (one of each per process)
