@@ -326,6 +326,8 @@ class Transfer:
             joints, ik = solver.ik(target_path, orientation=orientation)
             ik = {**ik, "reachable_fraction": fit.before.reachable_fraction,
                   "worst_distance": fit.before.worst_distance}
+            if goal is not None:  # the fit moves the whole path, its end with it
+                _warn_goal_moved(target_path.positions[-1], goal, report)
         report.update({"frames": len(target_path),
                        "reachable_fraction": float(ik["reachable_fraction"]),
                        "worst_distance": float(ik["worst_distance"]),
@@ -427,6 +429,22 @@ def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, pr
     return trajectory, {"duration": float(retimed.duration), "waypoints": notes["waypoints"],
                         "stops": len(stop_times), "stop_times": stop_times,
                         "retime_max_deviation": float(retimed.max_deviation)}
+
+
+#: The fit is said to have moved the skill's end off its goal beyond this (m).
+GOAL_MOVED = 1e-3
+
+
+def _warn_goal_moved(end, goal, report: dict) -> None:
+    """Report (``goal_miss``, m) and warn how far a fit moved the path's end from the goal."""
+    import warnings
+
+    miss = float(np.linalg.norm(np.asarray(end) - np.asarray(goal, dtype=float)))
+    report["goal_miss"] = miss
+    if miss > GOAL_MOVED:
+        warnings.warn(f"--fit-workspace scaled and shifted the path after its end was moved "
+                      f"to the goal, so it now ends {1000 * miss:.0f} mm from it; give a goal "
+                      f"the arm reaches the path at, or leave the fit out", stacklevel=3)
 
 
 def _read_back(controller, outputs):

@@ -594,3 +594,17 @@ def test_the_deviation_is_measured_both_ways_so_a_tool_leaving_the_path_shows():
     assert away.max() == pytest.approx(np.linalg.norm(swing - frames[0, :3, 3], axis=1).max(),
                                        abs=1e-6)
     assert away.max() > 0.1                           # the tool is 0.135 m from the wrist
+
+
+def test_a_fit_that_moves_the_skill_off_its_goal_says_how_far(home, tmp_path):
+    """A goal beyond the HP3JC's reach with --fit-workspace: the fit shifts the whole path,
+    its end with it; the report's goal_miss is that distance and a warning says so."""
+    from stx.plugins.registry import load_registry
+
+    t = Transfer(load_registry(), store=home, dictionary_params={"n_trajectories": 1000})
+    goal = np.array([0.75, 0.0, 0.3])
+    with pytest.warns(UserWarning, match=r"--fit-workspace scaled and shifted the path after "
+                                         r"its end was moved to the goal, so it now ends \d+ mm"):
+        result = t.run(t.load(), "motoman", tmp_path / "G.JBI", goal=goal, fit_workspace=True)
+    miss = np.linalg.norm(result.target_path.positions[-1] - goal)
+    assert result.report["goal_miss"] == pytest.approx(miss) and miss > 0.05
