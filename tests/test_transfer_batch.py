@@ -86,11 +86,13 @@ def test_a_program_named_like_an_earlier_clip_s_is_removed(tmp_path):
     assert all(p.exists() for p in first) and not any(p.exists() for p in later)
 
 
-def test_a_batch_uploads_every_clip_s_program(home, clips, tmp_path, ftp_server):
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_a_batch_uploads_every_clip_s_program(home, clips, tmp_path, ftp_server, jobs):
+    """With --jobs 2 the second clip is a worker's, its program uploaded by the batch."""
     port, folder = ftp_server
     result = run("transfer", *clips, "--to", "motoman", "--fit-workspace", *LEARN, "-o",
                  tmp_path / "jobs", "--upload", f"ftp://rcmaster:9999@127.0.0.1:{port}/JOB",
-                 "--json", env={"STX_HOME": str(home)})
+                 "--json", "--jobs", jobs, env={"STX_HOME": str(home)})
     assert result.exit_code == 0, result.stderr
     data = json.loads(result.stdout)
     assert [r["uploaded"] for r in data["transfers"]] == [["A01_S01_.JBI"], ["A05_S01_.JBI"]]
