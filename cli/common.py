@@ -111,6 +111,10 @@ def plot_path(ctx, param, value):
     folder = next((p for p in path.absolute().parents if p.exists()), None)
     if folder is None or not folder.is_dir() or not _can_write_in(folder):
         raise click.BadParameter(f"cannot write {value}: {folder} is not a writable folder")
+    import importlib.util
+
+    if importlib.util.find_spec("matplotlib") is None:  # found, not imported: --help stays fast
+        raise click.BadParameter("drawing needs matplotlib: pip install 'stx[plot]'")
     return value
 
 

@@ -59,6 +59,20 @@ def test_a_plot_into_a_folder_no_file_can_be_made_in_fails_first(tmp_path):
     assert not out.exists() and not (tmp_path / "p.png").exists()
 
 
+def test_a_plot_without_matplotlib_fails_before_the_work(tmp_path, monkeypatch):
+    """matplotlib is optional: without it --plot is refused when it is parsed, not after
+    the program (here the export) is written."""
+    import importlib.util
+
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "matplotlib" else find_spec(name, *a))
+    out = tmp_path / "e.csv"
+    result = run("export", "--plot", tmp_path / "p.png", "-o", out)
+    assert_one_line_error(result, 2, "drawing needs matplotlib: pip install 'stx[plot]'")
+    assert not out.exists()
+
+
 @pytest.mark.parametrize("args, message", [
     (["encode", "--from", "human", "-o", "s.stx", "--window", "1e-300"],
      "'--window': 1e-300 is not in the range 0.01<=x<=3600"),
