@@ -261,7 +261,7 @@ class Transfer:
         Returns a TransferResult whose report has ``frames``,
         ``reachable_fraction``, ``worst_distance`` (m), ``time_scale``, ``stops``
         (waypoints between the first and the last where the motion comes to rest)
-        and ``stop_times`` (when, s),
+        and ``stop_times`` (when, s), with a goal ``goal`` (m, target's base frame),
         ``max_deviation`` (m: the farthest the program's tool path and the target path
         are apart, either way), ``rms_deviation`` (m: RMS of the target points' distances
         to the tool path), ``excursion`` (``max``, m: the farthest the tool path leaves
@@ -297,6 +297,7 @@ class Transfer:
         goal_source = None
         if goal is not None:
             goal_source = source2target.inverse().apply(np.asarray(goal, dtype=float))
+            report["goal"] = [float(v) for v in goal]
         if not direct:
             path, notes = self.reproduce(recording, src_platform, goal_source, nnz, tol_mm,
                                          dictionary)

@@ -84,6 +84,9 @@ def _target(ax, result) -> None:
     if report.get("stop_times"):  # where the program comes to rest on the way
         at = np.searchsorted(result.trajectory.t, report["stop_times"]).clip(0, len(tool) - 1)
         ax.scatter(*tool[at].T, s=14, color="tab:red", label=f"at rest ({len(at)})")
+    if "goal" in report:
+        ax.scatter(*report["goal"], s=90, marker="*", color="tab:orange", edgecolor="black",
+                   linewidth=0.5, label="goal")
     excursion = report.get("excursion")
     if excursion and excursion["max"] >= EXCURSION_MARKED:
         # the program's move that leaves the path farthest starts at excursion["t"]
@@ -91,7 +94,7 @@ def _target(ax, result) -> None:
         ax.scatter(*tool[start], s=40, marker="x", color="tab:orange",
                    label=f"leaves the path by up to {1000 * excursion['max']:.0f} mm "
                          f"(t = {excursion['t']:.1f} s)")
-    equal_axes(ax, target, tool)
+    equal_axes(ax, target, tool, *([np.array([report["goal"]])] if "goal" in report else []))
     if "cell" in report:
         draw_cell_sides(ax, report["cell"]["cell"])
     title = f"{report['to']}: base frame"

@@ -608,3 +608,9 @@ def test_a_fit_that_moves_the_skill_off_its_goal_says_how_far(home, tmp_path):
         result = t.run(t.load(), "motoman", tmp_path / "G.JBI", goal=goal, fit_workspace=True)
     miss = np.linalg.norm(result.target_path.positions[-1] - goal)
     assert result.report["goal_miss"] == pytest.approx(miss) and miss > 0.05
+    assert result.report["goal"] == goal.tolist()
+    from stx.plugins.transfer_plot import draw_transfer
+
+    target = draw_transfer(t.load(), result).axes[1]      # the goal is marked where it is
+    (star,) = [c for c in target.collections if c.get_label() == "goal"]
+    np.testing.assert_allclose(np.ravel(star._offsets3d), goal)
