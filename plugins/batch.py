@@ -77,11 +77,13 @@ class ClipOutcome:
         return [] if self.report is None else list(self.report["outputs"])
 
 
-def transfer_clip(transfer, settings: BatchSettings, clip, destination: Path,
+def transfer_clip(transfer, settings: BatchSettings, platforms, clip, destination: Path,
                   record_warnings: bool = False) -> ClipOutcome:
     """Transfer ``clip`` with ``transfer`` (a Transfer) as ``settings`` say, to
     ``destination`` (its folder is made, and removed again if the clip fails and
     leaves it empty). stx and OS errors become the outcome's error.
+
+    ``platforms`` is :func:`make_platforms`' ``(target, model)``, made once per process.
 
     ``record_warnings``: collect the warnings in the outcome instead of letting them
     through (a worker's, whose stderr would interleave with the others').
@@ -91,7 +93,7 @@ def transfer_clip(transfer, settings: BatchSettings, clip, destination: Path,
         made = not destination.parent.exists()
         try:
             destination.parent.mkdir(parents=True, exist_ok=True)
-            target, model = _platforms(transfer.registry, settings)
+            target, model = platforms
             read_options = dict(settings.read_options)
             if model is not None:
                 read_options["model"] = model
@@ -119,7 +121,7 @@ def _remove_if_empty(folder: Path, made: bool) -> None:
         folder.rmdir()
 
 
-def _platforms(registry, settings: BatchSettings):
+def make_platforms(registry, settings: BatchSettings):
     """(target, model): the target as a name or parametrized instance, and the reading
     model (None: the reader's default)."""
     target = settings.target
@@ -164,18 +166,20 @@ def _size(clip) -> int:
         return 0
 
 
-_WORKER = {}  # the worker process's Transfer and settings (one of each per process)
+_WORKER = {}  # the worker process's Transfer, settings and platforms (one each per process)
 
 
 def _start_worker(settings: BatchSettings) -> None:
     from .registry import load_registry
     from .transfer import Transfer
 
+    registry = load_registry()
     _WORKER["settings"] = settings
-    _WORKER["transfer"] = Transfer(load_registry(), store=settings.store,
+    _WORKER["platforms"] = make_platforms(registry, settings)
+    _WORKER["transfer"] = Transfer(registry, store=settings.store,
                                    dictionary_params=settings.dictionary_params)
 
 
 def _transfer_in_worker(clip: str, destination: str) -> ClipOutcome:
-    return transfer_clip(_WORKER["transfer"], _WORKER["settings"], clip, Path(destination),
-                         record_warnings=True)
+    return transfer_clip(_WORKER["transfer"], _WORKER["settings"], _WORKER["platforms"], clip,
+                         Path(destination), record_warnings=True)

@@ -34,7 +34,7 @@ def transfer_batch(transfer, clips, settings, folder, progress, as_json: bool,
     the exit code."""
     from dataclasses import replace
 
-    from stx.plugins.batch import transfer_clip, transfer_in_workers
+    from stx.plugins.batch import make_platforms, transfer_clip, transfer_in_workers
 
     from .transfer import default_output
 
@@ -45,12 +45,13 @@ def transfer_batch(transfer, clips, settings, folder, progress, as_json: bool,
     # uploaded once its names are known to be unique
     settings = replace(settings, options={**settings.options, "upload": None})
     batch = _Batch(len(clips), upload, as_json)
+    platforms = make_platforms(transfer.registry, settings)  # once, not per clip
     pending = list(clips)
     while pending and (jobs == 1 or not batch.reports):
         clip = pending.pop(0)
         batch.announce(clip)
         try:
-            outcome = transfer_clip(transfer, settings, clip, destinations[clip],
+            outcome = transfer_clip(transfer, settings, platforms, clip, destinations[clip],
                                     record_warnings=True)
         finally:
             progress.close()
