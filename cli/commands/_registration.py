@@ -30,9 +30,11 @@ def progress_bar(label: str):
 
 def transform_lines(data: dict, indent: str = "  ") -> list:
     """Text lines for a transform dict (scale, rotation, translation)."""
-    import numpy as np
+    import math
 
-    angle = np.degrees(np.arccos(np.clip((np.trace(np.array(data["rotation"])) - 1) / 2, -1, 1)))
+    from stx.core.sim3 import Sim3
+
+    angle = math.degrees(Sim3.from_dict(data).rotation_angle())
     rows = [" ".join(f"{v:+.6f}" for v in row) for row in data["rotation"]]
     lines = [f"{indent}scale        {data['scale']:.6g}",
              f"{indent}rotation     {rows[0]}   ({angle:.3f} deg)"]

@@ -154,10 +154,11 @@ def _standard_guess(spec):
 
 def _plot_title(out: dict) -> str:
     """The figure's title: the similarity found and how well it fits."""
-    import numpy as np
+    import math
 
-    rotation = np.array(out["rotation"], dtype=float)
-    angle = np.degrees(np.arccos(np.clip((np.trace(rotation) - 1) / 2, -1, 1)))
+    from stx.core.sim3 import Sim3
+
+    angle = math.degrees(Sim3.from_dict(out).rotation_angle())
     shift = " ".join(f"{1000 * v:+.0f}" for v in out["translation"])
     return (f"{out['source']} -> {out['target']}: scale {out['scale']:.4f}, rotation "
             f"{angle:.1f} deg, translation ({shift}) mm\nrms {1000 * out['rms']:.1f} mm, "
