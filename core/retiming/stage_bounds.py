@@ -67,6 +67,7 @@ class StageBounds:
         self.vel = limits.velocity[moving].tolist()
         self.acc = limits.acceleration[moving].tolist()
         self.jerk = limits.jerk[moving].tolist()
+        self._joined = [None] * len(self.segments)
         self.segment = 0
         self._rows = []
         self._floor = 0.0
@@ -106,16 +107,24 @@ class StageBounds:
             floor = min(floor, self.floor[j])
             j += 1
         rows = []
-        hi, lo, vmax, jerk, turning = self._point(self.segments[k], tau, v, a, reach, floor, rows)
+        hi, lo, vmax, jerk, turning = self._point(self._rows_of(k), tau, v, a, reach, floor, rows)
         if turning:
             i = j - 1
             more.append((i, min(end, knots[i + 1]) - knots[i]))
         for i, t in more:
-            h, l, vm, jk, _ = self._point(self.segments[i], t, v, a, reach, floor, rows)
+            h, l, vm, jk, _ = self._point(self._rows_of(i), t, v, a, reach, floor, rows)
             hi, lo, vmax, jerk = min(hi, h), max(lo, l), min(vmax, vm), min(jerk, jk)
         self._rows = rows
         self._floor = floor
         return hi, lo, (jerk if jerk > floor else floor), vmax
+
+    def _rows_of(self, k: int) -> list:
+        """Segment k's coefficient rows, each joined with the joint's limits (made once)."""
+        joined = self._joined[k]
+        if joined is None:
+            joined = self._joined[k] = [row + limits for row, limits in
+                                        zip(self.segments[k], zip(self.acc, self.jerk, self.vel))]
+        return joined
 
     def _point(self, segment, tau, v, a, reach, floor, rows):
         """Bounds at one point of a segment; appends the jerk rows; flags a turning joint."""
@@ -128,8 +137,7 @@ class StageBounds:
         # then grows by up to 3 |a| dt (|d2| |a| + 2 |d3| v^2)
         abs_a = a if a > 0 else -a
         growth = 3.0 * abs_a * self.cycle
-        for (c3x3, c2x2, c1, c3x6, c3x12abs), aa, jj, vl in zip(segment, self.acc, self.jerk,
-                                                                self.vel):
+        for c3x3, c2x2, c1, c3x6, c3x12abs, aa, jj, vl in segment:
             d1 = (c3x3 * tau + c2x2) * tau + c1
             d2 = c3x6 * tau + c2x2
             ad = d1 if d1 > 0 else -d1

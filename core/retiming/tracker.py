@@ -80,7 +80,9 @@ def _step(otg, inp, out, s, v, a, lo, jerk, dt):
     profile = out.trajectory.profiles[0][0]
     pieces = []
     offset = 0.0
-    for part in (profile.brake, profile):
+    brake = profile.brake
+    # (reading a phase list from Ruckig copies it: skip the brake when it has none)
+    for part in ((brake, profile) if brake.duration > 0.0 else (profile,)):
         for duration, j, p0, v0, a0 in zip(part.t, part.j, part.p, part.v, part.a):
             if duration > 0.0:
                 pieces.append((offset, p0, v0, a0, j))
