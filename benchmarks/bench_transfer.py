@@ -139,7 +139,8 @@ def quality(home: str, folder: Path) -> list:
 
 def hand_orientation(home: str, folder: Path) -> list:
     """Per clip, with the hand's orientation (``source``, --fit-workspace): (clip, variant,
-    fit scale, stops, duration s, largest joint step rad) rows, or (clip, variant, error).
+    fit scale, stops, duration s, largest joint step rad, excursion mm) rows, or (clip,
+    variant, error).
     Each clip twice: as stx chooses the HP3JC's wrist, and without re-choosing the flip
     and the R/T windings after the branch choice (the ablation of
     ``branches._fewest_wrist_jumps``)."""
@@ -157,8 +158,9 @@ def hand_orientation(home: str, folder: Path) -> list:
             branches._fewest_wrist_jumps = rechoose if variant == "stx" else (
                 lambda geom, solutions, ok, given, first=None: given)
             try:
+                # no excursion bound: the table shows how far the flips swing the tool
                 result = tr.run(rec, "motoman", folder / f"H{clip.replace('_', '')}.JBI",
-                                orientation="source", fit_workspace=True)
+                                orientation="source", fit_workspace=True, max_excursion=None)
             except StxError as exc:
                 why = str(exc)
                 for advice in ("--fit-workspace: no scale and shift found that the arm reaches; ",
@@ -171,7 +173,7 @@ def hand_orientation(home: str, folder: Path) -> list:
                 branches._fewest_wrist_jumps = rechoose
             r = result.report
             rows.append((clip, variant, r["fit_workspace"]["scale_factor"], r["stops"],
-                         r["duration"], r["largest_joint_step"]))
+                         r["duration"], r["largest_joint_step"], 1000 * r["excursion"]["max"]))
     return rows
 
 
@@ -212,7 +214,7 @@ def main(quick: bool = False):
         print_table("with the hand's orientation (source, --fit-workspace), every CMU clip to "
                     "motoman:",
                     [("wrist", "13s"), ("fit scale", "9.3f"), ("stops", "6d"),
-                     ("duration s", "10.1f"), ("joint step", "10.3f")],
+                     ("duration s", "10.1f"), ("joint step", "10.3f"), ("swing mm", "9.0f")],
                     hand_orientation(home, Path(folder)), "not written")
 
 

@@ -10,7 +10,9 @@ search down :data:`SHRINKS`, refined by bisection, finds the largest
 wins (then the smallest shift; with several centres, each is tried). At the
 largest ``alpha``, a bisection between the first shift that reached it and
 the one before finds the least fraction of the way that does. Only the
-registration's scale and translation change, never its rotation.
+registration's scale and translation change, never its rotation. With a
+``pivot`` (a goal the path must keep) the same search shrinks the path about
+that point instead and never shifts it, so the point stays put.
 
 Used by :mod:`stx.plugins.fit` for any controller, and by an adapter whose
 own fit (the HP3JC's distance field) cannot see every limit.
@@ -99,17 +101,31 @@ class IKFit:
     after: Reach
     #: what the path was fitted into, for the message
     into: str = "the workspace"
+    #: the point (3,) metres the path was scaled about and that stayed put, if any
+    #: (``shift`` is then what scaling about it implies: (1 - alpha) (pivot - centroid))
+    pivot: np.ndarray | None = None
+    #: what the pivot is, for the message
+    pivot_name: str = "the fixed point"
 
     def message(self) -> str:
-        return (f"fitted the path into {self.into}: {fit_words(self.scale_factor, self.shift)} "
+        return (f"fitted the path into {self.into}: {self._words()} "
                 f"({self.before.unreachable} points were outside it, worst "
                 f"{self.before.worst_distance * 1000:.1f} mm)")
 
+    def _words(self) -> str:
+        if self.pivot is None:
+            return fit_words(self.scale_factor, self.shift)
+        x, y, z = (round(float(v) * 1000, 1) + 0.0 for v in self.pivot)
+        return (f"scaled by {self.scale_factor:.4f} about {self.pivot_name} "
+                f"({x:.1f}, {y:.1f}, {z:.1f}) mm, which stays put")
+
     def to_dict(self) -> dict:
+        about = {} if self.pivot is None else {"pivot": self.pivot.tolist(),
+                                                "pivot_name": self.pivot_name}
         return {"scale_factor": self.scale_factor, "shift": self.shift.tolist(),
                 "centroid": self.centroid.tolist(), "transform": self.transform.to_dict(),
                 "before": self.before.to_dict(), "after": self.after.to_dict(),
-                "method": "ik bisection"}
+                "method": "ik bisection", **about}
 
 
 def every_kth(path: CartesianPath, k: int) -> CartesianPath:
@@ -172,8 +188,8 @@ def _largest_shrink(fits_at, top: float = 1.0, floor: float | None = None) -> fl
 
 
 def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=None,
-                floor: float | None = None) -> list:
-    """``[(alpha, |shift|, shift)]``: for each fraction of :data:`SHIFTS` of the way
+                floor: float | None = None, shifts=SHIFTS) -> list:
+    """``[(alpha, |shift|, shift)]``: for each fraction of ``shifts`` of the way
     ``towards`` (3,) metres, the largest shrink factor at which ``fits(sim, every)``
     holds (:func:`_largest_shrink`), where it is no smaller than any found before (nor
     than ``floor``); then, at the largest factor found, also the least fraction that
@@ -183,9 +199,9 @@ def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=N
     distance = float(np.linalg.norm(towards))
     found = []
     first = None  # where the largest factor so far was first reached
-    for done, lam in enumerate(SHIFTS):
+    for done, lam in enumerate(shifts):
         if progress is not None:
-            progress(done / len(SHIFTS))
+            progress(done / len(shifts))
         shift = lam * towards
         lo = _largest_shrink(lambda alpha: fits(adjusted(transform, alpha, centroid, shift),
                                                 every), floor=floor)
@@ -199,7 +215,7 @@ def _candidates(fits, transform: Sim3, centroid, towards, every: int, progress=N
             break
     if first:
         least = boundary(lambda x: fits(adjusted(transform, floor, centroid, x * towards),
-                                         every), SHIFTS[first], SHIFTS[first - 1])
+                                         every), shifts[first], shifts[first - 1])
         found.append((floor, least * distance, least * towards))
     return found
 
@@ -209,7 +225,8 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
               name: str = "the robot", hint: str = "",
               reaches: Callable[[CartesianPath], bool] | None = None,
               before: Reach | None = None, progress=None,
-              into: str | None = None, frame_wise: bool = False) -> tuple[Sim3, IKFit]:
+              into: str | None = None, frame_wise: bool = False, pivot=None,
+              pivot_name: str = "the fixed point") -> tuple[Sim3, IKFit]:
     """``(adjusted Sim3, IKFit)`` such that ``solve`` reaches every frame of ``registered(T)``.
 
     Parameters
@@ -243,8 +260,16 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         Whether the IK's verdict on a frame does not depend on the frames before it
         (a closed-form IK): then the subsample's answers hold for its frames, and where
         they find no fit the whole path is not searched as well.
+    pivot : array (3,), optional
+        A point (metres, robot frame) that must stay put, such as the path's end at
+        a goal: the path is then only scaled about it, ``x -> pivot + alpha (T(x) -
+        pivot)`` with the largest ``alpha`` in (0, 1] found, never shifted, and
+        ``centre`` is not used.
+    pivot_name : str
+        What ``pivot`` is, for the messages.
 
-    Raises UnreachableError if even the smallest path at ``centre`` is out of reach.
+    Raises UnreachableError if even the smallest path at ``centre`` (about ``pivot``)
+    is out of reach.
     """
     into = into or f"{name}'s workspace"
     if reaches is None:
@@ -272,39 +297,48 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
     # (unless ``frame_wise``: the HP3JC's closed form would take 25 s more to fail).
     every = max(1, len(as_registered) // SEARCH_FRAMES)
     centroid = as_registered.positions.mean(axis=0)
-    centres = np.atleast_2d(np.asarray(centre, dtype=float))
+    if pivot is None:
+        origin, shifts, where = centroid, SHIFTS, "at its centre"
+        centres = np.atleast_2d(np.asarray(centre, dtype=float))
+    else:
+        origin, shifts = np.asarray(pivot, dtype=float), (0.0,)
+        centres, where = origin[None], f"about {pivot_name}"
     rounds = (every, 1) if every > 1 and not frame_wise else (every,)
     for r, step in enumerate(rounds):
         part = None if progress is None else (
             lambda f, r=r: progress((r + f) / len(rounds)))
-        candidates = _shift_candidates(fits, transform, centroid, centres, step, part)
-        best = _verified(fits, transform, centroid, candidates)
+        candidates = _shift_candidates(fits, transform, origin, centres, step, part, shifts)
+        best = _verified(fits, transform, origin, candidates)
         if best is not None:
             alpha, shift = best
-            sim = adjusted(transform, alpha, centroid, shift)
+            sim = adjusted(transform, alpha, origin, shift)
             if progress is not None:
                 progress(1.0)
-            return sim, IKFit(alpha, np.asarray(shift, dtype=float), centroid, sim, before,
-                              Reach(len(as_registered), 0, 0.0), into)
+            # the report's shift is about the centroid, as every fit's
+            shift = np.asarray(shift, dtype=float) + (1.0 - alpha) * (origin - centroid)
+            return sim, IKFit(alpha, shift, centroid, sim, before,
+                              Reach(len(as_registered), 0, 0.0), into,
+                              None if pivot is None else origin, pivot_name)
     if not candidates:
         raise UnreachableError(f"the path does not fit {into} even shrunk "
-                               f"{2 ** STEPS} times at its centre{hint}")
+                               f"{2 ** STEPS} times {where}{hint}")
     alpha, _, shift = max(candidates, key=lambda c: c[0])
-    after = solve(registered(adjusted(transform, alpha, centroid, shift)))
+    after = solve(registered(adjusted(transform, alpha, origin, shift)))
     raise UnreachableError(f"the path does not fit {into}: "
                            f"{after.unreachable} of {after.frames} points stay out of reach{hint}")
 
 
-def _shift_candidates(fits, transform, centroid, centres, every: int, progress=None) -> list:
-    """:func:`_candidates` towards each of ``centres`` (k, 3) in turn, each search only
-    above the best shrink factor found before it."""
+def _shift_candidates(fits, transform, centroid, centres, every: int, progress=None,
+                      shifts=SHIFTS) -> list:
+    """:func:`_candidates` towards each of ``centres`` (k, 3) in turn (the fractions
+    ``shifts`` of the way), each search only above the best shrink factor found before it."""
     candidates = []
     for k, target in enumerate(centres):
         part = None if progress is None else (
             lambda f, k=k: progress((k + f) / len(centres)))
         floor = max((c[0] for c in candidates), default=None)
         candidates += _candidates(fits, transform, centroid, target - centroid, every, part,
-                                  floor)
+                                  floor, shifts)
     return candidates
 
 

@@ -32,6 +32,7 @@ from stx.core.path import CartesianPath
 from stx.core.recording import Recording
 from stx.core.sim3 import Sim3
 
+from .excursion import MAX_EXCURSION, PathDistance, check_excursion
 from .skill_source import decode_coded, is_skill_file, load_skill
 from .transfer_checks import LONGEST_SOURCE, ORIENTATIONS, check_settings, checked_options, \
     transferable
@@ -50,9 +51,9 @@ __all__ = ["LONGEST_SOURCE", "ORIENTATIONS", "SLOWED_BEYOND", "Transfer", "Trans
 #: motions need the short windows to stay within the tolerance (13_17: 4.7 mm
 #: RMSE with 0.5/0.25 against 1.1 mm with 0.3/0.15).
 CODING_WINDOWS = (0.5, 0.3)
-#: Beyond this duration (s) a speed-scaled motion is the full-speed one slowed down
-#: (:func:`retime_for`): retiming within the scaled limits would take about 11 ms per
-#: second of motion, 6.6 s here.
+#: Beyond this duration (s) a speed-scaled motion is the full-speed one slowed down:
+#: :func:`retime_for` passes it to :func:`stx.core.retiming.retime_scaled`, whose default
+#: (the same, kept here so the transfer does not import the retimer to start) says why.
 SLOWED_BEYOND = 600.0
 
 
@@ -230,7 +231,7 @@ class Transfer:
             via: Sequence[str] = (), orientation: str | None = None, fit_workspace: bool = False,
             nnz: int | None = None, tol_mm: float | None = None, speed_scale: float = 1.0,
             upload: str | None = None, cell=None, dictionary=None,
-            **write_options) -> TransferResult:
+            max_excursion: float | None = MAX_EXCURSION, **write_options) -> TransferResult:
         """Transfer ``recording`` to platform ``target`` and write ``output``.
 
         Parameters
@@ -245,7 +246,10 @@ class Transfer:
             from joint limits); default ``source`` when the source has
             orientations, else ``fixed``.
         fit_workspace : scale and shift the path until the arm reaches all of
-            it, instead of failing with the reachability report.
+            it, instead of failing with the reachability report. With a goal, the
+            path is scaled about the goal, which stays put (the largest factor the
+            IK serves); only where none fits is it moved, the goal with it, and a
+            warning says why.
         nnz, tol_mm : the coding budget (non-zero codes per window, or error
             tolerance in millimetres).
         speed_scale : in (0, 1], scales the target's velocity limits down
@@ -257,6 +261,11 @@ class Transfer:
             frame the arm must stay inside (:mod:`stx.plugins.cell_ik`); frames
             that leave it count as out of reach, and the program is checked
             against it before it is written and as written.
+        max_excursion : metres, or None for no bound: a program whose tool would
+            leave the target path by more than this (an arm changing posture, a
+            joint turning fast between close frames) is not written, LimitError
+            (:mod:`stx.plugins.excursion`); checked on the retimed motion before it
+            is written and on the program as written.
 
         Returns a TransferResult whose report has ``frames``,
         ``reachable_fraction``, ``worst_distance`` (m), ``time_scale``, ``stops``
@@ -267,13 +276,15 @@ class Transfer:
         to the tool path), ``excursion`` (``max``, m: the farthest the tool path leaves
         the target path, and ``t``, s: when, in the program), ``transform`` (scale,
         rotation, translation actually applied), ``path`` (the chain),
-        ``outputs``, and with a cell ``cell`` (the written program's
-        :class:`~stx.core.cell.CellReport`).
+        ``outputs``, with a cell ``cell`` (the written program's
+        :class:`~stx.core.cell.CellReport`), and after a fit ``fit_workspace`` (what
+        it did) and with a goal ``goal_miss`` (m: how far the fitted path ends from it).
         """
         transferable(recording, recording.source or "the recording")
         orientation = checked_options(recording, direct, goal, dictionary, orientation)
         check_settings(direct=direct, fit_workspace=fit_workspace, nnz=nnz, tol_mm=tol_mm,
-                        speed_scale=speed_scale, goal=goal, cell=cell)
+                        speed_scale=speed_scale, goal=goal, cell=cell,
+                        max_excursion=max_excursion)
         src_platform = self.source_platform(recording)
         dst_platform = self.registry.platform(target) if isinstance(target, str) else target
         controller = self.registry.controller(dst_platform)
@@ -318,17 +329,23 @@ class Transfer:
                 raise
             progress = self._fraction_progress(f"fitting the path into {dst_platform.name}'s "
                                                + ("cell" if cell is not None else "workspace"))
-            from .fit import fit_path
+            from .fit import fit_path, fit_path_to_goal
 
-            source2target, fit = fit_path(controller, solver, path, registered, source2target,
-                                          orientation, getattr(exc, "report", None), progress)
+            known = getattr(exc, "report", None)
+            if goal is None:
+                source2target, fit = fit_path(controller, solver, path, registered,
+                                              source2target, orientation, known, progress)
+            else:  # scaled about the goal where that fits, else moved with the rest
+                source2target, fit, unkept = fit_path_to_goal(
+                    controller, solver, path, registered, source2target, orientation, goal,
+                    known, progress)
             report["fit_workspace"] = {**fit.to_dict(), "message": fit.message()}
             target_path = registered(source2target)
             joints, ik = solver.ik(target_path, orientation=orientation)
             ik = {**ik, "reachable_fraction": fit.before.reachable_fraction,
                   "worst_distance": fit.before.worst_distance}
-            if goal is not None:  # the fit moves the whole path, its end with it
-                _warn_goal_moved(target_path.positions[-1], goal, report)
+            if goal is not None:
+                _warn_goal_moved(target_path.positions[-1], goal, report, unkept)
         report.update({"frames": len(target_path),
                        "reachable_fraction": float(ik["reachable_fraction"]),
                        "worst_distance": float(ik["worst_distance"]),
@@ -345,10 +362,18 @@ class Transfer:
             check_program(dst_platform, trajectory.positions, cell, "trajectory sample")
             if getattr(controller, "checks_cell", False):  # on the program's own points too
                 write_options = {**write_options, "cell": cell}
+        to_target = PathDistance(target_path.positions)
+        check_excursion(to_target(dst_platform.tool_positions(trajectory.positions)),
+                        trajectory.t, max_excursion, joints, orientation)
         outputs = [Path(p) for p in controller.write(trajectory, output, **write_options)]
         written = _read_back(controller, outputs)
         deviation, away, away_t = written_deviation(dst_platform, written.positions,
-                                                    target_path, written.t)
+                                                    target_path, written.t, to_target)
+        try:  # the program's joint moves between its points, as the controller makes them
+            check_excursion(away, away_t, max_excursion, joints, orientation)
+        except LimitError:
+            _remove(outputs)
+            raise
         if cell is not None:
             report["cell"] = _written_in_cell(dst_platform, written.positions, cell,
                                               outputs).to_dict()
@@ -402,29 +427,14 @@ def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, pr
     """The IK's joint path retimed within ``platform``'s limits (scaled by
     ``speed_scale``), sampled at its controller rate: (JointTrajectory, notes).
     With ``pace`` the motion follows the frames' own timing where the limits
-    allow (see :mod:`stx.core.retiming.demonstration`); ``progress(fraction)``
-    is told how far along the path the retimer is."""
+    allow (see :mod:`stx.core.retiming.demonstration`: the frames thinned first);
+    a long speed-scaled motion is the full-speed one slowed down
+    (:func:`stx.core.retiming.retime_scaled`, beyond SLOWED_BEYOND);
+    ``progress(fraction)`` is told how far along the path the retimer is."""
     from stx.core.retiming.demonstration import retime_demonstration
-    from stx.core.trajectory import JointTrajectory
 
-    if speed_scale == 1.0:
-        retimed, notes = retime_demonstration(joints, platform.limits, pace=pace,
-                                              progress=progress)
-    else:
-        # The scaled limits are the robot's own on a clock running 1/speed_scale times
-        # slower: the demonstration at speed_scale times its duration, retimed within the
-        # robot's limits and slowed down, is a motion within them. Its retiming costs what
-        # the faster motion's does, where retiming within the scaled limits costs what the
-        # slow one's does (13_17 at 0.01: 8 min). That one is a little shorter (its 6 ms
-        # cycles are finer for the slower motion: 2.5 % on 13_17, 15 % on a 2 s path at
-        # 0.25), so it is taken whenever it lasts at most SLOWED_BEYOND.
-        faster = JointTrajectory(joints.t * speed_scale, joints.positions, joints.joint_names)
-        quick, notes = retime_demonstration(faster, platform.limits, pace=pace)
-        if quick.duration / speed_scale <= SLOWED_BEYOND:
-            retimed, notes = retime_demonstration(joints, platform.limits.scaled(speed_scale),
-                                                  pace=pace, progress=progress)
-        else:
-            retimed = quick.slowed(speed_scale)
+    retimed, notes = retime_demonstration(joints, platform.limits, pace=pace, progress=progress,
+                                          speed_scale=speed_scale, slowed_beyond=SLOWED_BEYOND)
     trajectory = retimed.to_trajectory(platform.controller_rate)
     stop_times = retimed.stop_times
     return trajectory, {"duration": float(retimed.duration), "waypoints": notes["waypoints"],
@@ -436,16 +446,19 @@ def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, pr
 GOAL_MOVED = 1e-3
 
 
-def _warn_goal_moved(end, goal, report: dict) -> None:
-    """Report (``goal_miss``, m) and warn how far a fit moved the path's end from the goal."""
+def _warn_goal_moved(end, goal, report: dict, reason: str | None = None) -> None:
+    """Report (``goal_miss``, m) and warn how far a fit moved the path's end (3,) from
+    the goal (3,) metres, and why it could not keep it (``reason``, from
+    :func:`stx.plugins.fit.goal_unkept`)."""
     import warnings
 
     miss = float(np.linalg.norm(np.asarray(end) - np.asarray(goal, dtype=float)))
     report["goal_miss"] = miss
     if miss > GOAL_MOVED:
+        why = f": {reason}" if reason else ""
         warnings.warn(f"--fit-workspace scaled and shifted the path after its end was moved "
-                      f"to the goal, so it now ends {1000 * miss:.0f} mm from it; give a goal "
-                      f"the arm reaches the path at, or leave the fit out", stacklevel=3)
+                      f"to the goal, so it now ends {1000 * miss:.0f} mm from it{why}; give a "
+                      f"goal the arm reaches the path at, or leave the fit out", stacklevel=3)
 
 
 def _read_back(controller, outputs):
@@ -479,7 +492,8 @@ def _remove(outputs) -> None:
         path.unlink(missing_ok=True)
 
 
-def written_deviation(platform, written, target_path: CartesianPath, times=None):
+def written_deviation(platform, written, target_path: CartesianPath, times=None,
+                      to_target=None):
     """How far the tool path of a program as written and the target path are apart,
     both ways: ``(along (n,), away (m,), when (m,))``.
 
@@ -491,12 +505,13 @@ def written_deviation(platform, written, target_path: CartesianPath, times=None)
     path to the target path, which shows where the tool leaves it (a joint that
     turns fast between two close points, a wrist flip at a stop). ``when``: the time
     (s, ``times`` (k,) of the program's points; default their indices) of the point
-    each sample's move starts from.
+    each sample's move starts from. ``to_target``: the target path's
+    :class:`~stx.plugins.excursion.PathDistance`, if the caller has one.
     """
     from stx.core.deviation import dense_joint_path, path_deviation
 
     dense, index = dense_joint_path(written)
     tool = platform.tool_positions(dense)
     when = (np.arange(len(written)) if times is None else np.asarray(times, float))[index]
-    return (path_deviation(target_path.positions, tool),
-            path_deviation(tool, target_path.positions), when)
+    to_target = PathDistance(target_path.positions) if to_target is None else to_target
+    return path_deviation(target_path.positions, tool), to_target(tool), when

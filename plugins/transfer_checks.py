@@ -41,7 +41,8 @@ def checked_options(recording: Recording, direct, goal, dictionary, orientation)
     return orientation
 
 
-def check_settings(*, direct, fit_workspace, nnz, tol_mm, speed_scale, goal, cell) -> None:
+def check_settings(*, direct, fit_workspace, nnz, tol_mm, speed_scale, goal, cell,
+                   max_excursion=None) -> None:
     """InputError for a setting of :meth:`Transfer.run` of the wrong kind or range (a
     script's ``direct="false"`` would be true), before any work."""
     import numbers
@@ -62,6 +63,9 @@ def check_settings(*, direct, fit_workspace, nnz, tol_mm, speed_scale, goal, cel
     if not (is_real_number(speed_scale) and MIN_SPEED_SCALE <= speed_scale <= 1):
         raise InputError(f"speed_scale must be a number in [{MIN_SPEED_SCALE:g}, 1], got "
                          f"{speed_scale!r}")
+    if max_excursion is not None and not (is_real_number(max_excursion) and max_excursion > 0):
+        raise InputError(f"max_excursion must be a positive number of metres (or None for no "
+                         f"bound), got {max_excursion!r}")
     if goal is not None:
         try:
             point = np.asarray(goal, dtype=float)

@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import echo_json, make_platform, nonempty_path, param_option, plot_path
+from ..common import Progress, echo_json, make_platform, nonempty_path, param_option, plot_path
 
 
 @click.command(name="retime")
@@ -33,10 +33,9 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, plot, 
     before anything is written).
     """
     import math
-    import sys
 
     from stx.core.limits import MIN_SPEED_SCALE
-    from stx.core.retiming import retime
+    from stx.core.retiming import retime_scaled
     from stx.core.retiming.check import CHECK_RATE
     from stx.core.retiming.files import read_columns, read_limit_overrides, write_trajectory_csv
     from stx.core.retiming.retimer import validate
@@ -55,17 +54,17 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, plot, 
     limits = plat.limits
     if limits_file:
         limits = limits.with_overrides(read_limit_overrides(limits_file, limits.joint_names))
-    limits = limits.scaled(speed_scale)
     waypoints, lines = read_columns(path, limits.joint_names, "joints")
     validate(waypoints, limits, source=path, lines=lines)
 
-    with click.progressbar(length=1000, label="retiming", file=sys.stderr,
-                           show_eta=False) as bar:
-        def progress(fraction):
-            bar.update(int(1000 * fraction) - bar.pos)
-
-        result = retime(waypoints, limits, progress=progress)
-        bar.update(1000 - bar.pos)
+    bar = Progress()  # drawn from the first report: a motion refused at once is one line
+    try:
+        result = retime_scaled(waypoints, limits, speed_scale,
+                               progress=lambda fraction: bar(int(1000 * fraction), 1000,
+                                                             "retiming"))
+        bar(1000, 1000, "retiming")
+    finally:
+        bar.close()
     trajectory = result.to_trajectory(rate)
     write_trajectory_csv(output, trajectory)
     if plot:
@@ -86,7 +85,7 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, plot, 
                    "stops": len(result.stop_times), "stop_times": result.stop_times,
                    "limits": {name: {k: v[k] for k in ("lower", "upper", "velocity",
                                                        "acceleration", "jerk")}
-                              for name, v in limits.to_dict().items()},
+                              for name, v in result.limits.to_dict().items()},
                    "largest_fraction": largest, "limit_fractions": result.limit_fractions,
                    **({"plot": plot} if plot else {})})
         return

@@ -55,6 +55,11 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--nnz", type=click.IntRange(min=1), help="Non-zero codes per window.")
 @click.option("--tol", "tol_mm", type=FiniteRange(0, 1000, min_open=True),
               help="Coding error tolerance, millimetres.")
+@click.option("--max-excursion", "max_excursion_mm", type=click.FloatRange(min=0, min_open=True),
+              default=100.0, show_default=True, metavar="MM",
+              help="Refuse a program whose tool would leave the path by more than MM "
+                   "millimetres (a posture change or a fast joint turn swings it off); "
+                   "inf allows any.")
 @click.option("--speed-scale", type=FiniteRange(0.01, 1), default=1.0,  # MIN_SPEED_SCALE
               show_default=True, help="Scale the robot's speed limits down (at 0.01 the motion "
                                       "takes 100 times as long).")
@@ -75,8 +80,8 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--plot", type=click.Path(dir_okay=False), callback=plot_path,
               help="Draw the paths to FILE.png.")
 def command(clips, source, source_params, target, target_params, output, asf, fps, raw,
-            direct, goal, via, orientation, fit_workspace, cell, nnz, tol_mm, speed_scale,
-            dictionary_file, trajectories, bases, store, upload, jobs, as_json, plot):
+            direct, goal, via, orientation, fit_workspace, cell, nnz, tol_mm, max_excursion_mm,
+            speed_scale, dictionary_file, trajectories, bases, store, upload, jobs, as_json, plot):
     """Transfer CLIP (or the built-in demonstration) from one platform to another.
 
     CLIP is a recording (motion capture, Kinect skeletons, a path CSV), a
@@ -126,7 +131,9 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
     goal_point = None if goal is None else parse_floats([goal], 3, "--goal", "--goal")
     options = dict(direct=direct, goal=goal_point, via=via, orientation=orientation,
                    fit_workspace=fit_workspace, nnz=nnz, tol_mm=tol_mm, speed_scale=speed_scale,
-                   upload=upload, cell=cell)
+                   upload=upload, cell=cell,
+                   max_excursion=None if max_excursion_mm == float("inf")
+                   else max_excursion_mm / 1000.0)
     if dictionary_file is not None:
         options["dictionary"] = given_dictionary(transfer, dictionary_file, clips, source)
     read_options = dict(asf=asf, fps=fps, raw=raw, dictionary=options.get("dictionary"))

@@ -13,7 +13,7 @@ from __future__ import annotations
 from ..errors import ValidationError
 from ..trajectory import JointTrajectory
 from .result import Retimed
-from .retimer import retime
+from .scaled import SLOWED_BEYOND, retime_scaled
 from .thin import thin_waypoints
 
 #: Joint-space tolerance (rad) of the thinning: dropped frames lie at most
@@ -22,7 +22,8 @@ WAYPOINT_TOLERANCE = 1e-3
 
 
 def retime_demonstration(trajectory: JointTrajectory, limits, *, tolerance=WAYPOINT_TOLERANCE,
-                         pace: bool = True, progress=None) -> tuple[Retimed, dict]:
+                         pace: bool = True, progress=None, speed_scale: float = 1.0,
+                         slowed_beyond: float = SLOWED_BEYOND) -> tuple[Retimed, dict]:
     """``(Retimed, notes)`` for the frames of ``trajectory`` within ``limits``.
 
     Parameters
@@ -36,6 +37,8 @@ def retime_demonstration(trajectory: JointTrajectory, limits, *, tolerance=WAYPO
     pace : bool
         Follow the frames' timing where the limits allow (default); False
         moves as fast as the limits allow.
+    speed_scale, slowed_beyond : within ``limits.scaled(speed_scale)``, see
+        :func:`.scaled.retime_scaled`.
 
     ``notes``: ``waypoints`` (kept), ``thinning_tolerance`` (rad),
     ``time_scale`` (the motion's duration over the frames').
@@ -48,7 +51,8 @@ def retime_demonstration(trajectory: JointTrajectory, limits, *, tolerance=WAYPO
         trajectory = trajectory.reordered(limits.joint_names, "the limits' joints")
     q, t = trajectory.positions, trajectory.t
     keep = thin_waypoints(q, tolerance, limits.lower, limits.upper)
-    retimed = retime(q[keep], limits, times=t[keep] if pace else None, progress=progress)
+    retimed = retime_scaled(q[keep], limits, speed_scale, times=t[keep] if pace else None,
+                            progress=progress, slowed_beyond=slowed_beyond)
     span = float(t[-1] - t[0])
     notes = {"waypoints": int(len(keep)), "thinning_tolerance": float(tolerance),
              "time_scale": retimed.duration / span if span > 0 else float("inf")}

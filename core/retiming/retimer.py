@@ -48,6 +48,15 @@ PACE_FLOOR = 0.05
 #: joint encoder's resolution (the HP3JC's is 1e-5 rad), and below ~1e-16 rad the
 #: spline's arithmetic fails.
 STANDSTILL = 1e-12
+#: The longest motion (s) retime makes, by the duration of its speed profiles (0.85 to 1.00
+#: of the tracked duration: 13_17 to the HP3JC 0.846, to Baxter 0.880, bench_retime's paths
+#: 0.98, 3 waypoints 0.89 to 1.001): the control loop's compute and memory grow with the motion's
+#: duration. Per hour tracked (ru_maxrss, this 2-core machine): 13_17's IK to the HP3JC
+#: (2534 waypoints) 65 to 80 s and 220 MB, to Baxter 105 s and 225 MB, over some 200 MB for
+#: the interpreter and the path; 3 waypoints 1.4 to 29 s and 60 to 180 MB. A motion let
+#: through lasts up to 2.6 h: up to 4.6 min and 0.8 GB. Its samples (to_trajectory, about
+#: 370 bytes each with 6 joints) take 0.35 GB more at 100 Hz, 3.5 GB at 1 kHz.
+LONGEST_MOTION = 7200.0
 
 
 def validate(waypoints, limits, source=None, lines=None) -> np.ndarray:
@@ -168,7 +177,8 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
         NaN or infinite values, fewer than two waypoints, a waypoint outside
         the position limits (naming the first one and the joint), non-positive limits.
     LimitError
-        The motion failed the check even with the tightest margins.
+        The motion failed the check even with the tightest margins, or would
+        last over LONGEST_MOTION (refused before the control loop runs).
     """
     q = validate(waypoints, limits)
     if times is not None:
@@ -179,6 +189,25 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
         return Retimed(WaypointPath(q[:1], limits.lower, limits.upper), timing, limits)
     path = WaypointPath(q, limits.lower, limits.upper)
     pace = None if times is None else PaceCap(path, times)
+    # Each piece's first speed profile (default margins; its first attempt starts from it):
+    # the tracked motion keeps under it, so their durations add up to a lower bound of the
+    # motion's, and a motion too long to track is refused before the control loop runs.
+    default = ScaledLimits.of(limits.velocity, limits.acceleration, limits.jerk, Margins())
+    pieces = []
+    for first, last in zip(path.stops[:-1], path.stops[1:]):
+        s = piece_grid(path, first, last)
+        pieces.append((first, last, s,
+                       speed_profile(path, s, default, None if pace is None else pace(s))))
+    estimate = sum(prepared[0].duration for *_, prepared in pieces)
+    if estimate > LONGEST_MOTION:
+        j = int(np.argmin(limits.velocity))
+        raise LimitError(f"the motion would last about {estimate:.0f} s "
+                         f"({estimate / 3600:.1f} h) at these limits, over the "
+                         f"{LONGEST_MOTION:.0f} s ({LONGEST_MOTION / 3600:g} h) stx retimes at "
+                         f"once: are they far below the robot's (velocity down to "
+                         f"{limits.velocity[j]:.3g} rad/s, joint {limits.joint_names[j]!r}), "
+                         f"from a --limits file in the wrong units or a small --speed-scale? "
+                         f"Otherwise split the path")
     done = [0.0]
 
     def report_to(s):
@@ -187,9 +216,10 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
             progress(done[0])
 
     parts, reports = [], []
-    for first, last in zip(path.stops[:-1], path.stops[1:]):
+    for first, last, s, prepared in pieces:
         start = sum(part.duration for part in parts)
-        timing, report = _retime_piece(path, first, last, limits, check, report_to, start, pace)
+        timing, report = _retime_piece(path, first, last, limits, check, report_to, start, pace,
+                                       s, prepared)
         parts.append(timing)
         reports.append(report)
     if not check:
@@ -203,26 +233,31 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
     return Retimed(path, timing, limits, report)
 
 
-def _retime_piece(path, first, last, limits, check, report_to, start, pace=None):
+def _retime_piece(path, first, last, limits, check, report_to, start, pace=None, s=None,
+                  prepared=None):
     """``(PathTiming, CheckReport)``: s(t) over points first..last and its check
     (None when ``check`` is False; a failing motion is never returned).
 
     ``start`` (s) is when the piece begins in the whole motion: it is checked
     at the same 1 kHz instants as the whole. ``pace`` (a :class:`PaceCap`),
-    optional, bounds the path speed by the waypoints' own timing.
+    optional, bounds the path speed by the waypoints' own timing. ``s`` is the
+    piece's grid (:func:`piece_grid`) and ``prepared`` its :func:`speed_profile`
+    under the default margins, if the caller has them.
 
     Tries the jerk-limited tracking with the default margins, repairing the
     profile where the check fails, then with tighter margins; as a last
     resort stops at every knot (:mod:`.fallback`).
     """
-    s = piece_grid(path, first, last)
+    s = piece_grid(path, first, last) if s is None else s
     for factor in TIGHTENING:
         margins = Margins().tightened(factor) if factor < 1 else Margins()
         scaled = ScaledLimits.of(limits.velocity, limits.acceleration, limits.jerk, margins)
         cap = None if pace is None else pace(s)
         earlier = None
         for _ in range(REPAIRS + 1):
-            profile, capability = speed_profile(path, s, scaled, cap)
+            profile, capability = (speed_profile(path, s, scaled, cap) if prepared is None
+                                   else prepared)
+            prepared = None  # the first attempt's, with the default margins
             arrays = (profile.x, *capability)
             # a repair changes the profile only from some point on: the loop resumes before it
             resume = None if earlier is None else (earlier[0], _first_change(s, earlier[1], arrays))
