@@ -37,7 +37,7 @@ from .skill_source import decode_coded, is_skill_file, load_skill
 from .transfer_checks import LONGEST_SOURCE, ORIENTATIONS, check_settings, checked_options, \
     transferable
 
-__all__ = ["LONGEST_SOURCE", "ORIENTATIONS", "SLOWED_BEYOND", "Transfer", "TransferResult",
+__all__ = ["LONGEST_SOURCE", "ORIENTATIONS", "Transfer", "TransferResult",
            "check_source_program", "is_skill_file", "retime_for", "upload_outputs",
            "written_deviation"]
 
@@ -51,10 +51,6 @@ __all__ = ["LONGEST_SOURCE", "ORIENTATIONS", "SLOWED_BEYOND", "Transfer", "Trans
 #: motions need the short windows to stay within the tolerance (13_17: 4.7 mm
 #: RMSE with 0.5/0.25 against 1.1 mm with 0.3/0.15).
 CODING_WINDOWS = (0.5, 0.3)
-#: Beyond this duration (s) a speed-scaled motion is the full-speed one slowed down:
-#: :func:`retime_for` passes it to :func:`stx.core.retiming.retime_scaled`, whose default
-#: (the same, kept here so the transfer does not import the retimer to start) says why.
-SLOWED_BEYOND = 600.0
 
 
 @dataclass
@@ -429,12 +425,12 @@ def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, pr
     With ``pace`` the motion follows the frames' own timing where the limits
     allow (see :mod:`stx.core.retiming.demonstration`: the frames thinned first);
     a long speed-scaled motion is the full-speed one slowed down
-    (:func:`stx.core.retiming.retime_scaled`, beyond SLOWED_BEYOND);
+    (:func:`stx.core.retiming.retime_scaled`, beyond its SLOWED_BEYOND);
     ``progress(fraction)`` is told how far along the path the retimer is."""
     from stx.core.retiming.demonstration import retime_demonstration
 
     retimed, notes = retime_demonstration(joints, platform.limits, pace=pace, progress=progress,
-                                          speed_scale=speed_scale, slowed_beyond=SLOWED_BEYOND)
+                                          speed_scale=speed_scale)
     trajectory = retimed.to_trajectory(platform.controller_rate)
     stop_times = retimed.stop_times
     return trajectory, {"duration": float(retimed.duration), "waypoints": notes["waypoints"],

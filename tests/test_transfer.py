@@ -386,7 +386,7 @@ def test_a_long_speed_scaled_motion_is_the_full_speed_one_slowed_down(monkeypatc
     times its duration, retimed within the robot's own limits, on a clock 1/f times slower
     (13_17 at 0.01 took 8 min to retime within the scaled limits, 22 s this way); a shorter
     one is retimed within the scaled limits, as before."""
-    import stx.plugins.transfer as transfer_module
+    import stx.core.retiming.scaled as scaled_module
     from stx.adapters.motoman import MotomanHP3JC
     from stx.core import JointTrajectory
     from stx.core.retiming.demonstration import retime_demonstration
@@ -399,7 +399,7 @@ def test_a_long_speed_scaled_motion_is_the_full_speed_one_slowed_down(monkeypatc
     scaled = robot.limits.scaled(0.25)
     short, short_notes = retime_for(robot, joints, speed_scale=0.25)  # 9 s: under 600 s
     assert short_notes["duration"] == retime_demonstration(joints, scaled)[0].duration
-    monkeypatch.setattr(transfer_module, "SLOWED_BEYOND", 5.0)
+    monkeypatch.setattr(scaled_module, "SLOWED_BEYOND", 5.0)
     slow, slow_notes = retime_for(robot, joints, speed_scale=0.25)
     fast, fast_notes = retime_for(robot, JointTrajectory(t / 4, q, robot.joint_names))
     assert slow_notes["duration"] == pytest.approx(4 * fast_notes["duration"], rel=1e-12)

@@ -13,7 +13,7 @@ from __future__ import annotations
 from ..errors import ValidationError
 from ..trajectory import JointTrajectory
 from .result import Retimed
-from .scaled import SLOWED_BEYOND, retime_scaled
+from .scaled import retime_scaled
 from .thin import thin_waypoints
 
 #: Joint-space tolerance (rad) of the thinning: dropped frames lie at most
@@ -23,7 +23,7 @@ WAYPOINT_TOLERANCE = 1e-3
 
 def retime_demonstration(trajectory: JointTrajectory, limits, *, tolerance=WAYPOINT_TOLERANCE,
                          pace: bool = True, progress=None, speed_scale: float = 1.0,
-                         slowed_beyond: float = SLOWED_BEYOND) -> tuple[Retimed, dict]:
+                         slowed_beyond: float | None = None) -> tuple[Retimed, dict]:
     """``(Retimed, notes)`` for the frames of ``trajectory`` within ``limits``.
 
     Parameters

@@ -24,7 +24,7 @@ SLOWED_BEYOND = 600.0
 
 
 def retime_scaled(waypoints, limits, speed_scale: float, *, times=None, progress=None,
-                  slowed_beyond: float = SLOWED_BEYOND) -> Retimed:
+                  slowed_beyond: float | None = None) -> Retimed:
     """:func:`.retimer.retime` within ``limits.scaled(speed_scale)``, at the cost of the
     motion at full speed where the slow one would last over ``slowed_beyond`` seconds.
 
@@ -43,8 +43,8 @@ def retime_scaled(waypoints, limits, speed_scale: float, *, times=None, progress
         Called now and then with the fraction of the path done, in [0, 1], by
         the retiming within the scaled limits, or by the full-speed one where
         that is sure to be slowed down.
-    slowed_beyond : float
-        Seconds (SLOWED_BEYOND by default).
+    slowed_beyond : float or None
+        Seconds (None: SLOWED_BEYOND, as the module has it when called).
 
     Returns
     -------
@@ -56,6 +56,7 @@ def retime_scaled(waypoints, limits, speed_scale: float, *, times=None, progress
     q = validate(waypoints, limits)
     scaled = limits.scaled(speed_scale)  # a scale out of range fails here, before any work
     f = float(speed_scale)
+    slowed_beyond = SLOWED_BEYOND if slowed_beyond is None else float(slowed_beyond)
     if f == 1.0:
         return retime(q, limits, times=times, progress=progress)
     fast_times = None if times is None else _validate_times(times, len(q)) * f
