@@ -408,3 +408,19 @@ def test_stop_times_are_when_the_motion_rests_at_a_split_waypoint():
     assert s[0] == pytest.approx(result.path.knots[2], abs=1e-6)   # at the waypoint 1.0
     assert abs(v[0]) < 2e-3 * 1.0 and result.sample(t_stop)[0][0] == pytest.approx(1.0, abs=1e-6)
     assert retime(np.array([[0.0], [0.5], [0.6]]), limits).stop_times == []
+
+
+@pytest.mark.parametrize("duration, offset", [(0.0, 0.0), (1e-4, 0.0), (0.0015, 0.0003),
+                                              (2.5, 0.0), (3.7771, 12.3456)])
+@pytest.mark.parametrize("block", [1, 7, 100_000])
+def test_the_check_samples_a_motion_in_blocks_at_the_whole_s_instants(duration, offset, block):
+    """0, every k/1000 - offset strictly inside (0, duration), and duration: in blocks
+    made one at a time, the same instants whatever the block size."""
+    from stx.core.retiming.check import sample_blocks
+
+    blocks = list(sample_blocks(duration, 1000.0, offset, block))
+    assert all(len(b) <= block + 2 for b in blocks)
+    inner = [k / 1000.0 - offset for k in range(int((offset + duration) * 1000) + 2)
+             if 0 < k / 1000.0 - offset < duration]
+    expected = [0.0] + inner + [duration] if duration > 0 else [0.0]
+    np.testing.assert_array_equal(np.concatenate(blocks), expected)

@@ -64,11 +64,29 @@ def sample_times(duration: float, rate: float = CHECK_RATE, offset: float = 0.0)
     ``offset`` is when this motion starts within a longer one, so that a part
     is sampled at the same instants as the whole.
     """
+    return np.concatenate(list(sample_blocks(duration, rate, offset)))
+
+
+def sample_blocks(duration: float, rate: float = CHECK_RATE, offset: float = 0.0,
+                  block: int | None = None):
+    """:func:`sample_times` in consecutive pieces of at most ``block`` + 2 instants (default
+    CHECK_BLOCK), made one at a time: a motion of hours is never held at 1 kHz at once."""
+    block = CHECK_BLOCK if block is None else block
+    if not duration > 0:
+        yield np.zeros(1)
+        return
     first = int(np.floor(offset * rate)) + 1
     last = int(np.ceil((offset + duration) * rate)) - 1
-    inner = np.arange(first, last + 1) / rate - offset
-    inner = inner[(inner > 0) & (inner < duration)]
-    return np.concatenate([[0.0], inner, [duration]]) if duration > 0 else np.zeros(1)
+    starts = range(first, last + 1, block)
+    if len(starts) == 0:
+        yield np.array([0.0, duration])
+        return
+    for n, k in enumerate(starts):
+        inner = np.arange(k, min(k + block, last + 1)) / rate - offset
+        inner = inner[(inner > 0) & (inner < duration)]
+        head = [[0.0]] if n == 0 else []
+        tail = [[duration]] if n == len(starts) - 1 else []
+        yield np.concatenate(head + [inner] + tail)
 
 
 def joint_motion(path, timing, t):
@@ -85,15 +103,13 @@ def check_motion(path, timing, limits, offset: float = 0.0) -> CheckReport:
     """Sample ``timing`` along ``path`` at 1 kHz and compare with ``limits`` (JointLimits).
 
     ``offset`` (s): where this motion starts within the whole (see :func:`sample_times`).
-    The samples are taken CHECK_BLOCK at a time, in time order.
+    The samples are taken about CHECK_BLOCK at a time, in time order.
     """
-    t_all = sample_times(timing.duration, offset=offset)
     found = {}                              # kind of violation -> its earliest sample's line
     fractions = np.zeros((3, limits.dof))
     deviation_max, top = 0.0, -np.inf       # top: the furthest path parameter reached so far
     first_s, bad_s = None, []
-    for start in range(0, len(t_all), CHECK_BLOCK):
-        t = t_all[start:start + CHECK_BLOCK]
+    for t in sample_blocks(timing.duration, offset=offset):
         q, qd, qdd, qddd, s = joint_motion(path, timing, t)
         reached = np.maximum.accumulate(np.maximum(s, top))
         top = reached[-1]

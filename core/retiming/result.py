@@ -12,6 +12,10 @@ from ..errors import LimitError, ValidationError
 from .check import CheckReport, check_motion, joint_motion
 
 
+#: Samples :meth:`Retimed.to_trajectory` evaluates at once.
+SAMPLE_BLOCK = 100_000
+
+
 class Retimed:
     """A jerk-limited joint motion along the path through the waypoints, from rest to rest.
 
@@ -74,14 +78,26 @@ class Retimed:
     def stop_times(self) -> list:
         """Seconds (to the millisecond) at which the motion comes to rest on the way: at
         the path's stops between its first and last point (see :mod:`.path`); found by
-        sampling the motion at 1 kHz, once."""
+        the first of the instants ``np.linspace(0, duration, ceil(1000 duration) + 1)``
+        at which the path parameter reaches each stop (it never decreases), by
+        bisection over them all at once: a motion of hours is not sampled whole."""
         stops = self.path.stop_parameters[1:-1]
         if len(stops) == 0:
             return []
-        t = np.linspace(0.0, self.duration, int(np.ceil(self.duration * 1000.0)) + 1)
-        s = self.timing.state(t)[0]  # never decreasing, at rest at each stop
-        at = np.minimum(np.searchsorted(s, stops - 1e-9), len(t) - 1)
-        return [round(float(x), 3) for x in t[at]]
+        n = int(np.ceil(self.duration * 1000.0)) + 1
+        step = self.duration / (n - 1) if n > 1 else 0.0
+
+        def instant(k):  # np.linspace's k-th value
+            return np.where(k >= n - 1, self.duration, k * step)
+
+        target = np.asarray(stops, dtype=float) - 1e-9
+        lo, hi = np.zeros(len(target), dtype=int), np.full(len(target), n)
+        while (lo < hi).any():
+            mid = np.minimum((lo + hi) // 2, n - 1)
+            below = self.timing.state(instant(mid))[0] < target
+            lo, hi = np.where((lo < hi) & below, mid + 1, lo), np.where((lo < hi) & ~below,
+                                                                          mid, hi)
+        return [round(float(x), 3) for x in instant(np.minimum(lo, n - 1))]
 
     @property
     def joint_names(self) -> tuple:
@@ -116,7 +132,10 @@ class Retimed:
             raise ValidationError(f"sample rate must be a positive number of Hz, got {rate_hz!r}")
         n = max(int(math.ceil(self.duration * rate - 1e-9)), 1)
         t = np.arange(n + 1) / rate
-        q, qd, qdd = self.sample(t)
+        # in blocks: the path's derivatives at every sample of a motion of hours would
+        # take several times the samples' own memory
+        parts = [self.sample(t[k:k + SAMPLE_BLOCK]) for k in range(0, len(t), SAMPLE_BLOCK)]
+        q, qd, qdd = (np.concatenate(columns) for columns in zip(*parts))
         return JointTrajectory(t, q, self.joint_names, velocities=qd, accelerations=qdd)
 
     def __repr__(self) -> str:
