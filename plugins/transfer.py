@@ -117,12 +117,15 @@ class Transfer:
         beside it nor in the store (recordings are coded by :meth:`run`).
         ``options`` go to the reader (``asf``, ``fps``, ``raw`` for motion capture).
         """
+        for what, file in (("a clip", clip), ("an ASF", options.get("asf"))):
+            if file is None:
+                continue
+            if not isinstance(file, (str, os.PathLike)):
+                raise InputError(f"{what} is a file's path, got {file!r}")
+            if not Path(file).is_file():
+                raise InputError("no such file" if not Path(file).exists() else
+                                 "is not a file", source=file)
         if clip is not None:
-            if not isinstance(clip, (str, os.PathLike)):
-                raise InputError(f"a clip is a file's path, got {clip!r}")
-            if not Path(clip).is_file():
-                raise InputError("no such file" if not Path(clip).exists() else
-                                 "is not a file", source=clip)
             if is_skill_file(clip):
                 return load_skill(self.registry, self.store, Path(clip), platform, model,
                                   options, dictionary)

@@ -151,6 +151,21 @@ def test_a_clip_that_is_no_path_or_no_file_is_refused(tmp_path):
         transfer.load(tmp_path)
 
 
+def test_an_asf_that_is_no_file_is_refused_as_a_clip_is(tmp_path, shared_data):
+    """The ASF named for a clip, or for the built-in demonstration: the same InputError
+    naming it, not Python's FileNotFoundError."""
+    transfer = Transfer(load_registry(), store=tmp_path)
+    clip = shared_data / "cmu" / "13_17.amc"
+    for args in ((clip,), ()):
+        with pytest.raises(InputError) as caught:
+            transfer.load(*args, asf=tmp_path / "missing.asf")
+        assert str(caught.value) == f"{tmp_path / 'missing.asf'}: no such file"
+        with pytest.raises(InputError, match="is not a file"):
+            transfer.load(*args, asf=tmp_path)
+        with pytest.raises(InputError, match="an ASF is a file's path, got 7"):
+            transfer.load(*args, asf=7)
+
+
 def test_decoding_bounds_its_size_and_takes_numpy_numbers():
     dictionary = small_dictionary()
     skill = encode_path(robot_path(seconds=1.0), dictionary, tol=1e-3, window=0.3)
