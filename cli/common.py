@@ -87,11 +87,16 @@ MAX_TRAJECTORIES = 100_000
 
 
 class FiniteRange(click.FloatRange):
-    """click.FloatRange that also refuses NaN (which compares with no bound)."""
+    """click.FloatRange that also refuses NaN (which compares with no bound) and, unless
+    ``infinity`` is allowed, infinities."""
+
+    def __init__(self, *args, infinity: bool = False, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.infinity = infinity
 
     def convert(self, value, param, ctx):
         rv = super().convert(value, param, ctx)
-        if not math.isfinite(rv):
+        if math.isnan(rv) or (math.isinf(rv) and not self.infinity):
             self.fail(f"{rv!r} is not a finite number", param, ctx)
         return rv
 
@@ -137,6 +142,26 @@ def nonempty_path(ctx, param, value):
     """Click callback: an empty path ('') is refused rather than taken as this folder."""
     if value is not None and not str(value).strip():
         raise click.BadParameter("an empty path; leave the option out for the default")
+    return value
+
+
+def output_path(ctx, param, value):
+    """Click callback for an output file (or a batch's folder): not empty, and in a folder
+    that exists or can be made and can be written in, checked before any work (a
+    program refused after minutes of retiming for a read-only folder, or a parent
+    that is a file, would waste them)."""
+    from pathlib import Path
+
+    value = nonempty_path(ctx, param, value)
+    if value is None:
+        return None
+    path = Path(str(value)).absolute()
+    existing = next(p for p in (path, *path.parents) if p.exists())
+    if existing != path and not existing.is_dir():
+        raise click.BadParameter(f"cannot write {value}: {existing} is a file, not a folder")
+    folder = existing if existing.is_dir() else existing.parent
+    if not _can_write_in(folder):
+        raise click.BadParameter(f"cannot write {value}: {folder} is not a writable folder")
     return value
 
 

@@ -72,7 +72,7 @@ def check_excursion(away, when, limit: float | None, joints, orientation: str) -
                      f"{joints.t[frame + 1]:.3f} s of the path)")
     if orientation != "free":
         hint = "; --orientation free lets the arm keep its posture"
-    raise LimitError(f"the tool would leave the path by up to {1000 * away[farthest]:.0f} mm "
+    raise LimitError(f"the tool would leave the path by up to {1000 * away[farthest]:.3g} mm "
                      f"(t = {when[farthest]:.2f} s of the program), more than the "
                      f"{1000 * limit:g} mm allowed{cause}; nothing written{hint}, "
                      f"--max-excursion MM allows more")

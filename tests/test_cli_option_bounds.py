@@ -201,3 +201,23 @@ def test_goal_with_direct_and_source_orientations_of_a_path_fail_before_register
                  "-o", tmp_path / "P.JBI", env={"STX_HOME": str(home)})
     assert_one_line_error(result, 2, "p.csv: the source has no orientations")
     assert not home.exists()   # no registration was computed first
+
+
+def test_an_output_under_a_file_fails_before_any_work(tmp_path):
+    """A parent that is a file, not a folder: refused when the options are read, naming
+    it (it used to fail after the retiming, with "File exists")."""
+    afile = tmp_path / "afile.asf"
+    afile.write_text("x")
+    result = run("transfer", "--to", "motoman", "-o", afile / "sub" / "X.JBI",
+                 env={"STX_HOME": str(tmp_path / "h")})
+    assert_one_line_error(result, 2, f"cannot write {afile / 'sub' / 'X.JBI'}: {afile} is a "
+                                     "file, not a folder")
+    assert not (tmp_path / "h").exists()
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux's /proc")
+def test_a_program_into_a_folder_no_file_can_be_made_in_fails_before_any_work(tmp_path):
+    result = run("transfer", "--to", "motoman", "-o", "/proc/X.JBI",
+                 env={"STX_HOME": str(tmp_path / "h")})
+    assert_one_line_error(result, 2, "cannot write /proc/X.JBI: /proc is not a writable folder")
+    assert not (tmp_path / "h").exists()

@@ -138,7 +138,7 @@ def test_a_bound_that_is_not_a_positive_number_of_metres_is_refused(bound, tmp_p
     assert not any(tmp_path.rglob("*.JBI"))
 
 
-@pytest.mark.parametrize("value", ["0", "-5", "abc"])
+@pytest.mark.parametrize("value", ["0", "-5", "abc", "nan"])
 def test_the_cli_refuses_a_bound_out_of_range(value, tmp_path):
     result = run("transfer", "--to", "motoman", "-o", tmp_path / "X.JBI", "--max-excursion",
                  value, env={"STX_HOME": str(tmp_path)})
@@ -161,3 +161,10 @@ def test_a_batch_s_workers_keep_the_bound(shared_data, home, tmp_path):
     allowed = run(*common, "--max-excursion", "1000", "-o", tmp_path / "b",
                   env={"STX_HOME": str(home)})
     assert allowed.exit_code == 0 and len(json.loads(allowed.stdout)["transfers"]) == 2
+
+
+def test_a_small_swing_over_a_small_bound_is_said_in_figures_that_show_it():
+    q = joints([[0.0, 0.0], [0.01, 0.0]])
+    with pytest.raises(LimitError) as caught:
+        check_excursion(np.array([0.0, 4.2e-4]), np.array([0.0, 1.0]), 1e-4, q, "free")
+    assert "by up to 0.42 mm" in str(caught.value) and "the 0.1 mm allowed" in str(caught.value)

@@ -2,14 +2,14 @@
 
 import click
 
-from ..common import FiniteRange, echo_json, nonempty_path, plot_path
+from ..common import FiniteRange, echo_json, output_path, plot_path
 from ._dictionary_options import parse_point, store_option
 
 
 @click.command(name="decode")
 @click.argument("skill_file", metavar="SKILL", type=click.Path(exists=True, dir_okay=False))
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
-              callback=nonempty_path,
+              callback=output_path,
               help="CSV file to write (t,x,y,z; s, m).")
 @click.option("--goal", default=None, metavar="X,Y,Z", help="New goal, metres.")
 @click.option("--start", default=None, metavar="X,Y,Z", help="New start, metres.")

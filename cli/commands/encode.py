@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import (FiniteRange, echo_json, make_platform, nonempty_path, param_option,
+from ..common import (FiniteRange, echo_json, make_platform, output_path, param_option,
                       plot_path, refuse_unused)
 from ._dictionary_options import learning_options, obtain_dictionary, store_option
 
@@ -55,7 +55,7 @@ def recorded_parameters(platform_name: str, parameters: dict) -> dict:
 @click.argument("clip", type=click.Path(exists=True, dir_okay=False))
 @click.option("--from", "source", required=True, help="Platform the clip belongs to.")
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
-              callback=nonempty_path,
+              callback=output_path,
               help="Skill file to write (.stx).")
 @click.option("--asf", type=click.Path(exists=True, dir_okay=False), default=None,
               help="Skeleton file for motion capture clips.")

@@ -2,13 +2,13 @@
 
 import click
 
-from ..common import FiniteRange, nonempty_path, plot_path
+from ..common import FiniteRange, output_path, plot_path
 
 
 @click.command(name="export")
 @click.argument("clip", type=click.Path(exists=True, dir_okay=False))
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
-              callback=nonempty_path,
+              callback=output_path,
               metavar="PATH.csv", help="CSV file to write.")
 @click.option("--asf", type=click.Path(exists=True, dir_okay=False),
               help="Skeleton (ASF) of the clip's subject; default: SUBJECT.asf beside an AMC "

@@ -2,14 +2,14 @@
 
 import click
 
-from ..common import Progress, echo_json, make_platform, nonempty_path, param_option, plot_path
+from ..common import Progress, echo_json, make_platform, output_path, param_option, plot_path
 
 
 @click.command(name="retime")
 @click.argument("path", type=click.Path(exists=True, dir_okay=False))
 @click.option("--robot", "robot", required=True, help="Platform whose joints and limits apply.")
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
-              callback=nonempty_path,
+              callback=output_path,
               help="Trajectory CSV to write: t (s), then the joint angles (rad).")
 @click.option("--rate", type=float, default=None, metavar="HZ",
               help="Samples per second, at most 1000 (the rate the motion is checked at) "

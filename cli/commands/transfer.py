@@ -3,7 +3,7 @@
 import click
 
 from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress, cell_option, echo_json,
-                      make_platform, nonempty_path, parse_floats, parse_params, plot_path,
+                      make_platform, nonempty_path, output_path, parse_floats, parse_params, plot_path,
                       refuse_unused, registry)
 
 
@@ -35,7 +35,7 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--to-param", "target_params", multiple=True, metavar="KEY=VALUE",
               help="A parameter of the target platform (repeatable), e.g. --to-param "
                    "tool_length=0.12 for the HP3JC's tool; stx verify takes it as -p.")
-@click.option("-o", "--output", type=click.Path(), callback=nonempty_path,
+@click.option("-o", "--output", type=click.Path(), callback=output_path,
               help="Program file; its suffix picks the format (default from the clip's name). "
                    "With several clips, a folder.")
 @click.option("--asf", type=click.Path(exists=True, dir_okay=False),
@@ -55,7 +55,8 @@ def default_output(clip, controller_suffix: str) -> str:
 @click.option("--nnz", type=click.IntRange(min=1), help="Non-zero codes per window.")
 @click.option("--tol", "tol_mm", type=FiniteRange(0, 1000, min_open=True),
               help="Coding error tolerance, millimetres.")
-@click.option("--max-excursion", "max_excursion_mm", type=click.FloatRange(min=0, min_open=True),
+@click.option("--max-excursion", "max_excursion_mm",
+              type=FiniteRange(min=0, min_open=True, infinity=True),
               default=100.0, show_default=True, metavar="MM",
               help="Refuse a program whose tool would leave the path by more than MM "
                    "millimetres (a posture change or a fast joint turn swings it off); "
