@@ -64,13 +64,16 @@ class BatchSettings:
 @dataclass(frozen=True)
 class ClipOutcome:
     """One clip's transfer: ``report`` (None if it failed), else ``error`` (one line) and
-    ``exit_code``; ``warnings`` are the messages the transfer warned with, in order."""
+    ``exit_code``; ``warnings`` are the messages the transfer warned with, in order;
+    ``made_folder``: the program's folder did not exist before (to remove with the
+    program if it is refused after all)."""
 
     clip: str
     report: dict | None = None
     error: str | None = None
     exit_code: int = 0
     warnings: tuple = ()
+    made_folder: bool = False
 
     @property
     def outputs(self) -> list:
@@ -99,24 +102,26 @@ def transfer_clip(transfer, settings: BatchSettings, platforms, clip, destinatio
                 read_options["model"] = model
             recording = transfer.load(clip, settings.source, **read_options)
             result = transfer.run(recording, target, destination, **settings.options)
-            outcome = ClipOutcome(str(clip), report=result.report)
+            outcome = ClipOutcome(str(clip), report=result.report, made_folder=made)
         except (StxError, OSError) as exc:
             message = " ".join(str(exc).split()) or type(exc).__name__
             if isinstance(exc, OSError) and exc.filename is not None:
                 message = f"{exc.filename}: {exc.strerror or message}"
             outcome = ClipOutcome(str(clip), error=message,
                                   exit_code=exc.exit_code if isinstance(exc, StxError) else 2)
-            _remove_if_empty(destination.parent, made)
+            remove_if_empty(destination.parent, made)
         except BaseException:  # interrupted (Ctrl-C): no empty folder is left either
-            _remove_if_empty(destination.parent, made)
+            remove_if_empty(destination.parent, made)
             raise
     if caught:
         outcome = ClipOutcome(outcome.clip, outcome.report, outcome.error, outcome.exit_code,
-                              tuple(" ".join(str(w.message).split()) for w in caught))
+                              tuple(" ".join(str(w.message).split()) for w in caught),
+                              outcome.made_folder)
     return outcome
 
 
-def _remove_if_empty(folder: Path, made: bool) -> None:
+def remove_if_empty(folder: Path, made: bool) -> None:
+    """Remove ``folder`` if this batch ``made`` it and it is empty."""
     if made and folder.is_dir() and not any(folder.iterdir()):
         folder.rmdir()
 

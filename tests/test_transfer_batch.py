@@ -84,6 +84,13 @@ def test_a_program_named_like_an_earlier_clip_s_is_removed(tmp_path):
                                          "for box.amc"):
         _claim_names(later, "box_1.amc", names)
     assert all(p.exists() for p in first) and not any(p.exists() for p in later)
+    assert (tmp_path / "b").is_dir()    # not made by the batch: kept, though empty now
+    c = [tmp_path / "c" / "BOX.JBI"]
+    c[0].parent.mkdir()
+    c[0].write_text("/JOB\r\n")
+    with pytest.raises(InputError):
+        _claim_names(c, "box_2.amc", names, made_folder=True)
+    assert not (tmp_path / "c").exists()  # made by the batch for the clip: removed
 
 
 @pytest.mark.parametrize("jobs", ["1", "2"])

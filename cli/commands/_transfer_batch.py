@@ -92,7 +92,7 @@ class _Batch:
         clip, report = outcome.clip, outcome.report
         if report is not None:
             try:
-                _claim_names(outcome.outputs, clip, self.names)
+                _claim_names(outcome.outputs, clip, self.names, outcome.made_folder)
                 if self.upload:
                     report["uploaded"] = upload_outputs(outcome.outputs, self.upload)
             except (StxError, OSError) as exc:
@@ -137,16 +137,19 @@ def _destinations(clips, folder: Path, suffix: str, default_output) -> dict:
     return destinations
 
 
-def _claim_names(outputs, clip, names: dict) -> None:
+def _claim_names(outputs, clip, names: dict, made_folder: bool = False) -> None:
     """Record the program files ``outputs`` as ``clip``'s; if one has the name of an earlier
-    clip's, remove them all and raise InputError."""
+    clip's, remove them all (and their folder, if the batch ``made_folder`` it and it is
+    empty then) and raise InputError."""
     from stx.core.errors import InputError
+    from stx.plugins.batch import remove_if_empty
 
     for path in outputs:
         other = names.get(Path(path).name.upper())
         if other is not None:
             for written in outputs:
                 Path(written).unlink(missing_ok=True)
+            remove_if_empty(Path(outputs[0]).parent, made_folder)
             raise InputError(f"its program {Path(path).name} has the name of one written for "
                              f"{other}; transfer it on its own with another -o")
     names.update({Path(path).name.upper(): clip for path in outputs})
