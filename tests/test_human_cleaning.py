@@ -154,3 +154,25 @@ def test_asf_fallbacks_and_fps(shared_data, tmp_path):
     # the built-in arm is shorter than subject 13's: same angles, another arm
     reach = lambda r: np.linalg.norm(r.path.positions - r.path.landmarks["shoulder"], axis=1)
     assert reach(alone).max() < reach(given).max()
+
+
+@pytest.mark.parametrize("clip, fps, cutoff", [
+    (("cmu", "07_05.amc"), 20.0, 12), (("cmu", "07_05.amc"), 24.0, 12),
+    (("kinect", "msr_action3d", "a01_s01_e01_skeleton3D.txt"), 8.0, 4)])
+def test_a_frame_rate_too_low_to_filter_names_the_clip_and_the_way_out(shared_data, tmp_path,
+                                                                     clip, fps, cutoff):
+    """At fps the cut-off must be below fps / 2 (CMU 12 Hz, Kinect 4 Hz): at or above it
+    the reader says so, naming the file, and --raw reads the clip unfiltered."""
+    from stx.core.errors import InputError
+    from stx.plugins.transfer import Transfer
+
+    transfer = Transfer(store=tmp_path)
+    path = shared_data.joinpath(*clip)
+    with pytest.raises(InputError) as caught:
+        transfer.load(path, fps=fps)
+    assert str(caught.value) == (f"{path}: at {fps:g} Hz the low-pass filter's {cutoff} Hz "
+                                 f"cut-off is not below the clip's Nyquist frequency "
+                                 f"{fps / 2:g} Hz: give its true --fps, or --raw to read it "
+                                 "unfiltered")
+    assert transfer.load(path, fps=fps, raw=True).notes["fps"] == fps
+    assert transfer.load(path, fps=2.001 * cutoff).notes["filtered"]

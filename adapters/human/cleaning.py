@@ -153,6 +153,15 @@ def repair(values, intervals) -> np.ndarray:
     return out
 
 
+def check_filterable(fps: float, cutoff: float, source) -> None:
+    """InputError naming ``source`` if a clip at ``fps`` Hz cannot be low-passed at
+    ``cutoff`` Hz (at or above its Nyquist frequency, fps / 2), saying what to do."""
+    if cutoff >= fps / 2:
+        raise InputError(f"at {fps:g} Hz the low-pass filter's {cutoff:g} Hz cut-off is not "
+                         f"below the clip's Nyquist frequency {fps / 2:g} Hz: give its true "
+                         f"--fps, or --raw to read it unfiltered", source=source)
+
+
 def lowpass(values, fps: float, cutoff: float = CUTOFF_HZ) -> np.ndarray:
     """Zero-phase Butterworth low-pass of ``values`` (n, k) sampled at ``fps`` Hz.
 

@@ -22,7 +22,8 @@ from stx.core.trajectory import JointTrajectory
 from .amc import parse_amc
 from .arm import ARM_BONES, ARM_DOFS, arm_angles
 from .asf import parse_asf
-from .cleaning import CUTOFF_HZ, find_glitches, lowpass_bone_angles, repair, unwrap_angles
+from .cleaning import (CUTOFF_HZ, check_filterable, find_glitches, lowpass_bone_angles, repair,
+                       unwrap_angles)
 from .generic import GENERIC_SOURCE, generic_skeleton
 
 AMC_FPS = 120.0  # CMU's capture rate; AMC files do not store it
@@ -134,6 +135,7 @@ def read_amc(path, platform=None, asf=None, fps=None, raw: bool = False, repair_
     q = repair(q, glitches)
     cutoff = CUTOFF_HZ if cutoff is None else float(cutoff)
     if not raw:
+        check_filterable(fps, cutoff, path)
         q = filter_arm(q, fps, cutoff)
     notes = {
         "format": "amc", "fps": fps, "frames": motion.frames,

@@ -74,13 +74,17 @@ class _KinectReader:
     extensions = (".txt",)
 
     def read(self, path, platform=None, asf=None, fps=None, raw=False, **options):
+        from .cleaning import check_filterable
         from .cmu import check_fps
         from .kinect import PARSERS
-        from .kinect_arm import KINECT_FPS, kinect_recording
+        from .kinect_arm import KINECT_CUTOFF_HZ, KINECT_FPS, kinect_recording
         from .platform import HumanArm
 
         path = Path(path)
         rate = check_fps(fps, KINECT_FPS, path)
+        if not raw:
+            cutoff = options.get("cutoff")
+            check_filterable(rate, KINECT_CUTOFF_HZ if cutoff is None else float(cutoff), path)
         skeletons = PARSERS[self.name](read_text(path), path)
         if platform is None:
             platform = HumanArm(asf)
