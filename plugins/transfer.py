@@ -142,6 +142,13 @@ class Transfer:
             return builtin_demonstration(model)
         reader = self.registry.reader_for(clip, platform_name=name)
         options = {k: v for k, v in options.items() if v is not None and v is not False}
+        human_only = [k for k in ("asf", "fps", "raw") if k in options]
+        if human_only and getattr(reader, "platform_name", "human") != "human":
+            # a program's own time stamps and joints: these would be ignored silently
+            raise InputError(f"a {reader.platform_name} program takes no "
+                             f"{', '.join('--' + k for k in human_only)}: "
+                             f"{'they apply' if len(human_only) > 1 else 'it applies'} to "
+                             f"recordings of a person", source=clip)
         if model is not None:
             options["platform"] = model
         recording = transferable(reader.read(Path(clip), **options), clip)

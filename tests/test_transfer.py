@@ -92,6 +92,23 @@ def test_an_inform_job_is_a_source_for_baxter(demo_job, home, tmp_path):
     assert verified.exit_code == 0 and json.loads(verified.stdout)["ok"]
 
 
+@pytest.mark.parametrize("options, named", [(["--fps", "30"], "--fps: it applies"),
+                                            (["--raw", "--asf", "13.asf"],
+                                             "--asf, --raw: they apply")])
+def test_a_program_source_refuses_the_options_of_a_person_s_recording(demo_job, home, tmp_path,
+                                                                       shared_data, options,
+                                                                       named):
+    """A program has its own time stamps and joints: --fps, --raw and --asf would be ignored
+    silently, so they are refused, naming the file, before any work."""
+    _, job = demo_job
+    options = [str(shared_data / "cmu" / o) if o.endswith(".asf") else o for o in options]
+    result = run("transfer", job, "--from", "motoman", "--to", "baxter", "-o",
+                 tmp_path / "x.csv", *options, env={"STX_HOME": str(home)})
+    assert_one_line_error(result, 2, f"{job}: a motoman program takes no {named} to "
+                                     "recordings of a person")
+    assert not (tmp_path / "x.csv").exists()
+
+
 def test_a_source_program_its_own_robot_could_not_run_is_refused(demo_job, home, tmp_path):
     """A job whose point C00003 puts S far past its range (as a broken or hand-edited file
     would) is not a motion to transfer: one line naming the file, the sample and the joint,
