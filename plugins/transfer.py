@@ -352,7 +352,11 @@ class Transfer:
                   "worst_distance": fit.before.worst_distance}
             if goal is not None:
                 _warn_goal_moved(target_path.positions[-1], goal, report, unkept)
+        in_file = recording.notes.get("frames")
         report.update({"frames": len(target_path),
+                       # a Kinect clip with gaps in its stamps is resampled at an even rate
+                       "source_frames": int(in_file) if isinstance(in_file, (int, np.integer))
+                       else len(recording.path),
                        "reachable_fraction": float(ik["reachable_fraction"]),
                        "worst_distance": float(ik["worst_distance"]),
                        "largest_joint_step": float(ik["max_joint_step"])})

@@ -120,3 +120,22 @@ def test_a_fit_that_moves_the_skill_off_its_goal_says_how_far(home, tmp_path):
     target = draw_transfer(t.load(), result).axes[1]      # the goal is marked where it is
     (star,) = [c for c in target.collections if c.get_label() == "goal"]
     np.testing.assert_allclose(np.ravel(star._offsets3d), goal)
+
+
+def test_a_kinect_clip_resampled_reports_its_file_s_frames_too(home, tmp_path, shared_data):
+    """MSRC-12 P1_1_3A: 940 frames in the file, whose stamps leave gaps; resampled at an even
+    30 Hz it is 994 path frames, which the IK and the reach counts are about."""
+    from clihelpers import run
+
+    clip = shared_data / "kinect" / "msrc12" / "P1_1_3A_p06.csv"
+    args = ("transfer", clip, "--to", "motoman", "--direct", "--fit-workspace",
+            "--orientation", "free", "-o", tmp_path / "P.JBI")
+    result = run(*args, env={"STX_HOME": str(home)})
+    assert result.exit_code == 0, result.stderr
+    assert "frames 994 (940 in the file, resampled)," in result.stdout
+    t = Transfer(store=home)
+    report = t.run(t.load(clip), "motoman", tmp_path / "Q.JBI", direct=True,
+                   fit_workspace=True, orientation="free").report
+    assert (report["frames"], report["source_frames"]) == (994, 940)
+    demo = t.run(t.load(), "motoman", tmp_path / "D.JBI", direct=True).report
+    assert demo["frames"] == demo["source_frames"] == 900

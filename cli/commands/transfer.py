@@ -208,7 +208,9 @@ def echo_summary(report) -> None:
     # after --fit-workspace the job reaches every frame; the figures are the registered path's
     registered = " as registered" if "fit_workspace" in report else ""
     inside = " inside the cell" if "cell" in report else ""
-    click.echo(f"  frames {report['frames']}, reachable{inside}{registered} "
+    in_file = report.get("source_frames", report["frames"])
+    resampled = f" ({in_file} in the file, resampled)" if in_file != report["frames"] else ""
+    click.echo(f"  frames {report['frames']}{resampled}, reachable{inside}{registered} "
                f"{100 * report['reachable_fraction']:.1f} % (worst "
                f"{1000 * report['worst_distance']:.1f} mm outside)")
     if "fit_workspace" in report:
