@@ -178,15 +178,19 @@ class Registry:
 
         path = Path(path)
         candidates = self.readers()
+        if platform_name is not None:
+            name = self.platform_info(platform_name).name
+            others = {c.name: c.platform_name for c in candidates if c.platform_name != name}
+            candidates = [c for c in candidates if c.platform_name == name]
         if format is not None:
             match = [c for c in candidates if c.name == format]
             if not match:
+                if platform_name is not None and format in others:
+                    raise InputError(f"format {format!r} is a {others[format]} program's, not "
+                                     f"a {name} recording's", source=path)
                 known = ", ".join(sorted(c.name for c in candidates))
                 raise InputError(f"unknown format {format!r}; known formats: {known}")
             return match[0]()
-        if platform_name is not None:
-            name = self.platform_info(platform_name).name
-            candidates = [c for c in candidates if c.platform_name == name]
         with open(path, "rb") as handle:
             head = handle.read(4096)
         if not head:

@@ -133,6 +133,8 @@ def test_a_missing_interface_is_one_line(playback):
     ({"counts_per_radian": {"elbow": 5}}, "no joint 'elbow'"),
     ({"cycle": 0.01}, "unknown CAN config key 'cycle'"),
     ({"rate_hz": 0}, "rate must be a positive number"),
+    ({"rpdo_base": "x"}, "rpdo_base must be an 11-bit COB-ID, got 'x'"),
+    ({"rpdo_base": None}, "rpdo_base must be an 11-bit COB-ID"),
 ])
 def test_bad_can_configs_are_input_errors(tmp_path, playback, config, message):
     f = tmp_path / "can.json"

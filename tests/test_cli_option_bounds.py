@@ -221,3 +221,28 @@ def test_a_program_into_a_folder_no_file_can_be_made_in_fails_before_any_work(tm
                  env={"STX_HOME": str(tmp_path / "h")})
     assert_one_line_error(result, 2, "cannot write /proc/X.JBI: /proc is not a writable folder")
     assert not (tmp_path / "h").exists()
+
+
+@pytest.mark.parametrize("option, value", [("--nnz", "0"), ("--tol", "0")])
+def test_an_encoding_budget_of_nothing_is_refused(tmp_path, shared_data, option, value):
+    out = tmp_path / "e.stx"
+    result = run("encode", shared_data / "cmu" / "07_05.amc", "--from", "human", "-o", out,
+                 option, value, env={"STX_HOME": str(tmp_path / "h")})
+    assert_one_line_error(result, 2, f"Invalid value for '{option}'")
+    assert not out.exists() and not (tmp_path / "h").exists()
+
+
+def test_export_refuses_a_robot_program_format_and_joints_a_hand_path_lacks(tmp_path,
+                                                                           shared_data):
+    """--format names a reader of a person's recordings (a robot's tool path is no hand
+    path); --all-joints needs the elbow and wrist, which a hand-path CSV has not."""
+    job = tmp_path / "D.JBI"
+    job.write_text("/JOB\r\n")
+    result = run("export", job, "--format", "inform", "-o", tmp_path / "x.csv")
+    assert_one_line_error(result, 2, "format 'inform' is a motoman program's, not a human "
+                                     "recording's")
+    hand = tmp_path / "hand.csv"
+    assert run("export", shared_data / "cmu" / "07_05.amc", "-o", hand).exit_code == 0
+    result = run("export", hand, "-o", tmp_path / "all.csv", "--all-joints")
+    assert_one_line_error(result, 2, "--all-joints: the recording has no elbow or wrist points")
+    assert not (tmp_path / "x.csv").exists() and not (tmp_path / "all.csv").exists()

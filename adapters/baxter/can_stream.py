@@ -120,10 +120,10 @@ class CanConfig:
         problem = rate_problem(self.rate_hz, n)
         if problem:
             raise InputError(problem)
-        ids = [self.rpdo_base + k for k in self.node_ids]
         for name, cob in (("sync_id", self.sync_id), ("rpdo_base", self.rpdo_base)):
             if isinstance(cob, bool) or not isinstance(cob, int) or not 0 < cob <= 0x7FF:
                 raise InputError(f"{name} must be an 11-bit COB-ID, got {describe(cob)}")
+        ids = [self.rpdo_base + k for k in self.node_ids]
         if max(ids) > 0x7FF or self.sync_id in ids:
             raise InputError("RPDO COB-IDs leave the 11-bit range or collide with the SYNC COB-ID")
 

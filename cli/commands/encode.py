@@ -59,9 +59,9 @@ def recorded_parameters(platform_name: str, parameters: dict) -> dict:
               help="Skill file to write (.stx).")
 @click.option("--asf", type=click.Path(exists=True, dir_okay=False), default=None,
               help="Skeleton file for motion capture clips.")
-@click.option("--nnz", type=click.IntRange(0), default=None,
+@click.option("--nnz", type=click.IntRange(1), default=None,
               help="At most K non-zero weights per window.")
-@click.option("--tol", type=FiniteRange(0, 1000), default=None,
+@click.option("--tol", type=FiniteRange(0, 1000, min_open=True), default=None,
               help="Largest RMS error per window, mm (default 1 mm).")
 @click.option("--raw", is_flag=True, help="Code the unfiltered path.")
 @click.option("--window", type=FiniteRange(0.01, 3600), default=None,

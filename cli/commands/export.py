@@ -33,6 +33,12 @@ def command(clip, output, asf, fps, raw, all_joints, format_, plot):
     columns = [path.t[:, None], path.positions]
     header = ["t", "x", "y", "z"]
     if all_joints:
+        missing = [name for name in ("elbow", "wrist") if name not in path.landmarks]
+        if missing:
+            from stx.core.errors import InputError
+
+            raise InputError(f"--all-joints: the recording has no {' or '.join(missing)} "
+                             "points, only the hand's path", source=clip)
         for name in ("elbow", "wrist"):
             columns.append(path.landmarks[name])
             header += [f"{name}_{a}" for a in "xyz"]
