@@ -243,3 +243,20 @@ def test_stamps_rounded_to_a_microsecond_are_uniform_and_jitter_is_kept():
     assert np.abs(t0 + dt * np.arange(600) - t).max() <= 1e-6
     jittered = t + np.where(np.arange(600) % 7 == 3, 2e-5, 0.0)
     assert np.array_equal(_time_base(jittered)[2], jittered)
+
+
+@pytest.mark.parametrize("rate", [7.0, 50.0, 33.3])
+def test_at_any_rate_the_decoded_path_ends_at_the_end_and_on_its_goal(rate):
+    """A rate whose period does not divide the duration still samples the end, so a new
+    goal is reached (at 50 Hz the grid used to stop 17 ms short, 19 mm off the goal)."""
+    d = small_dictionary()
+    path = reach_path()
+    skill = encode_path(path, d, tol=0.001)
+    goal = path.positions[-1] + [0.02, -0.01, 0.015]
+    moved = decode_skill(skill, d, goal=goal, rate=rate, time_scale=1.013)
+    span = skill.duration * 1.013
+    assert moved.t[-1] == pytest.approx(moved.t[0] + span, abs=1e-12)
+    np.testing.assert_allclose(moved.positions[-1], goal, atol=1e-9)
+    steps = np.diff(moved.t)
+    np.testing.assert_allclose(steps[:-1], 1 / rate, rtol=1e-9)
+    assert 0 < steps[-1] <= 1 / rate + 1e-12

@@ -401,7 +401,8 @@ def decode_skill(skill: Skill, dictionary, goal=None, start=None, time_scale: fl
     time_scale : float
         Multiplies every duration (2 = twice as slow).
     rate : float, optional
-        Output sample rate, Hz; default the original time stamps (scaled).
+        Output sample rate, Hz, from the start, and the end (a shorter last step where the
+        duration is no multiple of the period); default the original time stamps (scaled).
 
     Returns
     -------
@@ -423,6 +424,8 @@ def decode_skill(skill: Skill, dictionary, goal=None, start=None, time_scale: fl
     else:
         span = skill.duration * time_scale
         t_out = skill.t0 + np.arange(int(math.floor(span * rate + 1e-9)) + 1) / rate
+        if t_out[-1] < skill.t0 + span - 1e-9:  # the end, where a goal is, is always a sample
+            t_out = np.append(t_out, skill.t0 + span)
     S, new_start, ramp_to = None, p0, None
     if goal is not None or start is not None:
         plain = _reassembled(skill, dictionary, codes, None, p0, 1.0, skill.original_times())
