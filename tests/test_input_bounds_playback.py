@@ -165,3 +165,18 @@ def test_a_json_trajectory_with_a_bom_reads(tmp_path):
     traj = BaxterController(BaxterRightArm()).read(bom)
     np.testing.assert_array_equal(traj.t, [0.0, 1.0])
     np.testing.assert_array_equal(traj.positions[1], [0.1] + NEUTRAL[1:])
+
+
+@pytest.mark.parametrize("value", [1e308, -2e3])
+def test_a_right_arm_cell_that_is_no_angle_is_refused_at_its_line(tmp_path, channel, value):
+    """Beyond 1000 rad a cell is a stray exponent, not a joint angle: refused at its line
+    (verify --json used to print Infinity, which is no JSON, and leaked numpy warnings)."""
+    right = np.tile(NEUTRAL, (3, 1))
+    right[2, 3] = value
+    f = playback(tmp_path / "r.csv", [0.0, 0.5, 1.0], right=right)
+    message = f"{f}:4: right_e1: {value:.6g} is no joint angle (more than 1000 rad)"
+    result = run("verify", f, "--to", "baxter", "--json")
+    assert_one_line_error(result, 2, message)
+    assert result.stdout == ""
+    assert_one_line_error(stream(f, channel[0]), 2, message)
+    assert received(channel[1]) == 0

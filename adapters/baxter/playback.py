@@ -48,6 +48,9 @@ COLUMNS = ("time",) + tuple(f"left_{j}" for j in ARM_JOINTS) + ("left_gripper",)
 HEADER = ",".join(COLUMNS)
 TIME_DECIMALS = 6  # %f
 MAX_TIME = 86400.0  # s, one day: the latest time a playback file may hold
+#: A joint cell beyond this (rad) is no angle at all (a stray exponent): refused at its line,
+#: where margins and speeds computed from it would overflow.
+MAX_ANGLE = 1000.0
 MIN_SAMPLES = 2     # a trajectory is at least a start and an end
 REL_TOL = 1e-6      # of a joint's range or speed limit, as stx.core.verification's
 
@@ -179,6 +182,10 @@ def _row_values(cells, names, index, path, number) -> list:
         if not math.isfinite(values[-1]):
             raise InputError(f"{names[k]}: {values[-1]} is not a finite number",
                              source=path, line=number)
+        if abs(values[-1]) > MAX_ANGLE and names[k].startswith("right_") \
+                and names[k] != "right_gripper":
+            raise InputError(f"{names[k]}: {values[-1]:.6g} is no joint angle (more than "
+                             f"{MAX_ANGLE:g} rad)", source=path, line=number)
     if not 0.0 <= values[0] <= MAX_TIME:
         raise InputError(f"time {values[0]:.6g} s is not within [0, {MAX_TIME:g}] s (a playback "
                          "file runs from 0 s for at most a day)", source=path, line=number)
