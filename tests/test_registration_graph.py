@@ -48,6 +48,21 @@ def test_the_chain_follows_the_least_accumulated_relative_residual():
     assert graph.path("human", "motoman", via=["baxter"]) == ["human", "baxter", "motoman"]
 
 
+def test_a_via_that_only_a_detour_reaches_is_refused_naming_the_platform_passed_twice():
+    """human - baxter - motoman, with ur5 hanging off baxter: through ur5 the chain would
+    pass baxter twice (adding its registration's error again)."""
+    t = Sim3.identity()
+    graph = RegistrationGraph([Edge("human", "baxter", t, 0.02, 0.02),
+                               Edge("motoman", "baxter", t, 0.02, 0.03),
+                               Edge("ur5", "baxter", t, 0.02, 0.03)])
+    with pytest.raises(InputError, match=r"through ur5 the chain would pass 'baxter' twice "
+                                         r"\(human -> baxter -> ur5 -> baxter -> motoman\)"):
+        graph.path("human", "motoman", via=["ur5"])
+    assert graph.path("human", "ur5") == ["human", "baxter", "ur5"]
+    graph.add(Edge("ur5", "motoman", t, 0.02, 0.03))
+    assert graph.path("human", "motoman", via=["ur5"]) == ["human", "baxter", "ur5", "motoman"]
+
+
 def test_unconnected_platforms_are_an_error():
     graph = RegistrationGraph([Edge("a", "b", Sim3.identity(), 0.1, 0.1),
                                Edge("c", "d", Sim3.identity(), 0.1, 0.1)])

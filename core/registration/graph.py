@@ -160,6 +160,11 @@ class RegistrationGraph:
         path = [source]
         for a, b in zip(stops, stops[1:]):
             path += self._shortest(a, b)[1:]
+        again = next((n for k, n in enumerate(path) if n in path[:k]), None)
+        if again is not None and via:
+            # each pass adds the registration's error again: a chain passes a platform once
+            raise InputError(f"through {', '.join(via)} the chain would pass {again!r} twice "
+                             f"({' -> '.join(path)}); a chain passes a platform once")
         return path
 
     def _shortest(self, source, target):
