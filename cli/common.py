@@ -165,6 +165,22 @@ def output_path(ctx, param, value):
     return value
 
 
+def distinct_files(**files) -> None:
+    """UsageError when two of ``files`` (option name -> path, None when not given) are one
+    file: an output written over the input it is made from, or over another output."""
+    import os
+    from pathlib import Path
+
+    seen = {}
+    for option, path in files.items():
+        if path is None:
+            continue
+        key = os.path.normcase(os.path.realpath(Path(str(path))))
+        if key in seen:
+            raise click.UsageError(f"{seen[key]} and {option} are the same file ({path})")
+        seen[key] = option
+
+
 def refuse_unused(ctx, names, because: str) -> None:
     """UsageError when any option ``names`` (parameter names) was given on the command
     line although ``because`` says it would have no effect (an option silently ignored

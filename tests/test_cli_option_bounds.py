@@ -246,3 +246,21 @@ def test_export_refuses_a_robot_program_format_and_joints_a_hand_path_lacks(tmp_
     result = run("export", hand, "-o", tmp_path / "all.csv", "--all-joints")
     assert_one_line_error(result, 2, "--all-joints: the recording has no elbow or wrist points")
     assert not (tmp_path / "x.csv").exists() and not (tmp_path / "all.csv").exists()
+
+
+def test_an_output_over_its_input_or_over_its_figure_is_refused(tmp_path, shared_data):
+    """decode SKILL -o SKILL replaced the skill with its CSV; encode -o F --plot F kept
+    only the figure: both refused before any work, the input left as it was."""
+    clip = shared_data / "cmu" / "07_05.amc"
+    out = tmp_path / "same.png"
+    result = run("encode", clip, "--from", "human", "-o", out, "--plot", out,
+                 env={"STX_HOME": str(tmp_path / "h")})
+    assert_one_line_error(result, 2, f"-o and --plot are the same file ({out})")
+    assert not out.exists() and not (tmp_path / "h").exists()
+    skill = tmp_path / "s.stx"
+    skill.write_bytes(b"not decoded")
+    link = tmp_path / "link.stx"
+    link.symlink_to(skill)
+    result = run("decode", skill, "-o", link)
+    assert_one_line_error(result, 2, f"SKILL and -o are the same file ({link})")
+    assert skill.read_bytes() == b"not decoded"

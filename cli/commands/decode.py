@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import FiniteRange, echo_json, output_path, plot_path
+from ..common import FiniteRange, distinct_files, echo_json, output_path, plot_path
 from ._dictionary_options import parse_point, store_option
 
 
@@ -36,6 +36,7 @@ def command(skill_file, output, goal, start, time_scale, rate, dictionary_file, 
     blended in over its duration, its size kept. Without --rate the rows are
     at the clip's original time stamps.
     """
+    distinct_files(SKILL=skill_file, **{"-o": output, "--plot": plot})
     import os
 
     from stx.core.dictionary.model import MotionDictionary

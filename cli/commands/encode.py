@@ -2,8 +2,8 @@
 
 import click
 
-from ..common import (FiniteRange, echo_json, make_platform, output_path, param_option,
-                      plot_path, refuse_unused)
+from ..common import (FiniteRange, distinct_files, echo_json, make_platform, output_path,
+                      param_option, plot_path, refuse_unused)
 from ._dictionary_options import learning_options, obtain_dictionary, store_option
 
 
@@ -85,6 +85,7 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
     dictionary (learned first if it is not stored). Budget: --nnz K weights
     per window, or --tol MM of RMS error per window.
     """
+    distinct_files(CLIP=clip, **{"-o": output, "--plot": plot})
     import dataclasses
     import os
 

@@ -2,7 +2,7 @@
 
 import click
 
-from ..common import FiniteRange, output_path, plot_path
+from ..common import FiniteRange, distinct_files, output_path, plot_path
 
 
 @click.command(name="export")
@@ -25,6 +25,7 @@ def command(clip, output, asf, fps, raw, all_joints, format_, plot):
     """Write CLIP's hand path to PATH.csv: header t,x,y,z; seconds and metres in the human
     frame (origin at the start of the right clavicle, y up, x to the subject's left,
     z forward). With --all-joints also elbow_x..wrist_z."""
+    distinct_files(CLIP=clip, **{"-o": output, "--plot": plot})
     from ..sources import plot_path, read_clip
     from stx.core.atomic import atomic_writer
 

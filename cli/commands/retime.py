@@ -2,7 +2,8 @@
 
 import click
 
-from ..common import Progress, echo_json, make_platform, output_path, param_option, plot_path
+from ..common import (Progress, distinct_files, echo_json, make_platform, output_path,
+                      param_option, plot_path)
 
 
 @click.command(name="retime")
@@ -32,6 +33,7 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, plot, 
     joint's position, velocity, acceleration or jerk limit (checked at 1 kHz
     before anything is written).
     """
+    distinct_files(PATH=path, **{"-o": output, "--plot": plot})
     import math
 
     from stx.core.limits import MIN_SPEED_SCALE

@@ -2,9 +2,9 @@
 
 import click
 
-from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress, cell_option, echo_json,
-                      make_platform, nonempty_path, output_path, parse_floats, parse_params, plot_path,
-                      refuse_unused, registry)
+from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress, cell_option, distinct_files,
+                      echo_json, make_platform, nonempty_path, output_path, parse_floats,
+                      parse_params, plot_path, refuse_unused, registry)
 
 
 #: The summary says where the tool leaves the path by this much (m) or more.
@@ -166,6 +166,7 @@ def command(clips, source, source_params, target, target_params, output, asf, fp
         code = transfer_batch(transfer, clips, settings, output, progress, as_json, jobs)
         raise click.exceptions.Exit(code)
     clip = clips[0] if clips else None
+    distinct_files(CLIP=clip, **{"-o": output, "--plot": plot})
     recording = transfer.load(clip, source, **read_options)
     if output is None:
         output = default_output(clip, transfer.registry.controller(target_name).formats[0])
