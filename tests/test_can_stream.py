@@ -134,6 +134,7 @@ def test_a_missing_interface_is_one_line(playback):
     ({"cycle": 0.01}, "unknown CAN config key 'cycle'"),
     ({"rate_hz": 0}, "rate must be a positive number"),
     ({"rpdo_base": "x"}, "rpdo_base must be an 11-bit COB-ID, got 'x'"),
+    ({"motoman": {"rate_hz": 50}}, "has settings for 'motoman', none for 'baxter'"),
     ({"rpdo_base": None}, "rpdo_base must be an 11-bit COB-ID"),
 ])
 def test_bad_can_configs_are_input_errors(tmp_path, playback, config, message):

@@ -154,6 +154,10 @@ class CanConfig:
             raise InputError(f"a CAN config is a JSON object, got {kind(data)}", source=path)
         known = {"node_ids", "counts_per_radian", "rate_hz", "sync_id", "rpdo_base"}
         unknown = sorted(set(data) - known)
+        if unknown and all(isinstance(v, dict) for v in data.values()):
+            # keyed by robot name, but not this one's
+            raise InputError(f"the CAN config has settings for {', '.join(map(repr, unknown))}, "
+                             f"none for {platform.name!r}", source=path)
         if unknown:
             raise InputError(f"unknown CAN config key {unknown[0]!r}; known: {', '.join(sorted(known))}",
                              source=path)
