@@ -162,6 +162,13 @@ def test_an_overlap_as_long_as_the_window_is_refused_before_learning(tmp_path, s
                  env={"STX_HOME": str(tmp_path / "home")})
     assert_one_line_error(result, 2, "--overlap: 0.3 s is not shorter than the window (0.3 s)")
     assert not (tmp_path / "home").exists() and not (tmp_path / "s.stx").exists()
+    # with --nnz and no --window, the window --nnz codes with (0.3 s): the option is named
+    result = run("encode", cmu / "07_05.amc", "--asf", cmu / "07.asf", "--from", "human",
+                 "-o", tmp_path / "s.stx", "--nnz", "3", "--overlap", "0.3",
+                 env={"STX_HOME": str(tmp_path / "home")})
+    assert_one_line_error(result, 2, "--overlap: 0.3 s is not shorter than the window --nnz "
+                                     "codes with (0.3 s)")
+    assert not (tmp_path / "home").exists() and not (tmp_path / "s.stx").exists()
 
 
 @pytest.mark.parametrize("extra, option", [

@@ -99,9 +99,13 @@ def command(clip, source, output, asf, nnz, tol, raw, window, overlap, dictionar
     if dictionary_file is not None:
         refuse_unused(click.get_current_context(), ("trajectories", "bases", "seed", "store"),
                       "with --dictionary (the file's dictionary is used as it is)")
-    if window is not None and overlap >= window:  # before the dictionary is learned
-        raise click.BadParameter(f"{overlap:g} s is not shorter than the window "
-                                 f"({window:g} s)", param_hint="--overlap")
+    from stx.core.dictionary.skill import DEFAULT_WINDOW
+
+    coded_with = window if window is not None or nnz is None else DEFAULT_WINDOW
+    if coded_with is not None and overlap >= coded_with:  # before the dictionary is learned
+        default = "" if window is not None else " --nnz codes with"
+        raise click.BadParameter(f"{overlap:g} s is not shorter than the window{default} "
+                                 f"({coded_with:g} s)", param_hint="--overlap")
     plat = make_platform(source, params)
     path, measured_with = read_path(clip, plat, asf, raw)
     if window is not None and window > path.duration:
