@@ -57,6 +57,24 @@ def _naming(exc: OSError, path: Path) -> OSError:
         return OSError(exc.errno, exc.strerror or str(exc), str(path))
 
 
+def _missing_folders(folder: Path) -> list:
+    """The folders of ``folder``'s path that do not exist yet, innermost first: what writing
+    into it will make, and an abandoned write takes away again (:func:`_remove_made`)."""
+    missing = []
+    for candidate in (folder, *folder.parents):
+        if candidate.exists():
+            break
+        missing.append(candidate)
+    return missing
+
+
+def _remove_made(folders) -> None:
+    """Remove ``folders`` (innermost first) that are empty."""
+    for folder in folders:
+        with contextlib.suppress(OSError):
+            folder.rmdir()
+
+
 def _unlink(name) -> None:
     with contextlib.suppress(OSError):
         os.unlink(name)
@@ -66,14 +84,20 @@ def _unlink(name) -> None:
 def atomic_writer(path, mode: str = "w", newline: str | None = None, encoding: str | None = "ascii"):
     """Open a temporary file beside ``path``; on success it replaces ``path``.
 
-    On an exception the temporary file is removed and ``path`` is untouched.
+    On an exception the temporary file is removed, and the folders made for it, and
+    ``path`` is untouched.
     An OSError that names no file or the temporary (a failed write, flush,
     fsync or rename) is raised naming ``path``; one naming another file (raised
     by the caller's code in the ``with`` block) is raised unchanged.
     ``mode`` is ``"w"`` (text, ``encoding``) or ``"wb"``.
     """
     path = Path(path)
-    fd, tmp = _temporary(path)
+    made = _missing_folders(path.parent)
+    try:
+        fd, tmp = _temporary(path)
+    except BaseException:
+        _remove_made(made)
+        raise
     try:
         try:
             if "b" in mode:
@@ -91,6 +115,7 @@ def atomic_writer(path, mode: str = "w", newline: str | None = None, encoding: s
             raise _naming(exc, path) from exc
     except BaseException:
         _unlink(tmp)
+        _remove_made(made)
         raise
 
 
@@ -140,6 +165,8 @@ def write_files_atomic(files, newline: str | None = None, encoding: str = "ascii
     old and new files (and temporaries) behind.
     """
     items = [(Path(path), data) for path, data in dict(files).items()]
+    made = sorted({f for path, _ in items for f in _missing_folders(path.parent)},
+                  key=lambda f: -len(f.parts))        # innermost first
     temps, backups, renamed = {}, {}, []
     try:
         for path, data in items:
@@ -172,6 +199,7 @@ def write_files_atomic(files, newline: str | None = None, encoding: str = "ascii
         for name in [*temps.values(), *backups.values()]:
             if name:
                 _unlink(name)
+        _remove_made(made)
         raise
     for name in backups.values():
         if name:

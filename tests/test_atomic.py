@@ -19,6 +19,30 @@ def test_replaces_on_success_and_leaves_nothing_on_failure(tmp_path):
     assert [p.name for p in target.parent.iterdir()] == ["JOB.JBI"]
 
 
+def test_an_abandoned_write_takes_away_the_folders_it_made_and_only_those(tmp_path):
+    """Interrupted (Ctrl-C) or failed, a write into folders that did not exist leaves none
+    of them; a folder that existed before stays, and so does one something else filled."""
+    kept = tmp_path / "kept"
+    kept.mkdir()
+    for exc in (KeyboardInterrupt, RuntimeError):
+        with pytest.raises(exc):
+            with atomic_writer(kept / "a" / "b" / "X.csv") as f:
+                f.write("half")
+                raise exc()
+        assert list(kept.iterdir()) == []
+    (kept / "C.JBI").mkdir()               # the third file cannot be renamed into place
+    with pytest.raises(IsADirectoryError):
+        write_files_atomic({kept / "m" / "A.JBI": "a", kept / "n" / "o" / "B.JBI": "b",
+                            kept / "C.JBI": "c"}, newline="")
+    assert sorted(p.name for p in kept.iterdir()) == ["C.JBI"]
+    other = kept / "p"
+    with pytest.raises(RuntimeError):
+        with atomic_writer(other / "q" / "X.csv") as f:
+            (other / "left.txt").write_text("not ours")
+            raise RuntimeError()
+    assert sorted(p.name for p in other.iterdir()) == ["left.txt"]
+
+
 def test_error_names_the_destination_not_the_temporary(tmp_path):
     (tmp_path / "JOB.JBI").mkdir()            # a directory where the file goes
     with pytest.raises(IsADirectoryError) as err:
