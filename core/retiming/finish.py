@@ -185,7 +185,7 @@ class Finisher:
         return extrema.min >= s - 1e-12 and extrema.max <= self.end + 1e-12
 
     def _fits(self, cursor, jerk) -> bool:
-        trajectory, profile, bounds = self.trajectory, self.profile, self.bounds
+        trajectory, bounds = self.trajectory, self.bounds
         duration = trajectory.duration
         for k in range(1, SAMPLES):
             pos, vel, acc = trajectory.at_time(duration * k / SAMPLES)

@@ -182,7 +182,7 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
     """
     q = validate(waypoints, limits)
     if times is not None:
-        times = _validate_times(times, len(q))
+        times = validate_times(times, len(q))
     if np.linalg.norm(np.diff(q, axis=0), axis=1).sum() < STANDSTILL:
         # (a spline through points this close is not even finite)
         timing = PathTiming([0.0], [0.0], [0.0], [0.0], [0.0], 0.0)
@@ -218,8 +218,8 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
     parts, reports = [], []
     for first, last, s, prepared in pieces:
         start = sum(part.duration for part in parts)
-        timing, report = _retime_piece(path, first, last, limits, check, report_to, start, pace,
-                                       s, prepared)
+        timing, report = _retime_piece(path, first, last, limits, check, report_to, start, s,
+                                       prepared, pace)
         parts.append(timing)
         reports.append(report)
     if not check:
@@ -233,8 +233,7 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
     return Retimed(path, timing, limits, report)
 
 
-def _retime_piece(path, first, last, limits, check, report_to, start, pace=None, s=None,
-                  prepared=None):
+def _retime_piece(path, first, last, limits, check, report_to, start, s, prepared, pace=None):
     """``(PathTiming, CheckReport)``: s(t) over points first..last and its check
     (None when ``check`` is False; a failing motion is never returned).
 
@@ -242,22 +241,22 @@ def _retime_piece(path, first, last, limits, check, report_to, start, pace=None,
     at the same 1 kHz instants as the whole. ``pace`` (a :class:`PaceCap`),
     optional, bounds the path speed by the waypoints' own timing. ``s`` is the
     piece's grid (:func:`piece_grid`) and ``prepared`` its :func:`speed_profile`
-    under the default margins, if the caller has them.
+    under the default margins (which the caller needs for the duration's estimate).
 
     Tries the jerk-limited tracking with the default margins, repairing the
     profile where the check fails, then with tighter margins; as a last
     resort stops at every knot (:mod:`.fallback`).
     """
-    s = piece_grid(path, first, last) if s is None else s
     for factor in TIGHTENING:
         margins = Margins().tightened(factor) if factor < 1 else Margins()
         scaled = ScaledLimits.of(limits.velocity, limits.acceleration, limits.jerk, margins)
         cap = None if pace is None else pace(s)
         earlier = None
         for _ in range(REPAIRS + 1):
-            profile, capability = (speed_profile(path, s, scaled, cap) if prepared is None
-                                   else prepared)
-            prepared = None  # the first attempt's, with the default margins
+            if prepared is None:
+                profile, capability = speed_profile(path, s, scaled, cap)
+            else:  # the first attempt's, with the default margins
+                (profile, capability), prepared = prepared, None
             arrays = (profile.x, *capability)
             # a repair changes the profile only from some point on: the loop resumes before it
             resume = None if earlier is None else (earlier[0], _first_change(s, earlier[1], arrays))
@@ -290,7 +289,8 @@ def _first_change(s, before, after) -> float:
     return float(s[np.argmax(changed)]) if changed.any() else np.inf
 
 
-def _validate_times(times, n) -> np.ndarray:
+def validate_times(times, n) -> np.ndarray:
+    """``times`` as a float array (n,), finite and increasing (seconds), or InputError."""
     try:
         t = np.asarray(times, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .result import Retimed
-from .retimer import _validate_times, retime, validate
+from .retimer import validate_times, retime, validate
 
 #: Up to this duration (s) a speed-scaled motion is retimed within the scaled limits; beyond,
 #: it is the robot's full-speed one slowed down. Retiming within the scaled limits takes
@@ -59,7 +59,7 @@ def retime_scaled(waypoints, limits, speed_scale: float, *, times=None, progress
     slowed_beyond = SLOWED_BEYOND if slowed_beyond is None else float(slowed_beyond)
     if f == 1.0:
         return retime(q, limits, times=times, progress=progress)
-    fast_times = None if times is None else _validate_times(times, len(q)) * f
+    fast_times = None if times is None else validate_times(times, len(q)) * f
     # the full-speed motion is sure to be slowed down where a lower bound of its duration,
     # each joint's travel through the waypoints at its velocity limit, is over
     # slowed_beyond times f: then it reports the progress
