@@ -359,7 +359,10 @@ class Transfer:
                        else len(recording.path),
                        "reachable_fraction": float(ik["reachable_fraction"]),
                        "worst_distance": float(ik["worst_distance"]),
-                       "largest_joint_step": float(ik["max_joint_step"])})
+                       "largest_joint_step": float(ik["max_joint_step"]),
+                       # the pose policies: how far the tool turned from the orientation asked
+                       "max_orientation_error": ik.get("max_orientation_error"),
+                       "straightened": ik.get("straightened")})
         progress = self._fraction_progress(f"retiming for {dst_platform.name}")
         trajectory, timing = retime_for(dst_platform, joints, speed_scale, progress=progress)
         if progress is not None:

@@ -26,6 +26,7 @@ from .branches import choose_branches
 from .closed_form import BRANCH_NAMES, HP3JCGeometry, all_branches, within_limits
 from .free_path import solve_free
 from .orientation import target_rotations
+from .straight_wrist import straighten_near_singular
 
 #: A joint step larger than this (rad) between consecutive frames is counted in reports.
 LARGE_STEP = 0.1
@@ -65,6 +66,10 @@ class IKResult:
         ``{"frame" (the later frame), "joint", "size" (rad), "deviation" (m),
         "from", "to" (branch names), "reason"}`` (:mod:`.free_path`). The pose
         policies do not re-seed (their branch choice is in :mod:`.branches`).
+    straightened : ndarray, shape (n,), bool, optional
+        Pose policies: the frames near the wrist singularity solved with R held
+        (:mod:`.straight_wrist`), whose tool direction is up to 1 degree off the
+        asked one. None for ``free``.
     """
 
     t: np.ndarray
@@ -80,6 +85,7 @@ class IKResult:
     orientation_error: np.ndarray
     limits: object
     jumps: tuple = ()
+    straightened: np.ndarray | None = None
 
     @property
     def ok(self) -> bool:
@@ -123,6 +129,7 @@ class IKResult:
             "largest_step": self.largest_step(),
             "large_steps": int((self.steps.max(axis=1) > LARGE_STEP).sum()) if len(self.t) > 1 else 0,
             "reseeds": len(self.jumps) if self.orientation == "free" else None,
+            "straightened": None if self.straightened is None else int(self.straightened.sum()),
             "jumps": [dict(j) for j in self.jumps],
             "min_margin": {n: float(margin[:, k].min()) for k, n in enumerate(self.joint_names)},
             "min_margin_fraction": float((margin / span).min()),
@@ -150,16 +157,18 @@ def solve_poses(platform, positions, rotations, t=None, start=None,
     solutions, reach = all_branches(geom, positions, rotations)
     ok = reach & within_limits(geom, solutions)
     choice = choose_branches(geom, solutions, ok, start=start)
-    pose = platform.fk(choice.q)
+    q, branch, straightened = straighten_near_singular(geom, choice.q, choice.branch,
+                                                       choice.valid, positions, rotations, start)
+    pose = platform.fk(q)
     position_error = np.linalg.norm(pose[:, :3, 3] - positions, axis=1)
     orientation_error = _rotation_angle(pose[:, :3, :3], rotations)
     reachable = reach.any(axis=1)
     # A closed-form solution off its target can only be an unreachable frame's stand-in.
     valid = choice.valid & (position_error < 1e-6)
     return IKResult(np.arange(n, dtype=float) if t is None else np.asarray(t, dtype=float),
-                    choice.q, tuple(platform.joint_names), choice.branch, valid, reachable,
+                    q, tuple(platform.joint_names), branch, valid, reachable,
                     positions, np.asarray(rotations), orientation, position_error, orientation_error,
-                    platform.limits)
+                    platform.limits, straightened=straightened)
 
 
 def solve_path(platform, path, orientation: str = "fixed", fixed_rotation=None,

@@ -1,5 +1,7 @@
 """``stx transfer``: a demonstration on one platform as a program for another."""
 
+import math
+
 import click
 
 from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress, cell_option, distinct_files,
@@ -220,6 +222,10 @@ def echo_summary(report) -> None:
         cell = report["cell"]
         click.echo(f"  inside the cell ({cell['bounds']}) at all "
                    f"{cell['frames']} samples of the program's joint moves")
+    if report.get("straightened"):
+        click.echo(f"  wrist near straight at {report['straightened']} frames: R held there, the "
+                   f"tool turned up to {math.degrees(report['max_orientation_error']):.2f} deg "
+                   "from the orientation asked, the tool point kept")
     click.echo(f"  duration {report['duration']:.2f} s, time scale {report['time_scale']:.2f}")
     if report.get("stops"):
         times = report["stop_times"]
