@@ -16,6 +16,7 @@ from dictionary_helpers import robot_path, small_dictionary
 
 from stx.core.dictionary import encode_path, read_skill, write_skill
 from stx.core.dictionary.pathcsv import read_path_csv
+from stx.core.dictionary.store import dictionary_dir
 from stx.core.errors import InputError
 from stx.plugins.registry import load_registry
 from stx.plugins.transfer import Transfer
@@ -107,6 +108,22 @@ def test_a_damaged_dictionary_beside_a_skill_is_named_as_damaged(coded, tmp_path
     (tmp_path / "lib" / "dictionary.npz").write_bytes(whole[: len(whole) // 2])
     with pytest.raises(InputError, match=r"lib/dictionary.npz is damaged \("):
         Transfer(load_registry(), store=tmp_path / "store").load(tmp_path / "lib" / "circle.stx")
+
+
+def test_a_damaged_dictionary_in_the_store_is_named_as_damaged(coded, tmp_path):
+    skill_file, _ = coded
+    alone = tmp_path / "alone.stx"
+    alone.write_bytes(skill_file.read_bytes())       # its dictionary only in the store
+    store = tmp_path / "store"
+    folder = dictionary_dir(store)
+    folder.mkdir(parents=True)
+    whole = (skill_file.parent / "dictionary.npz").read_bytes()
+    (folder / "motoman-0123.npz").write_bytes(whole)
+    assert Transfer(load_registry(), store=store).load(alone).coded is not None
+    (folder / "motoman-0123.npz").write_bytes(whole[: len(whole) // 2])
+    with pytest.raises(InputError, match=r"was not found \(looked in .*; \S*motoman-0123.npz "
+                                         r"is damaged \("):
+        Transfer(load_registry(), store=store).load(alone)
 
 
 def test_options_that_do_not_apply_to_a_skill_are_refused(coded, tmp_path):

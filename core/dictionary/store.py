@@ -92,8 +92,8 @@ def find_dictionary(dictionary_id: str, store=None, also=(),
     """The dictionary with id ``dictionary_id`` from ``also`` (files or folders) or the store.
 
     Raises InputError naming where it looked when it is not found (and the files
-    of ``also`` that are damaged), and what else to do: learn it for ``platform``,
-    or ``advice``.
+    there that are damaged, since the one wanted may be among them), and what else
+    to do: learn it for ``platform``, or ``advice``.
     """
     named = []
     for item in [also] if isinstance(also, (str, os.PathLike)) else also:
@@ -107,9 +107,8 @@ def find_dictionary(dictionary_id: str, store=None, also=(),
             continue
         try:
             dictionary = MotionDictionary.load(candidate)
-        except InputError as exc:
-            if candidate in named:  # the store's own are learned again when damaged
-                damaged.append(f"; {candidate} is damaged ({exc.reason})")
+        except InputError as exc:  # the id is in the file, so a damaged one may be it
+            damaged.append(f"; {candidate} is damaged ({exc.reason})")
             continue
         if dictionary.id == dictionary_id:
             return dictionary
