@@ -73,6 +73,18 @@ def test_export_csv(cmu, tmp_path):
     np.testing.assert_allclose(upper, 0.3447, atol=2e-4)
 
 
+def test_export_of_a_one_frame_clip_is_refused(cmu, tmp_path):
+    lines = (cmu / "07_05.amc").read_text().splitlines()
+    one = tmp_path / "one.amc"
+    one.write_text("\n".join(lines[:lines.index("2")]) + "\n")      # the header and frame 1
+    assert run("inspect", one, "--asf", cmu / "07.asf").exit_code == 0
+    out = tmp_path / "one.csv"
+    result = run("export", one, "--asf", cmu / "07.asf", "-o", out)
+    assert_one_line_error(result, 2, "one.amc: the clip has 1 frame; a path file needs at least "
+                                     "2 (nothing written)")
+    assert not out.exists()
+
+
 def test_plot_writes_a_png(cmu, tmp_path):
     png = tmp_path / "path.png"
     assert run("export", cmu / "07_05.amc", "-o", tmp_path / "a.csv", "--plot", png).exit_code == 0

@@ -28,9 +28,15 @@ def command(clip, output, asf, fps, raw, all_joints, format_, plot):
     distinct_files(CLIP=clip, **{"-o": output, "--plot": plot})
     from ..sources import plot_path, read_clip
     from stx.core.atomic import atomic_writer
+    from stx.core.dictionary.pathcsv import MIN_SAMPLES
 
     recording = read_clip(clip, asf=asf, fps=fps, raw=raw, format=format_)
     path = recording.path
+    if len(path) < MIN_SAMPLES:  # a file no reader of paths would take
+        from stx.core.errors import InputError
+
+        raise InputError(f"the clip has {len(path)} frame; a path file needs at least "
+                         f"{MIN_SAMPLES} (nothing written)", source=clip)
     columns = [path.t[:, None], path.positions]
     header = ["t", "x", "y", "z"]
     if all_joints:

@@ -22,6 +22,9 @@ MAX_COORDINATE = 1000.0
 #: Largest time stamp magnitude (seconds): a Unix time (1.7e9 s) is still exact to 1e-7 s.
 MAX_TIME = 1e10
 
+#: A path file holds at least this many samples (a motion, not a point).
+MIN_SAMPLES = 2
+
 
 def looks_like_path_csv(head: bytes) -> bool:
     """True when ``head`` (a file's first bytes) starts with a ``t,x,y,z`` header."""
@@ -72,8 +75,9 @@ def read_path_csv(path, frame: str = "") -> CartesianPath:
         if rows and values[0] <= rows[-1][0]:
             raise InputError(f"time {values[0]!r} does not increase", source=path, line=number)
         rows.append(values)
-    if len(rows) < 2:
-        raise InputError(f"the path has {len(rows)} samples; at least 2 are needed", source=path)
+    if len(rows) < MIN_SAMPLES:
+        raise InputError(f"the path has {len(rows)} samples; at least {MIN_SAMPLES} are needed",
+                         source=path)
     data = np.array(rows)
     return CartesianPath(data[:, 0], data[:, 1:], frame=frame)
 
