@@ -223,6 +223,10 @@ class Reader(Protocol):
         Platform whose motion the files hold (``"human"``, ``"motoman"``).
     extensions : tuple of str
         Usual suffixes, lower case; a hint only, claims are by content.
+    options : tuple of str, optional
+        The keyword options ``read`` takes besides ``platform``; when a reader
+        declares them, the transfer refuses any other by name. A reader without
+        it gets whatever options its caller passes.
     """
 
     name: str

@@ -149,6 +149,12 @@ class Transfer:
                              f"{', '.join('--' + k for k in human_only)}: "
                              f"{'they apply' if len(human_only) > 1 else 'it applies'} to "
                              f"recordings of a person", source=clip)
+        declared = getattr(reader, "options", None)
+        unknown = sorted(set(options) - set(declared)) if declared is not None else []
+        if unknown:
+            takes = f" (it takes {', '.join(declared)})" if declared else " (it takes none)"
+            raise InputError(f"the {reader.name} reader takes no option "
+                             f"{', '.join(map(repr, unknown))}{takes}", source=clip)
         if model is not None:
             options["platform"] = model
         recording = transferable(reader.read(Path(clip), **options), clip)

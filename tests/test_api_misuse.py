@@ -166,6 +166,32 @@ def test_an_asf_that_is_no_file_is_refused_as_a_clip_is(tmp_path, shared_data):
             transfer.load(*args, asf=7)
 
 
+def test_a_reader_option_that_does_not_exist_is_refused_by_name(tmp_path, shared_data):
+    """A misspelt option (fsp for fps) was Python's TypeError from inside the reader, or
+    for a robot program silently ignored."""
+    transfer = Transfer(load_registry(), store=tmp_path)
+    clip = shared_data / "cmu" / "07_05.amc"
+    with pytest.raises(InputError) as caught:
+        transfer.load(clip, fsp=60)
+    assert str(caught.value) == (f"{clip}: the amc reader takes no option 'fsp' (it takes asf, "
+                                 "fps, raw, repair_glitches, cutoff)")
+    kinect = shared_data / "kinect" / "msrc12" / "P1_1_6A_p19.csv"
+    with pytest.raises(InputError, match=r"the msrc12 reader takes no option 'bogus', 'z'"):
+        transfer.load(kinect, z=1, bogus=2)
+    with pytest.raises(InputError, match=r"the path-csv reader takes no option 'raw'"):
+        path = tmp_path / "p.csv"
+        path.write_text("t,x,y,z\n0,0.1,0.2,0.3\n1,0.1,0.2,0.4\n")
+        transfer.load(path, raw=True)
+    # the options the readers take still reach them
+    smoothed = transfer.load(clip, cutoff=2.0).path.positions
+    assert not np.allclose(smoothed, transfer.load(clip).path.positions)
+    job = tmp_path / "A.JBI"
+    transfer.run(transfer.load(), "motoman", job, direct=True)     # no dictionary to learn
+    with pytest.raises(InputError, match=r"A.JBI: the inform reader takes no option 'cutoff' "
+                                         r"\(it takes none\)"):
+        transfer.load(job, platform="motoman", cutoff=2.0)
+
+
 def test_decoding_bounds_its_size_and_takes_numpy_numbers():
     dictionary = small_dictionary()
     skill = encode_path(robot_path(seconds=1.0), dictionary, tol=1e-3, window=0.3)

@@ -31,6 +31,7 @@ class BaxterPlaybackReader:
     name = "baxter-csv"
     platform_name = "baxter"
     extensions = (".csv",)
+    options = ()
 
     def claims(self, path: Path, head: bytes) -> bool:
         first = head.decode("utf-8", "replace").splitlines()[:1]
@@ -48,6 +49,7 @@ class BaxterTrajectoryJsonReader:
     name = "baxter-json"
     platform_name = "baxter"
     extensions = (".json",)
+    options = ()
 
     def claims(self, path: Path, head: bytes) -> bool:
         return looks_like_ros_json(head)

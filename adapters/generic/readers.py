@@ -26,6 +26,7 @@ def program_reader(platform_cls) -> type:
         name = f"{platform_cls.name}-program"
         platform_name = platform_cls.name
         extensions = (".csv", ".json")
+        options = ()
 
         def claims(self, path: Path, head: bytes) -> bool:
             text = head.decode("utf-8", "replace").lstrip("\ufeff \t\r\n")

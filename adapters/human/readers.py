@@ -60,6 +60,8 @@ class AmcReader:
                     and lines[k + 1][0].lower() == "root")
         return False
 
+    options = ("asf", "fps", "raw", "repair_glitches", "cutoff")
+
     def read(self, path, platform=None, asf=None, fps=None, raw=False, **options):
         from .cmu import read_amc
 
@@ -72,6 +74,7 @@ class _KinectReader:
     name = ""
     platform_name = "human"
     extensions = (".txt",)
+    options = ("asf", "fps", "raw", "repair_glitches", "cutoff")
 
     def read(self, path, platform=None, asf=None, fps=None, raw=False, **options):
         from .cleaning import check_filterable
@@ -143,6 +146,7 @@ class PathCsvReader:
     name = "path-csv"
     platform_name = "human"
     extensions = (".csv",)
+    options = ("asf", "fps")      # fps is refused with a reason: the file has its stamps
 
     def claims(self, path, head: bytes) -> bool:
         from stx.core.dictionary.pathcsv import looks_like_path_csv

@@ -103,6 +103,7 @@ class InformReader:
     name = "inform"
     platform_name = "motoman"
     extensions = (".jbi",)
+    options = ()
 
     def claims(self, path, head: bytes) -> bool:
         return head.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"/JOB")
