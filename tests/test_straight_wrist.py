@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from stx.adapters.motoman import MotomanHP3JC
-from stx.adapters.motoman.closed_form import HP3JCGeometry, all_branches, arm_rotations, wrap
+from stx.adapters.motoman.closed_form import (TWO_PI, HP3JCGeometry, all_branches, arm_rotations,
+                                              wrap)
 from stx.adapters.motoman.ik import solve_poses
 from stx.adapters.motoman.straight_wrist import NEAR_STRAIGHT, held_r, wrist_for_r
 
@@ -25,7 +26,7 @@ def straight_wrist_program(n=400):
     q = np.zeros((n, 6))
     q[:, 0] = 0.4 * np.sin(0.5 * t)
     q[:, 1] = 0.5 + 0.2 * np.sin(0.7 * t)
-    q[:, 2] = 0.3 + 0.2 * np.cos(0.6 * t)
+    q[:, 2] = -0.3 + 0.2 * np.cos(0.6 * t)     # so that no other arm branch is inside the limits
     q[:, 3] = 0.2
     q[:, 4] = 0.3 * np.clip(np.abs(t - 4.0) - 2.0, 0.0, 1.0)     # 0 for 2 <= t <= 6
     poses = ROBOT.fk(q)
@@ -65,15 +66,25 @@ def test_holding_another_r_turns_the_tool_by_at_most_the_tilt_left_out():
     assert (turned <= np.abs(q[:, 4]) + 1e-15).all()
 
 
-def test_held_r_interpolates_between_regular_frames_and_holds_past_the_ends():
-    q = np.zeros((7, 6))
-    q[:, 3] = [9.0, 1.0, 9.0, 9.0, 9.0, 3.0, 9.0]
+def test_held_r_eases_between_regular_frames_and_holds_past_the_ends():
+    def ease(u):
+        return u * u * (3 - 2 * u)
+
+    r = np.array([9.0, 1.0, 9.0, 9.0, 9.0, 3.0, 9.0])
     near = np.array([True, False, True, True, True, False, True])
-    np.testing.assert_allclose(held_r(q, near), [1.0, 1.0, 1.5, 2.0, 2.5, 3.0, 3.0])
-    everywhere = np.ones(7, dtype=bool)
-    np.testing.assert_allclose(held_r(q, everywhere), 0.0)
-    np.testing.assert_allclose(held_r(q, everywhere, start=[0, 0, 0, 0, 0, 0.7][::-1]), 0.0)
-    np.testing.assert_allclose(held_r(q, everywhere, start=[0, 0, 0, 0.7, 0, 0]), 0.7)
+    np.testing.assert_allclose(held_r(r, near), [1.0, 1.0, 1.0 + 2 * ease(0.25), 2.0,
+                                                 1.0 + 2 * ease(0.75), 3.0, 3.0])
+    np.testing.assert_allclose(held_r(r, near, wrapped=False), held_r(r, near))
+    # across the seam at +-pi the shorter way round: 3.0 -> -3.0 passes pi, not 0
+    r = np.array([3.0, 0.0, 0.0, -3.0])
+    across = held_r(r, np.array([False, True, True, False]))
+    gap = TWO_PI - 6.0
+    np.testing.assert_allclose(wrap(across - np.array([3.0, 3.0 + gap * ease(1 / 3),
+                                                       3.0 + gap * ease(2 / 3), -3.0])),
+                               0.0, atol=1e-12)
+    everywhere = np.ones(4, dtype=bool)
+    np.testing.assert_allclose(held_r(r, everywhere), 0.0)
+    np.testing.assert_allclose(held_r(r, everywhere, np.pi), -np.pi)
 
 
 def test_a_straight_wrist_program_moved_by_decoding_keeps_its_wrist_still():
@@ -82,15 +93,15 @@ def test_a_straight_wrist_program_moved_by_decoding_keeps_its_wrist_still():
     assert result.ok
     assert result.position_error.max() < 1e-9                       # the tool point exact
     run = (t > 2.2) & (t < 5.8)
-    assert result.straightened[run].all()
-    assert not result.straightened[(t < 1.0) | (t > 7.0)].any()     # bent: exact poses
-    assert result.orientation_error[~result.straightened].max() < 1e-7   # arccos resolution
-    assert result.orientation_error.max() <= NEAR_STRAIGHT
     # R stays where the program had it; the largest joint step is the arm's own
     np.testing.assert_allclose(result.q[run, 3], 0.2, atol=0.05)
     assert np.abs(np.diff(result.q[run, 3])).max() < 1e-3
     true_step = np.abs(np.diff(q_true, axis=0)).max()
     assert result.largest_step()["value"] < 2 * true_step
+    assert result.straightened[run].all()
+    assert not result.straightened[(t < 1.0) | (t > 7.0)].any()     # bent: exact poses
+    assert result.orientation_error[~result.straightened].max() < 1e-7   # arccos resolution
+    assert result.orientation_error.max() <= NEAR_STRAIGHT
     # the exact solution of the same poses swings R through most of a turn
     sols, reach = all_branches(GEOM, points, rotations)
     r_exact = wrap(sols[run, 0, 3])
@@ -103,3 +114,35 @@ def test_the_summary_counts_the_straightened_frames():
     summary = result.to_dict()
     assert summary["straightened"] == int(result.straightened.sum()) > 100
     assert summary["max_orientation_error"] == pytest.approx(result.orientation_error.max())
+
+
+def test_a_straight_wrist_job_back_to_the_hp3jc_through_the_dictionary(tmp_path):
+    """The case that needed it: an HP3JC job with the wrist straight, transferred back to
+    the HP3JC through a dictionary, whose decoding moves the points by about a millimetre."""
+    from clihelpers import run
+    from dictionary_helpers import small_dictionary
+
+    from stx.core.recording import Recording
+    from stx.core.trajectory import JointTrajectory
+    from stx.plugins.registry import load_registry
+    from stx.plugins.transfer import Transfer
+
+    t, q, _, _ = straight_wrist_program()
+    program = Recording.of_program(JointTrajectory(t, q, ROBOT.joint_names), ROBOT, "made", {})
+    transfer = Transfer(load_registry(), store=tmp_path / "store")
+    job = tmp_path / "STRAIGHT.JBI"
+    transfer.run(program, "motoman", job, direct=True)
+    dictionary = tmp_path / "dictionary.npz"
+    small_dictionary().save(dictionary)
+    back = tmp_path / "BACK.JBI"
+    result = run("transfer", job, "--from", "motoman", "--to", "motoman", "-o", back,
+                 "--dictionary", dictionary, env={"STX_HOME": str(tmp_path / "home")})
+    assert result.exit_code == 0, result.stderr
+    report = Transfer(load_registry(), store=tmp_path / "store").run(
+        transfer.load(job, platform="motoman"), "motoman", tmp_path / "API.JBI",
+        dictionary=small_dictionary()).report
+    assert report["largest_joint_step"] < 0.1 and report["time_scale"] < 1.2
+    assert report["straightened"] > 10
+    assert 0 < report["max_orientation_error"] <= NEAR_STRAIGHT
+    assert (f"wrist near straight at {report['straightened']} frames: R held there, the tool "
+            f"turned up to {np.degrees(report['max_orientation_error']):.2f} deg") in result.stdout

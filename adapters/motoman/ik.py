@@ -26,7 +26,7 @@ from .branches import choose_branches
 from .closed_form import BRANCH_NAMES, HP3JCGeometry, all_branches, within_limits
 from .free_path import solve_free
 from .orientation import target_rotations
-from .straight_wrist import straighten_near_singular
+from .straight_wrist import straighten_branches, straighten_path
 
 #: A joint step larger than this (rad) between consecutive frames is counted in reports.
 LARGE_STEP = 0.1
@@ -156,9 +156,11 @@ def solve_poses(platform, positions, rotations, t=None, start=None,
     geom = HP3JCGeometry(platform)
     solutions, reach = all_branches(geom, positions, rotations)
     ok = reach & within_limits(geom, solutions)
+    solutions, straightened = straighten_branches(geom, solutions, ok, positions, rotations)
     choice = choose_branches(geom, solutions, ok, start=start)
-    q, branch, straightened = straighten_near_singular(geom, choice.q, choice.branch,
-                                                       choice.valid, positions, rotations, start)
+    q, branch, changed = straighten_path(geom, choice.q, choice.branch, choice.valid, positions,
+                                         rotations)
+    straightened = straightened[np.arange(n), choice.branch] | changed
     pose = platform.fk(q)
     position_error = np.linalg.norm(pose[:, :3, 3] - positions, axis=1)
     orientation_error = _rotation_angle(pose[:, :3, :3], rotations)

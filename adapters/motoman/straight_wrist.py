@@ -8,27 +8,36 @@ up to half a turn between frames while the tool barely moves. The
 controller must then slow the motion down, and its joint moves between the
 points swing the tool off the path.
 
-Where |B| is under :data:`NEAR_STRAIGHT`, :func:`straighten_near_singular`
-instead takes R from the frames on either side where the wrist is not near
-straight (linear in frame index between them, held past the path's ends),
-chooses B and T for the target rotation with that R, and solves S, L, U
-again so that the tool point stays exactly where it was asked. The tool's
-direction then differs from the asked one by the tilt left out, at most
-|B| < NEAR_STRAIGHT. Units: metres, radians.
+:func:`straighten_branches` works on the closed form's 8 candidates of
+every frame (:func:`.closed_form.all_branches`), before one is chosen per
+frame, so that the choice compares the joint paths that will be used.
+Along each candidate (a fixed branch label), where |B| is under
+:data:`NEAR_STRAIGHT` it takes R from the frames on either side where the
+wrist is not near straight (eased from one to the other, held past
+the path's ends), chooses B and T for the target rotation with that R, and
+solves S, L, U again so that the tool point stays exactly where it was
+asked. The tool's direction then differs from the asked one by the tilt
+left out, at most |B| < NEAR_STRAIGHT. A run of such frames is re-solved
+only where its exact solutions swing R or T, whichever of the wrist and its
+flip is taken (STRAIGHTENING_GAIN): a path that turns R smoothly through the
+singularity keeps its exact orientation.
+Units: metres, radians.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .closed_form import TWO_PI, HP3JCGeometry, arm_branches, arm_rotations, wrap
+from .closed_form import TWO_PI, HP3JCGeometry, arm_branches, arm_rotations, within_limits, wrap
 
 #: |B| (rad) under which the wrist counts as near straight (1 degree): the largest
 #: change of the tool's direction this module makes.
 NEAR_STRAIGHT = np.radians(1.0)
-#: A near-straight run is re-solved only if its exact solution's slowest step takes this
-#: many times as long at full speed as the re-solved one's.
+#: A near-straight run is re-solved only if its exact solution's slowest step of R or T
+#: (WRIST_TURNS) takes this many times as long at full speed as the re-solved one's.
 STRAIGHTENING_GAIN = 2.0
+WRIST_TURNS = [3, 5]
+ARM_MOVES = [0, 1, 2, 4]
 #: The wrist centre's fixed point is iterated until it moves less than this (m) ...
 CONVERGED = 1e-12
 #: ... or this many times (it contracts by about l6 / forearm, 0.5, per step).
@@ -49,14 +58,23 @@ def _ry(angle):
     return r
 
 
-def held_r(q: np.ndarray, near: np.ndarray, start=None) -> np.ndarray:
-    """R (n,) for every frame: its own where not ``near``, else linear in frame index
-    between the nearest frames that are not, held past the ends. A path near straight
-    throughout holds R at ``start``'s (6,) R, else at mid-range 0."""
-    frames = np.arange(len(q))
+def held_r(r: np.ndarray, near: np.ndarray, hold: float = 0.0, wrapped: bool = True) -> np.ndarray:
+    """R (n,) radians for every frame: its own ``r`` where not ``near``, else eased from
+    the last frame before that is not to the first after (3 u^2 - 2 u^3 of the way at
+    fraction u of the frames between them: the joint starts and ends the turn
+    gently), held past the ends; ``hold`` where every frame is near. ``wrapped``:
+    ``r`` is in [-pi, pi), and so is the result, turned the shorter way round; else
+    ``r`` is a joint path's own (unwrapped) R, used as it is."""
+    frames = np.arange(len(r))
     if near.all():
-        return np.full(len(q), 0.0 if start is None else float(start[3]))
-    return np.interp(frames, frames[~near], q[~near, 3])
+        return np.full(len(r), wrap(hold) if wrapped else float(hold))
+    regular = np.unwrap(r[~near]) if wrapped else r[~near]
+    place = np.interp(frames, frames[~near], np.arange(len(regular)))   # fractional index
+    before = np.floor(place).astype(int)
+    after = np.minimum(before + 1, len(regular) - 1)
+    u = place - before
+    eased = regular[before] + (regular[after] - regular[before]) * u * u * (3.0 - 2.0 * u)
+    return wrap(eased) if wrapped else eased
 
 
 def wrist_for_r(r03: np.ndarray, rotations: np.ndarray, r: np.ndarray):
@@ -73,81 +91,143 @@ def wrist_for_r(r03: np.ndarray, rotations: np.ndarray, r: np.ndarray):
     return b, t, r03 @ _rz(r) @ _ry(-b) @ _rz(t)
 
 
-def straighten_near_singular(geom: HP3JCGeometry, q: np.ndarray, branch: np.ndarray,
-                             usable: np.ndarray, positions: np.ndarray, rotations: np.ndarray,
-                             start=None):
-    """Re-solve the ``usable`` frames whose |B| < NEAR_STRAIGHT with R held (:func:`held_r`).
-
-    Parameters
-    ----------
-    q : array, shape (n, 6)
-        The chosen joint path, radians (R and T unwrapped into their limits).
-    branch : array, shape (n,), int
-        Its branch labels (``4*back + 2*down + flip``).
-    usable : array, shape (n,), bool
-        Frames reached within the limits; only those are re-solved.
-    positions, rotations : arrays, shapes (n, 3) and (n, 3, 3)
-        The tool poses asked, metres, base frame.
-    start : array (6,), optional
-        R to hold when the whole path is near straight.
-
-    Returns
-    -------
-    (q, branch, straightened): the new joint path and labels, and a bool mask (n,)
-    of the frames re-solved. A frame whose re-solution leaves the arm's reach or a
-    joint's limits keeps its exact solution.
-    """
-    near = np.abs(wrap(q[:, 4])) < NEAR_STRAIGHT
-    todo = near & usable
-    if not todo.any():
-        return q, branch, todo
-    r = held_r(q, near, start)[todo]
-    p, rot = positions[todo], rotations[todo]
-    arm_index = branch[todo] >> 1                       # 2*back + down
-    rows = np.arange(len(p))
-    z = rot[:, :, 2]
+def _solve_with_r(geom: HP3JCGeometry, positions, rotations, arm_index, r):
+    """Joint vectors (m, 6) that put the tool at ``positions`` (m, 3) with R = ``r`` (m,)
+    in arm branch ``arm_index`` (m,) and the rotation nearest ``rotations``; and a bool
+    (m,) of those found (in reach, converged)."""
+    rows = np.arange(len(positions))
+    z = rotations[:, :, 2]
     for _ in range(MAX_ITERATIONS):
-        arm, reach = arm_branches(geom, p + geom.l6 * z)    # the wrist centre
+        arm, reach = arm_branches(geom, positions + geom.l6 * z)    # the wrist centre
         arm, reach = arm[rows, arm_index], reach[rows, arm_index]
-        r03 = arm_rotations(arm[:, 0], arm[:, 1] - arm[:, 2])
-        b, t, achieved = wrist_for_r(r03, rot, r)
+        b, t, achieved = wrist_for_r(arm_rotations(arm[:, 0], arm[:, 1] - arm[:, 2]),
+                                     rotations, r)
         moved = geom.l6 * np.abs(achieved[:, :, 2] - z).max(axis=1)
         z = achieved[:, :, 2]
         if moved.max() < CONVERGED:
             break
-    new = np.column_stack([arm, r, b, t])
+    return np.column_stack([arm, r, b, wrap(t)]), reach & (moved < 1e-9)
+
+
+def straighten_branches(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarray,
+                        positions: np.ndarray, rotations: np.ndarray):
+    """The closed form's candidates with the wrist held near its singularity.
+
+    Parameters
+    ----------
+    solutions : array, shape (n, 8, 6)
+        :func:`.closed_form.all_branches`' joint vectors, radians.
+    ok : array, shape (n, 8), bool
+        Candidate reachable and inside the limits; only those are re-solved.
+    positions, rotations : arrays, shapes (n, 3) and (n, 3, 3)
+        The tool poses asked, metres, base frame.
+
+    Returns
+    -------
+    (solutions, straightened): the candidates (n, 8, 6), R and T in [-pi, pi), and a
+    bool (n, 8) of those re-solved. A candidate whose re-solution leaves the arm's
+    reach or a joint's limits keeps its exact solution (and stays ok).
+    """
+    n = solutions.shape[0]
+    straightened = np.zeros((n, 8), dtype=bool)
+    # a wrist and its flip (labels 2 * arm and 2 * arm + 1: R + pi, -B, T + pi) share
+    # their |B|, so their runs
+    runs = [_Runs(solutions[:, [2 * a, 2 * a + 1]], np.abs(wrap(solutions[:, 2 * a, 4]))
+                  < NEAR_STRAIGHT, geom.velocity) for a in range(4)]
+    todo = np.repeat(np.stack([r.worth_trying for r in runs], axis=1), 2, axis=1) & ok
+    if not todo.any():
+        return solutions, straightened
+    hold = np.where(np.arange(8) & 1, np.pi, 0.0)       # R where every frame is near
+    r = np.stack([held_r(solutions[:, b, 3], runs[b >> 1].near, hold[b]) for b in range(8)],
+                 axis=1)
+    frames, labels = np.nonzero(todo)
+    new, found = _solve_with_r(geom, positions[frames], rotations[frames], labels >> 1,
+                               r[frames, labels])
+    found &= within_limits(geom, new)
+    candidate = solutions.copy()
+    candidate[frames[found], labels[found]] = new[found]
+    out = solutions.copy()
+    for arm, arm_runs in enumerate(runs):
+        keep = arm_runs.better(candidate[:, [2 * arm, 2 * arm + 1]])
+        for b in (2 * arm, 2 * arm + 1):
+            changed = keep & (candidate[:, b] != solutions[:, b]).any(axis=1)
+            out[changed, b] = candidate[changed, b]
+            straightened[:, b] = changed
+    return out, straightened
+
+
+def straighten_path(geom: HP3JCGeometry, q: np.ndarray, branch: np.ndarray,
+                    usable: np.ndarray, positions: np.ndarray, rotations: np.ndarray):
+    """The chosen joint path ``q`` (n, 6) with the wrist held near its singularity, where
+    it still swings R or T (the choice can take a candidate's exact solution, or
+    change between candidates, inside a run :func:`straighten_branches` left).
+
+    ``branch`` (n,) its labels, ``usable`` (n,) its frames reached within the limits
+    (only those are re-solved); R and T in ``q`` are unwrapped into their limits.
+    Returns (q, branch, changed) with ``changed`` (n,) bool.
+    """
+    runs = _Runs(q[:, None], np.abs(wrap(q[:, 4])) < NEAR_STRAIGHT, geom.velocity, wrapped=False)
+    todo = runs.worth_trying & usable
+    if not todo.any():
+        return q, branch, todo
+    r = held_r(q[:, 3], runs.near, q[0, 3], wrapped=False)[todo]
+    new, found = _solve_with_r(geom, positions[todo], rotations[todo], branch[todo] >> 1, r)
     # T: the 2*pi equivalent nearest to where R + T stays as it was
     t_ref = q[todo, 5] + q[todo, 3] - r
-    new[:, 5] = t + TWO_PI * np.round((t_ref - t) / TWO_PI)
-    fits = reach & (moved < 1e-9) & ((new >= geom.lower) & (new <= geom.upper)).all(axis=1)
+    new[:, 5] += TWO_PI * np.round((t_ref - new[:, 5]) / TWO_PI)
+    found &= ((new >= geom.lower) & (new <= geom.upper)).all(axis=1)
     candidate = q.copy()
-    candidate[np.flatnonzero(todo)[fits]] = new[fits]
-    keep = _runs_worth_straightening(q, candidate, near, geom.velocity)
-    changed = (candidate != q).any(axis=1) & keep
+    candidate[np.flatnonzero(todo)[found]] = new[found]
+    changed = runs.better(candidate[:, None]) & (candidate != q).any(axis=1)
     q, branch = np.where(changed[:, None], candidate, q), branch.copy()
     branch[changed] = (branch[changed] & ~1) | (q[changed, 4] < 0)
     return q, branch, changed
 
 
-def _runs_worth_straightening(exact, candidate, near, velocity) -> np.ndarray:
-    """Per frame (n,) bool: its run of ``near`` frames is better straightened, as its
-    exact solution's slowest step (into, within or out of the run; time at full
-    speed) takes more than STRAIGHTENING_GAIN times the straightened one's. A path
-    that turns R smoothly through the singularity keeps its exact orientation."""
-    n = len(near)
-    run = np.cumsum(near & ~np.concatenate([[False], near[:-1]])) - 1     # run index per frame
-    run[~near] = -1
-    if n < 2:
-        return near.copy()
-    # each step k -> k + 1 belongs to the run of either frame (runs never touch)
-    step_run = np.maximum(run[1:], run[:-1])
-    inside = step_run >= 0
-    count = int(run.max()) + 1
-    slowest = []
-    for q in (exact, candidate):
-        time = (np.abs(np.diff(q, axis=0)) / velocity).max(axis=1)
-        worst = np.zeros(count)
-        np.maximum.at(worst, step_run[inside], time[inside])
-        slowest.append(worst)
-    better = slowest[0] > STRAIGHTENING_GAIN * slowest[1]
-    return near & better[np.maximum(run, 0)]
+class _Runs:
+    """The runs of ``near`` frames (n,) of ``exact`` solutions (n, k, 6) and whether
+    re-solving them pays.
+
+    k = 2: a wrist and its flip, R and T ``wrapped`` into [-pi, pi) and compared
+    modulo 2*pi; k = 1: a chosen joint path. A step's time (at full speed) is that
+    of the fastest of the k * k ways from one frame to the next: the exact
+    solutions pass a singularity smoothly by changing from a wrist to its flip.
+    A run is worth trying where its exact solutions' slowest step of R or T, into,
+    within or out of it, is slower than the arm's (S, L, U, B) there: the wrist's
+    swinging then paces the motion. It is better re-solved (:meth:`better`) where
+    that step also takes more than STRAIGHTENING_GAIN times the re-solved one's.
+    """
+
+    def __init__(self, exact, near, velocity, wrapped: bool = True):
+        self.near, self.velocity, self.wrapped = near, velocity, wrapped
+        run = np.cumsum(near & ~np.concatenate([[False], near[:-1]])) - 1
+        run[~near] = -1
+        self.run = run                                   # run index per frame, -1 outside
+        # each step k -> k + 1 belongs to the run of either frame (runs never touch)
+        self.step_run = np.maximum(run[1:], run[:-1])
+        self.exact = self._slowest(exact, WRIST_TURNS)
+        tried = self.exact > self._slowest(exact, ARM_MOVES)
+        self.worth_trying = near & tried[np.maximum(run, 0)] if len(tried) else near & False
+
+    def _slowest(self, q, joints) -> np.ndarray:
+        """Per run, the slowest step time of ``joints`` of ``q`` (n, k, 6)."""
+        count = int(self.run.max()) + 1
+        worst = np.zeros(max(count, 0))
+        if count <= 0 or len(q) < 2:
+            return worst
+        turn = q[1:, :, None, joints] - q[:-1, None, :, joints]         # (n - 1, k, k, j)
+        periodic = np.isin(joints, WRIST_TURNS)
+        if self.wrapped:
+            turn = np.where(periodic, wrap(turn), turn)
+        time = (np.abs(turn) / self.velocity[joints]).max(axis=3).min(axis=(1, 2))
+        inside = self.step_run >= 0
+        np.maximum.at(worst, self.step_run[inside], time[inside])
+        return worst
+
+    def better(self, candidate) -> np.ndarray:
+        """Per frame (n,) bool: its run is worth trying and better re-solved as in
+        ``candidate`` (n, k, 6)."""
+        if not self.worth_trying.any():
+            return self.worth_trying
+        gain = self.exact > STRAIGHTENING_GAIN * self._slowest(candidate, WRIST_TURNS)
+        return self.worth_trying & gain[np.maximum(self.run, 0)]
