@@ -37,11 +37,14 @@ NEAR_STRAIGHT = np.radians(1.0)
 #: (WRIST_TURNS) takes this many times as long at full speed as the re-solved one's.
 STRAIGHTENING_GAIN = 2.0
 WRIST_TURNS = [3, 5]
+#: A run is tried only where WRIST_TURNS step slower than these joints (S, L, U, B).
 ARM_MOVES = [0, 1, 2, 4]
 #: The wrist centre's fixed point is iterated until it moves less than this (m) ...
 CONVERGED = 1e-12
-#: ... or this many times (it contracts by about l6 / forearm, 0.5, per step).
+#: ... or this many times (it contracts by about l6 / forearm, 0.5, per step); a
+#: re-solution whose last step still moved it more than UNSETTLED (m) is not used.
 MAX_ITERATIONS = 80
+UNSETTLED = 1e-9
 
 
 def _rz(angle):
@@ -106,7 +109,7 @@ def _solve_with_r(geom: HP3JCGeometry, positions, rotations, arm_index, r):
         z = achieved[:, :, 2]
         if moved.max() < CONVERGED:
             break
-    return np.column_stack([arm, r, b, wrap(t)]), reach & (moved < 1e-9)
+    return np.column_stack([arm, r, b, wrap(t)]), reach & (moved < UNSETTLED)
 
 
 def straighten_branches(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarray,
