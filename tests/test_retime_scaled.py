@@ -101,6 +101,33 @@ def test_a_long_scaled_motion_is_the_full_speed_one_slowed_down():
     np.testing.assert_allclose(a1, a0 * f * f, atol=1e-12)
 
 
+def test_a_slowed_motion_over_the_longest_is_refused(monkeypatch):
+    """At 1 % of the robot's speed a 2 h motion would last 200 h: checked at 1 kHz and
+    sampled at the controller's rate, tens of gigabytes. Refused in one line, before
+    the retiming where each joint's travel at its speed limit already says so."""
+    import stx.core.retiming.scaled as scaled
+
+    q, limits, f = wave(), limits3(), 0.01
+    at_least = float(np.max(np.abs(np.diff(q, axis=0)).sum(axis=0) / limits.velocity)) / f
+    slowed = retime(q, limits).duration / f
+    assert at_least < slowed
+    calls = []
+    monkeypatch.setattr(scaled, "retime", lambda *a, **k: calls.append(1) or retime(*a, **k))
+    monkeypatch.setattr(scaled, "LONGEST_SLOWED", 0.9 * at_least)
+    with pytest.raises(LimitError) as caught:
+        retime_scaled(q, limits, f)
+    assert calls == []                                   # before any retiming
+    assert str(caught.value) == (f"at speed scale 0.01 the motion would last at least "
+                                 f"{at_least / 3600:.1f} h, over the "
+                                 f"{0.9 * at_least / 3600:g} h stx retimes a slowed motion to; "
+                                 "raise the speed scale or split the path")
+    monkeypatch.setattr(scaled, "LONGEST_SLOWED", (at_least + slowed) / 2)
+    with pytest.raises(LimitError, match=rf"would last {slowed / 3600:.1f} h, over the"):
+        retime_scaled(q, limits, f)
+    monkeypatch.setattr(scaled, "LONGEST_SLOWED", 1.01 * slowed)
+    assert retime_scaled(q, limits, f).duration == pytest.approx(slowed, rel=1e-12)
+
+
 def test_waypoint_times_are_followed_on_the_scaled_clock():
     """Waypoints timed slower than the scaled limits allow: the motion follows their 40 s
     (no faster, to within 1 %; starting and stopping add a little) either way."""

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import LimitError
 from .result import Retimed
 from .retimer import validate_times, retime, validate
 
@@ -21,6 +22,10 @@ from .retimer import validate_times, retime, validate
 #: it is the robot's full-speed one slowed down. Retiming within the scaled limits takes
 #: 20 ms (13_17's IK to the HP3JC) to 30 ms (to Baxter) per second of motion: 12 to 18 s here.
 SLOWED_BEYOND = 600.0
+#: A slowed motion lasting longer than this (s) is refused: it is checked at 1 kHz and
+#: sampled at the controller's rate, in memory (about 0.2 GB per hour of motion at
+#: 100 Hz), and at 1 % of the robot's speed a 2 h motion would last 200 h.
+LONGEST_SLOWED = 12 * 3600.0
 
 
 def retime_scaled(waypoints, limits, speed_scale: float, *, times=None, progress=None,
@@ -52,6 +57,9 @@ def retime_scaled(waypoints, limits, speed_scale: float, *, times=None, progress
         Checked against ``limits.scaled(speed_scale)``: either retimed within
         them, or the motion retimed within ``limits`` at ``speed_scale`` times
         the waypoints' timing, lasting exactly ``1 / speed_scale`` times as long.
+        LimitError where that would last over LONGEST_SLOWED (before the retiming
+        where a lower bound of its duration, each joint's travel at its velocity
+        limit, already does).
     """
     q = validate(waypoints, limits)
     scaled = limits.scaled(speed_scale)  # a scale out of range fails here, before any work
@@ -64,8 +72,19 @@ def retime_scaled(waypoints, limits, speed_scale: float, *, times=None, progress
     # each joint's travel through the waypoints at its velocity limit, is over
     # slowed_beyond times f: then it reports the progress
     travel = np.abs(np.diff(q, axis=0)).sum(axis=0)
-    certain = float(np.max(travel / limits.velocity)) / f > slowed_beyond
+    at_least = float(np.max(travel / limits.velocity)) / f
+    if at_least > LONGEST_SLOWED:
+        _refuse_slowed(at_least, f, "at least ")
+    certain = at_least > slowed_beyond
     fast = retime(q, limits, times=fast_times, progress=progress if certain else None)
+    if fast.duration / f > LONGEST_SLOWED:
+        _refuse_slowed(fast.duration / f, f)
     if fast.duration / f > slowed_beyond:
         return fast.slowed(f)
     return retime(q, scaled, times=times, progress=progress)
+
+
+def _refuse_slowed(duration: float, speed_scale: float, bound: str = "") -> None:
+    raise LimitError(f"at speed scale {speed_scale:g} the motion would last {bound}"
+                     f"{duration / 3600:.1f} h, over the {LONGEST_SLOWED / 3600:g} h stx retimes "
+                     f"a slowed motion to; raise the speed scale or split the path")
