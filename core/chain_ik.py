@@ -492,11 +492,12 @@ class ChainIK:
             return err
         err = UnreachableError(
             f"{report['unreachable_count']} of {report['frames']} path points are out of "
-            f"{self.platform.name}'s reach: worst {1000 * report['worst_distance']:.1f} mm at "
+            f"{self.platform.name}'s reach: worst {1000 * report['worst_distance']:.3g} mm at "
             f"frame {i} (t = {path.t[i]:.3f} s, target "
             f"{' '.join(f'{v:.3f}' for v in path.positions[i])} m)"
             + ("" if report["orientation"] == "free" else
                f" with the tool turned as asked (orientation {report['orientation']}); "
-               "--orientation free leaves the turn to the arm and may reach them"))
+               "--orientation free leaves the turn to the arm and may reach them")
+            + "; --fit-workspace scales and shifts the path to fit")
         err.report = report
         return err

@@ -223,6 +223,9 @@ def test_unreachable_points_are_counted_and_fail(arm, ik):
     assert report["unreachable_count"] >= (beyond > 0).sum() > 0
     assert report["worst_frame"] == 299
     assert report["worst_distance"] >= beyond.max() - 1e-9
+    # three significant figures (a 3 um miss read "worst 0.0 mm"), and the way out
+    assert f"worst {1000 * report['worst_distance']:.3g} mm at frame 299" in str(info.value)
+    assert str(info.value).endswith("; --fit-workspace scales and shifts the path to fit")
     assert report["worst_distance"] < beyond.max() + 0.05
     traj, report2 = ik.solve(path, allow_unreachable=True)
     got = np.linalg.norm(arm.tool_positions(traj.positions) - path.positions, axis=1)

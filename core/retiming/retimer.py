@@ -37,8 +37,12 @@ MIN_PER_SEGMENT = 4
 CYCLE = 6e-3
 #: When the check fails, the profile is first slowed down around the first
 #: violation (REPAIRS times, to REPAIR_FACTOR of its sdot^2 within
-#: REPAIR_TIME seconds of travel), then all margins are tightened in turn.
-REPAIRS = 2
+#: REPAIR_TIME seconds of travel), then all margins are tightened in turn. Each
+#: repair re-tracks only from before its change. With 2, an HP3JC job decoded
+#: through the dictionary (CMU 14_10, free) missed its jerk limit near its end by
+#: 3 to 30 % after both repairs at every margin and stopped at every knot: 575 s;
+#: its fourth repair passes, 141.5 s (138 s without following the frames' pace).
+REPAIRS = 4
 REPAIR_FACTOR = 0.8
 REPAIR_TIME = 0.3
 TIGHTENING = (1.0, 0.8, 0.6)
