@@ -84,6 +84,10 @@ MAX_COORDINATE = 1000.0
 #: Most potential trajectories a dictionary is learned from (50 tool points each; the
 #: thesis uses 10,000): more would take gigabytes.
 MAX_TRAJECTORIES = 100_000
+#: What the summaries say of a retimed motion with pieces the jerk-limited tracking
+#: could not finish (Retimed.stopped_pieces).
+STOPPED_PIECES = ("stops at every waypoint on {n} stretch(es) of the path, where the "
+                  "jerk-limited tracking did not pass its check: slower than it need be")
 
 
 class FiniteRange(click.FloatRange):

@@ -458,6 +458,7 @@ def retime_for(platform, joints, speed_scale: float = 1.0, pace: bool = True, pr
     stop_times = retimed.stop_times
     return trajectory, {"duration": float(retimed.duration), "waypoints": notes["waypoints"],
                         "stops": len(stop_times), "stop_times": stop_times,
+                        "stopped_pieces": retimed.stopped_pieces,
                         "retime_max_deviation": float(retimed.max_deviation)}
 
 

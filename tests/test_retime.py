@@ -1,11 +1,14 @@
 """Retiming (issue 8): limits, path, speed, bad input; checked independently of the retimer."""
 
+import json
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import stx.core.retiming.retimer as retimer_module
+from clihelpers import run
 from retimecheck import H, assert_within_limits, sample
 from stx.core import InputError, JointLimits, JointTrajectory, LimitError, StxError
 from stx.core.retiming import Retimed, retime
@@ -322,10 +325,31 @@ def test_the_fallback_stops_at_every_knot_within_the_limits(monkeypatch):
     monkeypatch.setattr(retimer_module, "track", faster(retimer_module.track))
     result = retime(q, limits3())  # every tracked attempt fails its check
     assert_within_limits(result, limits3(), q)
+    assert result.stopped_pieces == 1 and retime(q, limits3(), check=False).stopped_pieces == 0
+    assert result.slowed(0.5).stopped_pieces == 1
     _, pos, vel, _ = sample(result)
     for point in result.path.points:
         k = int(np.argmin(np.linalg.norm(pos - point, axis=1)))
         assert np.linalg.norm(vel[k]) < 0.05  # (nearly) at rest at each waypoint
+
+
+def test_the_summaries_say_where_the_motion_stops_at_every_waypoint(monkeypatch, tmp_path):
+    from stx.adapters.motoman import MotomanHP3JC
+    from stx.cli.common import STOPPED_PIECES
+
+    robot = MotomanHP3JC()
+    src = tmp_path / "path.csv"
+    q = 0.3 * smooth_path(12, n=10, dof=6)
+    src.write_text(",".join(robot.joint_names) + "\n"
+                   + "".join(",".join(repr(float(x)) for x in row) + "\n" for row in q))
+    out = tmp_path / "out.csv"
+    tracked = run("retime", src, "--robot", "motoman", "-o", out, "--json")
+    assert json.loads(tracked.stdout)["stopped_pieces"] == 0
+    assert STOPPED_PIECES[:20] not in run("retime", src, "--robot", "motoman", "-o", out).stdout
+    monkeypatch.setattr(retimer_module, "track", faster(retimer_module.track))
+    assert json.loads(run("retime", src, "--robot", "motoman", "-o", out,
+                          "--json").stdout)["stopped_pieces"] == 1
+    assert STOPPED_PIECES.format(n=1) in run("retime", src, "--robot", "motoman", "-o", out).stdout
 
 
 def test_a_result_that_fails_its_check_is_an_error(monkeypatch):

@@ -2,8 +2,8 @@
 
 import click
 
-from ..common import (Progress, distinct_files, echo_json, make_platform, output_path,
-                      param_option, plot_path)
+from ..common import (STOPPED_PIECES, Progress, distinct_files, echo_json, make_platform,
+                      output_path, param_option, plot_path)
 
 
 @click.command(name="retime")
@@ -85,6 +85,7 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, plot, 
                    "waypoints": len(waypoints), "samples": len(trajectory), "rate": rate,
                    "duration": result.duration, "max_deviation": result.max_deviation,
                    "stops": len(result.stop_times), "stop_times": result.stop_times,
+                   "stopped_pieces": result.stopped_pieces,
                    "limits": {name: {k: v[k] for k in ("lower", "upper", "velocity",
                                                        "acceleration", "jerk")}
                               for name, v in result.limits.to_dict().items()},
@@ -96,4 +97,6 @@ def command(path, robot, output, rate, limits_file, speed_scale, as_json, plot, 
                + ", ".join(f"{k} {100 * v:.1f} %" for k, v in largest.items())
                + f"; {result.max_deviation:.1e} rad from the path"
                + (f"; at rest on the way at t = {', '.join(f'{t:.3f}' for t in result.stop_times)} s"
-                  if result.stop_times else ""))
+                  if result.stop_times else "")
+               + (f"; {STOPPED_PIECES.format(n=result.stopped_pieces)}"
+                  if result.stopped_pieces else ""))

@@ -4,9 +4,9 @@ import math
 
 import click
 
-from ..common import (FiniteRange, MAX_TRAJECTORIES, Progress, cell_option, distinct_files,
-                      echo_json, make_platform, nonempty_path, output_path, parse_floats,
-                      parse_params, plot_path, refuse_unused, registry)
+from ..common import (STOPPED_PIECES, FiniteRange, MAX_TRAJECTORIES, Progress, cell_option,
+                      distinct_files, echo_json, make_platform, nonempty_path, output_path,
+                      parse_floats, parse_params, plot_path, refuse_unused, registry)
 
 
 #: The summary says where the tool leaves the path by this much (m) or more.
@@ -232,6 +232,8 @@ def echo_summary(report) -> None:
         when = ", ".join(f"{t:.2f}" for t in times[:5]) + (", ..." if len(times) > 5 else "")
         click.echo(f"  comes to rest at {report['stops']} waypoints on the way (t = {when} s; "
                    "where its spline would leave a joint's range or bend too tightly)")
+    if report.get("stopped_pieces"):
+        click.echo(f"  {STOPPED_PIECES.format(n=report['stopped_pieces'])}")
     click.echo(f"  path deviation max {1000 * report['max_deviation']:.2f} mm, "
                f"rms {1000 * report['rms_deviation']:.2f} mm")
     excursion = report.get("excursion")

@@ -36,14 +36,20 @@ class Retimed:
         The geometric path (C2 spline through the waypoints).
     timing : PathTiming
         The path parameter over time.
+    stopped_pieces : int
+        Pieces of the path (between its stops) that the jerk-limited tracking could
+        not finish, so the motion stops at every waypoint there (:mod:`.fallback`):
+        slow, and worth saying.
     """
 
-    def __init__(self, path, timing, limits, report: CheckReport | None = None):
+    def __init__(self, path, timing, limits, report: CheckReport | None = None,
+                 stopped_pieces: int = 0):
         self.path = path
         self.timing = timing
         self.limits = limits
         self._report = report
         self.duration = float(timing.duration)
+        self.stopped_pieces = int(stopped_pieces)
 
     @property
     def report(self) -> CheckReport:
@@ -62,7 +68,7 @@ class Retimed:
         report = check_motion(self.path, timing, limits)
         if not report.ok:
             raise LimitError("slowed motion failed its check: " + "; ".join(report.violations))
-        return Retimed(self.path, timing, limits, report)
+        return Retimed(self.path, timing, limits, report, self.stopped_pieces)
 
     @property
     def max_deviation(self) -> float:

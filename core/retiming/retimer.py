@@ -219,27 +219,29 @@ def retime(waypoints, limits: JointLimits, *, times=None, check: bool = True,
             done[0] = s / path.length
             progress(done[0])
 
-    parts, reports = [], []
+    parts, reports, stopped = [], [], 0
     for first, last, s, prepared in pieces:
         start = sum(part.duration for part in parts)
-        timing, report = _retime_piece(path, first, last, limits, check, report_to, start, s,
-                                       prepared, pace)
+        timing, report, tracked = _retime_piece(path, first, last, limits, check, report_to,
+                                                start, s, prepared, pace)
         parts.append(timing)
         reports.append(report)
+        stopped += not tracked
     if not check:
-        return Retimed(path, PathTiming.concatenate(parts), limits)
+        return Retimed(path, PathTiming.concatenate(parts), limits, stopped_pieces=stopped)
     if len(parts) == 1:  # its own check was the check of the whole
-        return Retimed(path, parts[0], limits, reports[0])
+        return Retimed(path, parts[0], limits, reports[0], stopped)
     timing = PathTiming.concatenate(parts)
     report = check_motion(path, timing, limits)
     if not report.ok:  # each piece passed on its own: this would be a bug
         raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
-    return Retimed(path, timing, limits, report)
+    return Retimed(path, timing, limits, report, stopped)
 
 
 def _retime_piece(path, first, last, limits, check, report_to, start, s, prepared, pace=None):
-    """``(PathTiming, CheckReport)``: s(t) over points first..last and its check
-    (None when ``check`` is False; a failing motion is never returned).
+    """``(PathTiming, CheckReport, tracked)``: s(t) over points first..last, its check
+    (None when ``check`` is False; a failing motion is never returned), and False
+    where the last resort made it.
 
     ``start`` (s) is when the piece begins in the whole motion: it is checked
     at the same 1 kHz instants as the whole. ``pace`` (a :class:`PaceCap`),
@@ -271,17 +273,17 @@ def _retime_piece(path, first, last, limits, check, report_to, start, s, prepare
                 break
             earlier = (timing, arrays)
             if not check:
-                return timing, None
+                return timing, None, True
             report = check_motion(path, timing, limits, start)
             if report.ok:
-                return timing, report
+                return timing, report, True
             # slow the profile down around every violation
             cap = _repair_cap(s, profile.x, cap, report.violation_s)
     timing = stop_at_knots(path, first, last, limits)
     report = check_motion(path, timing, limits, start)
     if check and not report.ok:
         raise LimitError("retimed motion failed its check: " + "; ".join(report.violations))
-    return timing, report
+    return timing, report, False
 
 
 def _first_change(s, before, after) -> float:
