@@ -48,6 +48,27 @@ class PathDistance:
         return self.tree.query(np.asarray(points, dtype=float))[0]
 
 
+def largest_step(joints) -> dict | None:
+    """The largest joint step between consecutive frames of ``joints`` (a JointTrajectory):
+    ``{"value" (rad), "joint", "frame" (the earlier one), "t" (s, the later's)}``; None
+    for fewer than 2 frames."""
+    q = np.asarray(joints.positions, dtype=float)
+    if len(q) < 2:
+        return None
+    steps = np.abs(np.diff(q, axis=0))
+    frame, joint = np.unravel_index(int(np.argmax(steps)), steps.shape)
+    return {"value": float(steps[frame, joint]), "joint": joints.joint_names[joint],
+            "frame": int(frame), "t": float(joints.t[frame + 1])}
+
+
+def posture_change(step: dict | None) -> str:
+    """``step`` (:func:`largest_step`) in words where it is a posture change, else ''."""
+    if step is None or step["value"] < POSTURE_STEP:
+        return ""
+    return (f"{step['joint']!r} turns {np.degrees(step['value']):.0f} deg between frames "
+            f"{step['frame']} and {step['frame'] + 1}, t = {step['t']:.3f} s of the path")
+
+
 def check_excursion(away, when, limit: float | None, joints, orientation: str) -> None:
     """LimitError if the tool leaves the path by more than ``limit`` (m; None: no bound).
 
@@ -60,16 +81,9 @@ def check_excursion(away, when, limit: float | None, joints, orientation: str) -
     farthest = int(np.argmax(away))
     if not away[farthest] > limit:
         return
-    cause, hint = "", ""
-    q = np.asarray(joints.positions, dtype=float)
-    if len(q) > 1:
-        steps = np.abs(np.diff(q, axis=0))
-        frame, joint = np.unravel_index(int(np.argmax(steps)), steps.shape)
-        if steps[frame, joint] >= POSTURE_STEP:
-            cause = (f"; the arm changes posture on the way (the largest joint step: "
-                     f"{joints.joint_names[joint]!r} turns {np.degrees(steps[frame, joint]):.0f}"
-                     f" deg between frames {frame} and {frame + 1}, t = "
-                     f"{joints.t[frame + 1]:.3f} s of the path)")
+    cause, hint = posture_change(largest_step(joints)), ""
+    if cause:
+        cause = f"; the arm changes posture on the way (the largest joint step: {cause})"
     if orientation != "free":
         hint = "; --orientation free lets the arm keep its posture"
     raise LimitError(f"the tool would leave the path by up to {1000 * away[farthest]:.3g} mm "

@@ -32,7 +32,7 @@ from stx.core.path import CartesianPath
 from stx.core.recording import Recording
 from stx.core.sim3 import Sim3
 
-from .excursion import MAX_EXCURSION, PathDistance, check_excursion
+from .excursion import MAX_EXCURSION, PathDistance, check_excursion, largest_step
 from .skill_source import decode_coded, is_skill_file, load_skill
 from .transfer_checks import LONGEST_SOURCE, ORIENTATIONS, check_settings, checked_options, \
     transferable
@@ -366,6 +366,7 @@ class Transfer:
                        "reachable_fraction": float(ik["reachable_fraction"]),
                        "worst_distance": float(ik["worst_distance"]),
                        "largest_joint_step": float(ik["max_joint_step"]),
+                       "largest_step": largest_step(joints),
                        # the pose policies: how far the tool turned from the orientation asked
                        "max_orientation_error": ik.get("max_orientation_error"),
                        "straightened": ik.get("straightened")})

@@ -8,7 +8,8 @@ from clihelpers import run
 
 from stx.core.errors import LimitError
 from stx.core.trajectory import JointTrajectory
-from stx.plugins.excursion import MAX_EXCURSION, PathDistance, check_excursion
+from stx.plugins.excursion import (MAX_EXCURSION, PathDistance, check_excursion, largest_step,
+                                   posture_change)
 
 A12 = ("kinect", "msr_action3d", "a12_s01_e01_skeleton3D.txt")
 
@@ -103,6 +104,24 @@ def test_a_larger_bound_writes_it_and_the_report_shows_the_excursion(shared_data
     bound = 1000 * report["excursion"]["max"] + 1      # just above what it swings: allowed
     again = transfer_a12(shared_data, home, tmp_path / "B.JBI", "--max-excursion", f"{bound:.0f}")
     assert again.exit_code == 0, again.stderr
+    # the report and the summary say which joint turns where
+    step = report["largest_step"]
+    assert step["value"] == report["largest_joint_step"] >= 0.5
+    assert f"  the arm changes posture: {step['joint']!r} turns " in again.stdout
+    assert f"between frames {step['frame']} and {step['frame'] + 1}" in again.stdout
+
+
+def test_the_largest_step_by_hand():
+    q = np.zeros((4, 3))
+    q[2, 1], q[3, 1], q[3, 2] = 0.2, 0.9, -0.3            # 'b': 0.2 then 0.7; 'c': 0.3
+    joints = JointTrajectory(np.array([0.0, 0.5, 1.0, 1.5]), q, ("a", "b", "c"))
+    assert largest_step(joints) == {"value": pytest.approx(0.7), "joint": "b", "frame": 2,
+                                    "t": 1.5}
+    assert posture_change(largest_step(joints)) == ("'b' turns 40 deg between frames 2 and 3, "
+                                                    "t = 1.500 s of the path")
+    small = JointTrajectory(joints.t, q * 0.5, joints.joint_names)
+    assert posture_change(largest_step(small)) == "" and posture_change(None) == ""
+    assert largest_step(JointTrajectory(joints.t[:1], q[:1], joints.joint_names)) is None
 
 
 def test_the_program_as_written_is_checked_too_and_removed_beyond_the_bound(shared_data, home,

@@ -236,6 +236,11 @@ def echo_summary(report) -> None:
         click.echo(f"  {STOPPED_PIECES.format(n=report['stopped_pieces'])}")
     click.echo(f"  path deviation max {1000 * report['max_deviation']:.2f} mm, "
                f"rms {1000 * report['rms_deviation']:.2f} mm")
+    from stx.plugins.excursion import posture_change
+
+    posture = posture_change(report.get("largest_step"))
+    if posture:
+        click.echo(f"  the arm changes posture: {posture}")
     excursion = report.get("excursion")
     if excursion and excursion["max"] >= EXCURSION_NOTED:
         click.echo(f"  the tool leaves the path by up to {1000 * excursion['max']:.0f} mm "
