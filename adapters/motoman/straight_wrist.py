@@ -141,11 +141,12 @@ def straighten_branches(geom: HP3JCGeometry, solutions: np.ndarray, ok: np.ndarr
     if not todo.any():
         return solutions, straightened
     hold = np.where(np.arange(8) & 1, np.pi, 0.0)       # R where every frame is near
-    r = np.stack([held_r(solutions[:, b, 3], runs[b >> 1].near, hold[b]) for b in range(8)],
-                 axis=1)
     frames, labels = np.nonzero(todo)
-    new, found = _solve_with_r(geom, positions[frames], rotations[frames], labels >> 1,
-                               r[frames, labels])
+    r = np.empty(len(frames))
+    for b in np.unique(labels):
+        mine = labels == b
+        r[mine] = held_r(solutions[:, b, 3], runs[b >> 1].near, hold[b])[frames[mine]]
+    new, found = _solve_with_r(geom, positions[frames], rotations[frames], labels >> 1, r)
     found &= within_limits(geom, new)
     candidate = solutions.copy()
     candidate[frames[found], labels[found]] = new[found]
@@ -203,6 +204,9 @@ class _Runs:
 
     def __init__(self, exact, near, velocity, wrapped: bool = True):
         self.near, self.velocity, self.wrapped = near, velocity, wrapped
+        if not near.any():
+            self.worth_trying = near
+            return
         run = np.cumsum(near & ~np.concatenate([[False], near[:-1]])) - 1
         run[~near] = -1
         self.run = run                                   # run index per frame, -1 outside
@@ -210,21 +214,20 @@ class _Runs:
         self.step_run = np.maximum(run[1:], run[:-1])
         self.exact = self._slowest(exact, WRIST_TURNS)
         tried = self.exact > self._slowest(exact, ARM_MOVES)
-        self.worth_trying = near & tried[np.maximum(run, 0)] if len(tried) else near & False
+        self.worth_trying = near & tried[np.maximum(run, 0)]
 
     def _slowest(self, q, joints) -> np.ndarray:
         """Per run, the slowest step time of ``joints`` of ``q`` (n, k, 6)."""
         count = int(self.run.max()) + 1
         worst = np.zeros(max(count, 0))
-        if count <= 0 or len(q) < 2:
+        steps = np.flatnonzero(self.step_run >= 0)      # only the steps that touch a run
+        if steps.size == 0:
             return worst
-        turn = q[1:, :, None, joints] - q[:-1, None, :, joints]         # (n - 1, k, k, j)
-        periodic = np.isin(joints, WRIST_TURNS)
+        turn = q[steps + 1][:, :, None, joints] - q[steps][:, None, :, joints]   # (m, k, k, j)
         if self.wrapped:
-            turn = np.where(periodic, wrap(turn), turn)
+            turn = np.where(np.isin(joints, WRIST_TURNS), wrap(turn), turn)
         time = (np.abs(turn) / self.velocity[joints]).max(axis=3).min(axis=(1, 2))
-        inside = self.step_run >= 0
-        np.maximum.at(worst, self.step_run[inside], time[inside])
+        np.maximum.at(worst, self.step_run[steps], time)
         return worst
 
     def better(self, candidate) -> np.ndarray:
