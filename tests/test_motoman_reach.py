@@ -217,6 +217,13 @@ def test_with_the_orientation_free_the_report_does_not_suggest_freeing_it():
     assert "the source tool orientation there needs a joint beyond its limits" in held.message()
     assert held.message().endswith("--orientation free leaves the orientation open")
     assert free.message().startswith("24 of 517 points are out of the arm's reach")
+    # with every point inside the workspace, the fit is still the way out (CMU 14_10 free:
+    # 1 of 4239 points, which --fit-workspace serves); said once, and not where it is not
+    inside = ReachReport(4239, 1, 0.0, 0, "free", beyond_limits=1, blocking=(("u", 1),))
+    assert inside.message().endswith("('u' at 1 of them); --fit-workspace scales and shifts "
+                                     "the path to where it does")
+    assert "--fit-workspace" not in inside.message(suggest_fit=False)
+    assert free.message().count("--fit-workspace") == 1
 
 
 def test_a_fit_says_only_what_it_did_and_never_minus_zero():

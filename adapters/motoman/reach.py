@@ -83,7 +83,9 @@ class ReachReport(Reach):
             if self.orientation == "free":  # no orientation to give up: the limits bind
                 parts.append(f"{self.beyond_limits} of {self.frames} points are inside the "
                              f"workspace but the IK finds no tool orientation there that keeps "
-                             f"the joints within their limits{f' ({which})' if which else ''}")
+                             f"the joints within their limits{f' ({which})' if which else ''}"
+                             + ("; --fit-workspace scales and shifts the path to where it does"
+                                if suggest_fit and not outside else ""))
             else:
                 parts.append(f"{self.beyond_limits} of {self.frames} points are inside the "
                              f"workspace but the {self.orientation} tool orientation there "
