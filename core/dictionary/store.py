@@ -17,6 +17,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..hashing import content_hash
+from ..potential import sampling_key
 from .learning import learn_dictionary, learning_params
 from .model import VERSION, MotionDictionary
 
@@ -42,7 +43,7 @@ def dictionary_dir(store=None) -> Path:
 def dictionary_key(platform, params: dict) -> str:
     """Content hash of the platform definition and the learning parameters."""
     return content_hash({"platform": platform.definition(), "params": params,
-                         "version": VERSION})
+                         "version": VERSION, **sampling_key(platform.limits)})
 
 
 def dictionary_path(platform, params: dict, store=None) -> Path:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..hashing import content_hash
+from ..potential import sampling_key
 from ..sim3 import Sim3
 from .icp import ScaleICP
 from .motions import matched_paths
@@ -111,10 +112,13 @@ def registration_settings(trajectories: int = TRAJECTORIES, samples: int = SAMPL
 
 def pair_key(source, target, motions=None, settings: dict | None = None) -> str:
     """Content hash of both platforms' definitions, the motions and the settings."""
+    sampled = {f"{name}_sampling": sampling_key(platform.limits)
+               for name, platform in (("source", source), ("target", target))}
+    sampled = {name: key for name, key in sampled.items() if key}   # none: the keys as before
     return content_hash({"format": FORMAT_VERSION,
                          "source": source.definition(), "target": target.definition(),
                          "motions": None if motions is None else list(motions),
-                         "settings": dict(settings or {})})
+                         "settings": dict(settings or {}), **sampled})
 
 
 def workspace_cloud(platform, trajectories: int = TRAJECTORIES, samples: int = SAMPLES,
