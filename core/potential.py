@@ -24,11 +24,16 @@ from .errors import ValidationError
 WIDE_RANGE = 3.0 * np.pi
 
 
+def _wide(lower, upper) -> np.ndarray:
+    """(dof,) bool: the joints whose range spans more than WIDE_RANGE."""
+    return np.asarray(upper, dtype=float) - np.asarray(lower, dtype=float) > WIDE_RANGE
+
+
 def anchor_ranges(lower, upper):
     """The ranges (lower, upper), each (dof,) radians, the anchors are drawn from: the
     joint's own, or the one turn at its middle where it spans more than WIDE_RANGE."""
     middle = (lower + upper) / 2
-    wide = upper - lower > WIDE_RANGE
+    wide = _wide(lower, upper)
     return np.where(wide, middle - np.pi, lower), np.where(wide, middle + np.pi, upper)
 
 
@@ -36,7 +41,7 @@ def sampling_key(limits) -> dict:
     """What cache keys of results drawn from potential trajectories hold of how they are
     drawn: the joints sampled in one turn (:func:`anchor_ranges`), if any. Empty where
     none is, so the keys of such platforms are what they were before the window."""
-    wide = np.flatnonzero(np.asarray(limits.upper) - np.asarray(limits.lower) > WIDE_RANGE)
+    wide = np.flatnonzero(_wide(limits.lower, limits.upper))
     return {"one_turn_joints": [int(j) for j in wide]} if wide.size else {}
 
 

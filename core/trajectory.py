@@ -75,6 +75,16 @@ class JointTrajectory:
         except ValueError:
             raise ValidationError(f"no joint {joint!r}; joints are {list(self.joint_names)}") from None
 
+    def largest_step(self) -> dict | None:
+        """The largest joint step between consecutive samples: ``{"value" (rad), "joint",
+        "frame" (the later sample), "t" (s, its time)}``; None for fewer than 2 samples."""
+        if len(self) < 2:
+            return None
+        steps = np.abs(np.diff(self.positions, axis=0))
+        i, j = np.unravel_index(int(np.argmax(steps)), steps.shape)
+        return {"value": float(steps[i, j]), "joint": self.joint_names[j], "frame": int(i + 1),
+                "t": float(self.t[i + 1])}
+
     def reordered(self, joint_names, what: str | None = None) -> "JointTrajectory":
         """The same motion with its columns in the order of ``joint_names`` (the same
         joints, any order), derivatives too; ValidationError naming ``what`` (the joints

@@ -52,13 +52,8 @@ def largest_step(joints) -> dict | None:
     """The largest joint step between consecutive frames of ``joints`` (a JointTrajectory):
     ``{"value" (rad), "joint", "frame" (the earlier one), "t" (s, the later's)}``; None
     for fewer than 2 frames."""
-    q = np.asarray(joints.positions, dtype=float)
-    if len(q) < 2:
-        return None
-    steps = np.abs(np.diff(q, axis=0))
-    frame, joint = np.unravel_index(int(np.argmax(steps)), steps.shape)
-    return {"value": float(steps[frame, joint]), "joint": joints.joint_names[joint],
-            "frame": int(frame), "t": float(joints.t[frame + 1])}
+    step = joints.largest_step()
+    return None if step is None else {**step, "frame": step["frame"] - 1}
 
 
 def posture_change(step: dict | None) -> str:

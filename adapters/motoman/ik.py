@@ -100,11 +100,10 @@ class IKResult:
     def largest_step(self) -> dict:
         """The largest joint step between consecutive frames: ``{"value" (rad),
         "frame" (the later frame), "joint"}``."""
-        if len(self.t) < 2:
+        step = self.to_trajectory().largest_step()
+        if step is None:
             return {"value": 0.0, "frame": 0, "joint": self.joint_names[0]}
-        steps = self.steps
-        i, j = np.unravel_index(int(np.argmax(steps)), steps.shape)
-        return {"value": float(steps[i, j]), "frame": int(i + 1), "joint": self.joint_names[j]}
+        return {k: step[k] for k in ("value", "frame", "joint")}
 
     def to_trajectory(self) -> JointTrajectory:
         """The joint motion at the path's time stamps."""

@@ -29,12 +29,11 @@ def command(clip, output, asf, fps, raw, all_joints, format_, plot):
     from ..sources import plot_path, read_clip
     from stx.core.atomic import atomic_writer
     from stx.core.dictionary.pathcsv import MIN_SAMPLES
+    from stx.core.errors import InputError
 
     recording = read_clip(clip, asf=asf, fps=fps, raw=raw, format=format_)
     path = recording.path
     if len(path) < MIN_SAMPLES:  # a file no reader of paths would take
-        from stx.core.errors import InputError
-
         raise InputError(f"the clip has {len(path)} frame; a path file needs at least "
                          f"{MIN_SAMPLES} (nothing written)", source=clip)
     columns = [path.t[:, None], path.positions]
@@ -42,8 +41,6 @@ def command(clip, output, asf, fps, raw, all_joints, format_, plot):
     if all_joints:
         missing = [name for name in ("elbow", "wrist") if name not in path.landmarks]
         if missing:
-            from stx.core.errors import InputError
-
             raise InputError(f"--all-joints: the recording has no {' or '.join(missing)} "
                              "points, only the hand's path", source=clip)
         for name in ("elbow", "wrist"):
