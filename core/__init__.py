@@ -11,7 +11,7 @@ from .errors import (InputError, LimitError, PluginError, RegistrationError, Stx
 from .interfaces import Controller, Dictionary, Reader, Registrar, Skeleton
 from .kinematics import RevoluteJoint, SerialChain, dh_chain, dh_transform
 from .limits import JointLimits
-from .path import CartesianPath
+from .path import CartesianPath, Posture
 from .platform import ChainPlatform
 from .recording import Recording
 from .sim3 import Sim3
@@ -19,7 +19,7 @@ from .trajectory import JointTrajectory
 
 __all__ = [
     "CartesianPath", "ChainPlatform", "Controller", "Dictionary", "InputError", "JointLimits",
-    "JointTrajectory", "LimitError", "PluginError", "Reader", "Recording", "Registrar", "RegistrationError",
-    "RevoluteJoint", "SerialChain", "Sim3", "Skeleton", "StxError", "UnreachableError",
-    "ValidationError", "dh_chain", "dh_transform",
+    "JointTrajectory", "LimitError", "PluginError", "Posture", "Reader", "Recording",
+    "Registrar", "RegistrationError", "RevoluteJoint", "SerialChain", "Sim3", "Skeleton",
+    "StxError", "UnreachableError", "ValidationError", "dh_chain", "dh_transform",
 ]

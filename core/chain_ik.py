@@ -4,6 +4,7 @@ One frame of the path is the nonlinear program
 
     minimize    H(q) = w_prev/2 |q - q_anchor|^2 + w_limit/2 sum_j ((q_j - c_j) / half_j)^2
                        (+ a platform's own terms, see :meth:`ChainProblem.objective_terms`)
+                       (+ w_posture/2 |q - q_posture|^2 where the path has a posture)
     subject to  task(q) = target          (position; orientation too when asked)
                 lower + m <= q <= upper - m        (m: ``limit_margin``; the whole range
                                                     where the task needs it)
@@ -11,6 +12,11 @@ One frame of the path is the nonlinear program
 where ``q_anchor`` is the previous frame's solution (continuity) and ``c``
 the platform's ``home`` pose, ``half_j`` each joint's half range: the spare
 freedom keeps the joints near the previous frame and away from their limits.
+A path that carries the joints of the same arm (:class:`~stx.core.path.Posture`,
+a robot program read as a source) also pulls every frame towards its own
+``q_posture``, and starts there: sent back to its own robot, a program keeps
+its posture instead of drifting wherever the previous frame and the home pose
+lead (onto a joint limit, or to a straight elbow the path then cannot leave).
 
 Speed comes from solving the path in one CasADi call: a few SQP iterations
 per frame (:func:`stx.core.symbolic_chain.bounded_step`), warm-started by
@@ -57,11 +63,13 @@ class ChainWeights:
 
     prev : pull towards the previous frame's configuration
     limit : pull towards the home pose, well inside every joint's range
+    posture : pull towards the path's posture, where it has one
     damping : Tikhonov term on the step and Schur regularization
     """
 
     prev: float = 1.0
     limit: float = 0.005
+    posture: float = 10.0
     damping: float = 1e-9
 
 
@@ -77,7 +85,9 @@ class IKResult(NamedTuple):
         ``min``), ``refined_frames``, ``ipopt_frames``, ``unreachable_count``,
         ``reachable_fraction``, ``worst_distance`` (m), ``worst_frame``,
         ``worst_orientation_error`` (rad, over the unreachable frames; None when
-        the orientation is free), ``seconds``; a platform's solver may add its own keys.
+        the orientation is free), ``posture`` (``"followed"`` or ``"none"``) and
+        ``posture_max_deviation`` (rad, the largest joint's distance from it; None
+        without one), ``seconds``; a platform's solver may add its own keys.
     """
 
     trajectory: JointTrajectory
@@ -91,9 +101,14 @@ class ChainProblem:
     ----------
     platform : ChainPlatform
         The arm (its ``chain``, ``limits`` and ``home``).
-    weights : ChainWeights (or a subclass's weights with ``prev``, ``limit``, ``damping``)
+    weights : ChainWeights (or a subclass's weights with ``prev``, ``limit``, ``posture``,
+        ``damping``)
     limit_margin : float
         rad, see :data:`LIMIT_MARGIN`.
+
+    A frame's parameter column has ``rows`` = N_TARGET + dof + 1 entries: the
+    task's and a subclass's N_TARGET, then the posture (dof) and its weight
+    (0 where the path has none).
     """
 
     #: rows of a frame's parameter column: position (3), rotation (9, column-major)
@@ -113,6 +128,7 @@ class ChainProblem:
         self.lower, self.upper = self.range_lower + margin, self.range_upper - margin
         self.mid = np.asarray(platform.home, dtype=float)
         self.half = (self.range_upper - self.range_lower) / 2
+        self.rows = self.N_TARGET + self.dof + 1
 
     def task(self, q, target, orientation: bool):
         """(error (3 or 6,1) = target - task(q), Jacobian, origins) for symbolic q."""
@@ -132,28 +148,54 @@ class ChainProblem:
             + 0.5 * w.limit * ca.sumsqr((q - ca.DM(self.mid)) / ca.DM(self.half))
         return grad, hess, value
 
+    def objective(self, q, anchor, origins, target):
+        """:meth:`objective_terms` plus the pull towards the frame's posture (its
+        rows N_TARGET.. of ``target``): (gradient, Hessian, value)."""
+        ca = self.ca
+        grad, hess, value = self.objective_terms(q, anchor, origins, target)
+        posture, weight = target[self.N_TARGET:self.N_TARGET + self.dof], target[self.rows - 1]
+        return (grad + weight * (q - posture), hess + weight * ca.DM.eye(self.dof),
+                value + 0.5 * weight * ca.sumsqr(q - posture))
+
     def iteration(self, q, anchor, target, orientation: bool, max_step: float):
         """One bounded SQP iteration: the new q (SX)."""
         err, jac, origins = self.task(q, target, orientation)
-        grad, hess, _ = self.objective_terms(q, anchor, origins, target)
+        grad, hess, _ = self.objective(q, anchor, origins, target)
         damping = self.weights.damping + self.ca.sumsqr(err[0:3]) * 1e-2
-        return bounded_step(q, err, jac, grad, hess, self.lower, self.upper, damping, max_step,
-                            self.ca)
+        lower, upper = self.working_range(target)
+        return bounded_step(q, err, jac, grad, hess, lower, upper, damping, max_step, self.ca)
+
+    def working_range(self, target):
+        """(lower, upper) the fast pass keeps a frame to: the range less the margin,
+        widened to take in the frame's posture (where its weight, the column's last
+        row, is positive; still inside the whole range). Symbolic (SX) for a symbolic
+        ``target``, else numpy (dof,)."""
+        posture, weight = target[self.N_TARGET:self.rows - 1], target[self.rows - 1]
+        if isinstance(target, np.ndarray):
+            if weight <= 0:
+                return self.lower, self.upper
+            inside = np.clip(posture, self.range_lower, self.range_upper)
+            return np.minimum(self.lower, inside), np.maximum(self.upper, inside)
+        ca = self.ca
+        inside = ca.fmin(ca.fmax(posture, ca.DM(self.range_lower)), ca.DM(self.range_upper))
+        lower = ca.if_else(weight > 0, ca.fmin(ca.DM(self.lower), inside), ca.DM(self.lower))
+        upper = ca.if_else(weight > 0, ca.fmax(ca.DM(self.upper), inside), ca.DM(self.upper))
+        return lower, upper
 
     def build_step(self, orientation: bool, iterations: int, max_step: float = 0.4):
         """CasADi functions of ``iterations`` SQP iterations.
 
         Returns (refine, advance):
 
-        * ``refine(q_init (dof), anchor (dof), target (N_TARGET)) -> q (dof)``;
-        * ``advance(x (2 dof) = [q_prev; q_before], target (N_TARGET)) -> x_next``,
+        * ``refine(q_init (dof), anchor (dof), target (rows)) -> q (dof)``;
+        * ``advance(x (2 dof) = [q_prev; q_before], target (rows)) -> x_next``,
           warm-started by linear extrapolation ``2 q_prev - q_before``,
           anchored at ``q_prev``; ``x_next = [q; q_prev]``, made for
           ``Function.mapaccum`` along a path.
         """
         ca, n = self.ca, self.dof
         q0, anchor = ca.SX.sym("q0", n), ca.SX.sym("anchor", n)
-        target = ca.SX.sym("target", self.N_TARGET)
+        target = ca.SX.sym("target", self.rows)
         q_sym = ca.SX.sym("q", n)
         one = ca.Function("iteration", [q_sym, anchor, target],
                           [self.iteration(q_sym, anchor, target, orientation, max_step)])
@@ -174,15 +216,15 @@ class ChainProblem:
         problem the fast step solves). ``objective="distance"``: minimize the
         task error squared (metres^2, plus rad^2 for orientation) with a tiny
         pull to the anchor, s.t. the limits only: the closest reachable pose,
-        used to report unreachable frames. Parameters: [target (N_TARGET); anchor (dof)].
+        used to report unreachable frames. Parameters: [target (rows); anchor (dof)].
         ``options`` update the nlpsol/IPOPT options.
         """
         ca, n = self.ca, self.dof
         q = ca.SX.sym("q", n)
-        par = ca.SX.sym("p", self.N_TARGET + n)
-        target, anchor = par[:self.N_TARGET], par[self.N_TARGET:]
+        par = ca.SX.sym("p", self.rows + n)
+        target, anchor = par[:self.rows], par[self.rows:]
         err, _, origins = self.task(q, target, orientation)
-        _, _, value = self.objective_terms(q, anchor, origins, target)
+        _, _, value = self.objective(q, anchor, origins, target)
         opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
                 "ipopt.tol": 1e-12, "ipopt.max_iter": 200, **(options or {})}
         if objective == "secondary":
@@ -252,8 +294,8 @@ class ChainIK:
     # -- targets -------------------------------------------------------------
     def targets(self, path: CartesianPath, orientation: str = "free", fixed_rotation=None,
                 **options) -> tuple[np.ndarray, bool, dict]:
-        """Parameter columns (N_TARGET, n) for the solver, whether orientation is a
-        task, and what :meth:`_fill_targets` says of the rest (for the report)."""
+        """Parameter columns (rows, n) for the solver, whether orientation is a task,
+        and what :meth:`_fill_targets` and the posture say of the rest (for the report)."""
         if not isinstance(path, CartesianPath):
             raise InputError("IK needs a CartesianPath")
         if path.frame not in ("", self.platform.name):
@@ -263,7 +305,7 @@ class ChainIK:
             raise InputError(f"orientation must be one of {', '.join(ORIENTATIONS)}, "
                              f"got {orientation!r}")
         n = len(path)
-        cols = np.zeros((self.model.N_TARGET, n))
+        cols = np.zeros((self.model.rows, n))
         cols[0:3] = path.positions.T
         cols[3:12] = np.eye(3).reshape(9, 1)
         if orientation == "source":
@@ -277,6 +319,11 @@ class ChainIK:
                                 "fixed_rotation")
             cols[3:12] = np.asarray(rot).T.reshape(9, 1)
         notes = self._fill_targets(path, cols, **options)
+        posture = None if path.posture is None else path.posture.of(self.platform)
+        if posture is not None:
+            cols[self.model.N_TARGET:self.model.rows - 1] = posture.T
+            cols[self.model.rows - 1] = self.weights.posture
+        notes["posture"] = "none" if posture is None else "followed"
         return cols, orientation != "free", notes
 
     def _fill_targets(self, path, cols, **options) -> dict:
@@ -320,9 +367,16 @@ class ChainIK:
         where the task cannot be met there, in the joints' whole range: the
         margin gives way before the frame counts as out of reach, and an
         unreachable frame's distance is measured within the limits themselves.
+        A frame whose posture (``col``'s) meets the task is given it first: a
+        program that runs its joint along a limit keeps doing so.
         """
         model = self.model
-        q, status = self._solve_frame(col, anchor, anchor, oriented, model.lower, model.upper)
+        if col[model.rows - 1] > 0:  # the posture itself, where it serves (at a limit, say)
+            q = np.clip(col[model.N_TARGET:model.rows - 1], model.range_lower, model.range_upper)
+            if self._ok(q, col, oriented):
+                return q, 1
+        lower, upper = model.working_range(col)
+        q, status = self._solve_frame(col, anchor, anchor, oriented, lower, upper)
         if status < 0:  # from the closest pose inside the margin: a few iterations
             q, status = self._solve_frame(col, anchor, q, oriented, model.range_lower,
                                           model.range_upper)
@@ -405,12 +459,16 @@ class ChainIK:
         return len(status) == cols.shape[1] and bool((status[1:] >= 0).all())
 
     def _first(self, cols, start, oriented):
-        """``(q (dof,), status)`` of the first frame, from ``start`` or the home pose."""
+        """``(q (dof,), status)`` of the first frame, from ``start``, else the path's
+        posture (inside the working range), else the home pose."""
+        model = self.model
         if start is not None:
             start = np.asarray(start, dtype=float)
-            if start.shape != (self.model.dof,) or not np.isfinite(start).all():
-                raise InputError(f"start must be {self.model.dof} finite joint angles (rad)")
+            if start.shape != (model.dof,) or not np.isfinite(start).all():
+                raise InputError(f"start must be {model.dof} finite joint angles (rad)")
             self.platform.limits.check_positions(start, what="starting configuration")
+        elif cols[model.rows - 1, 0] > 0:
+            start = np.clip(cols[model.N_TARGET:model.rows - 1, 0], model.lower, model.upper)
         seed = self.platform.home if start is None else start
         return self._start(cols[:, 0], np.asarray(seed, dtype=float), oriented,
                            moving_anchor=start is None)
@@ -471,9 +529,17 @@ class ChainIK:
             if unreachable.any() else None,
             "worst_orientation_error": float(e_rot[unreachable].max(initial=0.0))
             if oriented else None,
+            "posture_max_deviation": self._posture_deviation(q_all, cols),
         }
         report.update(self._report_more(q_all, cols))
         return report
+
+    def _posture_deviation(self, q_all, cols) -> float | None:
+        """The largest distance (rad) of any joint from the posture followed, or None."""
+        model = self.model
+        if not (cols[model.rows - 1] > 0).any():
+            return None
+        return float(np.abs(q_all - cols[model.N_TARGET:model.rows - 1].T).max())
 
     def _report_more(self, q_all, cols) -> dict:
         """A subclass's own report entries, from the solution (n, dof). Here: none."""

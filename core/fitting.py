@@ -128,13 +128,6 @@ class IKFit:
                 "method": "ik bisection", **about}
 
 
-def every_kth(path: CartesianPath, k: int) -> CartesianPath:
-    """Every ``k``-th frame of ``path`` (orientations and landmarks kept)."""
-    return CartesianPath(path.t[::k], path.positions[::k],
-                         None if path.orientations is None else path.orientations[::k],
-                         path.frame, {name: v[::k] for name, v in path.landmarks.items()})
-
-
 def adjusted(transform: Sim3, alpha: float, centroid, shift) -> Sim3:
     """``x -> alpha (T(x) - centroid) + centroid + shift`` as one similarity."""
     centroid = np.asarray(centroid, dtype=float)
@@ -282,7 +275,7 @@ def fit_by_ik(solve: Callable[[CartesianPath], Reach],
         key = (sim.scale, *sim.translation.tolist(), every)
         if key not in asked:
             path = registered(sim)
-            asked[key] = reaches(every_kth(path, every) if every > 1 else path)
+            asked[key] = reaches(path.every(every) if every > 1 else path)
         return asked[key]
 
     as_registered = registered(transform)

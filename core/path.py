@@ -34,6 +34,9 @@ class CartesianPath:
     landmarks : mapping of str to array-like of shape (n, 3), optional
         Other named points moving with the path, metres, same frame (for a
         human arm: ``shoulder``, ``elbow``, ``wrist``).
+    posture : Posture, optional
+        The joints of the arm that made the path, frame by frame (a robot
+        program's), for an IK that drives the same arm to follow.
     """
 
     t: np.ndarray
@@ -41,6 +44,7 @@ class CartesianPath:
     orientations: np.ndarray | None = None
     frame: str = ""
     landmarks: Mapping[str, np.ndarray] = field(default_factory=dict)
+    posture: "Posture | None" = None
 
     def __post_init__(self):
         t = check_times(self.t, "t")
@@ -57,6 +61,12 @@ class CartesianPath:
         for name, points in dict(self.landmarks).items():
             marks[str(name)] = check_finite_array(points, f"landmark {name!r}", (n, 3))
         object.__setattr__(self, "landmarks", MappingProxyType(marks))
+        if self.posture is not None:
+            if not isinstance(self.posture, Posture):
+                raise ValidationError("a path's posture must be a Posture")
+            if len(self.posture.positions) != n:
+                raise ValidationError(f"the path has {n} samples but its posture "
+                                      f"{len(self.posture.positions)}")
 
     def __len__(self) -> int:
         return self.t.size
@@ -71,7 +81,7 @@ class CartesianPath:
         return CartesianPath(
             self.t, transform.apply(self.positions),
             None if self.orientations is None else transform.apply_rotation(self.orientations),
-            frame, {k: transform.apply(v) for k, v in self.landmarks.items()})
+            frame, {k: transform.apply(v) for k, v in self.landmarks.items()}, self.posture)
 
     def replace(self, **changes) -> "CartesianPath":
         """A copy with some fields changed (validated again)."""
@@ -80,7 +90,8 @@ class CartesianPath:
     def resampled(self, t_new) -> "CartesianPath":
         """Linearly interpolated at ``t_new`` (seconds, inside the path's time span).
 
-        Orientations are dropped when resampling; landmarks are interpolated.
+        Orientations are dropped when resampling; landmarks and the posture are
+        interpolated.
         """
         t_new = check_times(t_new, "t_new")
         if t_new[0] < self.t[0] - 1e-12 or t_new[-1] > self.t[-1] + 1e-12:
@@ -91,5 +102,56 @@ class CartesianPath:
         def interp(points):
             return np.stack([np.interp(t_new, self.t, points[:, k]) for k in range(3)], axis=1)
 
+        posture = None if self.posture is None else self.posture.replace(positions=np.stack(
+            [np.interp(t_new, self.t, column) for column in self.posture.positions.T], axis=1))
         return CartesianPath(t_new, interp(self.positions), None, self.frame,
-                             {k: interp(v) for k, v in self.landmarks.items()})
+                             {k: interp(v) for k, v in self.landmarks.items()}, posture)
+
+    def every(self, k: int) -> "CartesianPath":
+        """Every ``k``-th sample (orientations, landmarks and posture kept)."""
+        return CartesianPath(
+            self.t[::k], self.positions[::k],
+            None if self.orientations is None else self.orientations[::k], self.frame,
+            {name: v[::k] for name, v in self.landmarks.items()},
+            None if self.posture is None else self.posture.replace(
+                positions=self.posture.positions[::k]))
+
+
+@dataclass(frozen=True, eq=False)
+class Posture:
+    """The joint positions an arm had at each sample of a path.
+
+    Parameters
+    ----------
+    platform : str
+        Name of the arm (a platform) the joints are of.
+    joint_names : tuple of str, length dof
+    positions : array-like, shape (n, dof)
+        Joint positions, radians (metres for a prismatic joint).
+
+    A robot program read as a source carries its joints this way; an IK
+    driving the same arm (same platform name and joints) follows them with
+    its spare freedom, so the program's own posture is kept where the path
+    leaves it a choice.
+    """
+
+    platform: str
+    joint_names: tuple
+    positions: np.ndarray
+
+    def __post_init__(self):
+        names = tuple(str(name) for name in self.joint_names)
+        object.__setattr__(self, "joint_names", names)
+        object.__setattr__(self, "positions",
+                           check_finite_array(self.positions, "posture", (None, len(names))))
+
+    def replace(self, **changes) -> "Posture":
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def of(self, platform) -> np.ndarray | None:
+        """The positions (n, dof) if they are ``platform``'s joints (its name and joint
+        names), else None."""
+        if self.platform == platform.name and self.joint_names == tuple(platform.joint_names):
+            return self.positions
+        return None

@@ -7,7 +7,7 @@ from types import MappingProxyType
 from typing import Mapping
 
 from .errors import ValidationError
-from .path import CartesianPath
+from .path import CartesianPath, Posture
 from .trajectory import JointTrajectory
 
 
@@ -61,9 +61,12 @@ class Recording:
     def of_program(cls, trajectory: JointTrajectory, platform, source: str,
                    notes: Mapping) -> "Recording":
         """A robot program as a source: ``platform``'s joint motion and its tool path
-        (with orientations) by forward kinematics in the platform's base frame; the notes
-        gain ``platform_parameters``, which rebuild the model."""
+        (with orientations) by forward kinematics in the platform's base frame, carrying
+        the program's joints as its :class:`~stx.core.path.Posture`; the notes gain
+        ``platform_parameters``, which rebuild the model."""
         poses = platform.fk(trajectory.positions)
-        path = CartesianPath(trajectory.t, poses[:, :3, 3], poses[:, :3, :3], platform.name)
+        posture = Posture(platform.name, trajectory.joint_names, trajectory.positions)
+        path = CartesianPath(trajectory.t, poses[:, :3, 3], poses[:, :3, :3], platform.name,
+                             posture=posture)
         notes = {**notes, "platform_parameters": dict(platform.parameters)}
         return cls(platform.name, path, trajectory, source, notes)

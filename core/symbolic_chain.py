@@ -109,11 +109,12 @@ def kkt_step(hess, grad, jac, err, damping, ca):
 def bounded_step(q, err, jac, grad, hess, lower, upper, damping, max_step, ca):
     """One bounded SQP iteration from symbolic ``q``: the new q (SX, dof x 1).
 
-    ``lower``, ``upper`` (dof,) the joint range the step keeps to (rad);
-    ``damping`` regularises the Schur complement (singular poses, targets
-    out of reach); ``max_step`` (rad) bounds the largest joint change.
+    ``lower``, ``upper`` (dof,) the joint range the step keeps to (rad; numbers, or
+    symbolic where they vary by frame); ``damping`` regularises the Schur complement
+    (singular poses, targets out of reach); ``max_step`` (rad) bounds the largest
+    joint change.
     """
-    lb, ub = ca.DM(lower), ca.DM(upper)
+    lb, ub = (b if isinstance(b, (ca.SX, ca.MX)) else ca.DM(b) for b in (lower, upper))
     dq0 = kkt_step(hess, grad, jac, err, damping, ca)
     # joints that would leave their range are fixed at the limit; re-solve for the rest
     trial = q + dq0

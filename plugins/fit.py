@@ -171,7 +171,7 @@ def goal_frame(as_registered, orientation: str, goal):
     return as_registered.replace(
         t=as_registered.t[-1:], positions=np.asarray(goal, dtype=float)[None],
         orientations=None if rotations is None else rotations[end][None],
-        landmarks={})
+        landmarks={}, posture=None)
 
 
 def _span(progress, start: float, end: float):

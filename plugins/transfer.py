@@ -234,7 +234,8 @@ class Transfer:
                  "reconstruction_rmse": None if error is None else float(np.sqrt(np.mean(error ** 2))),
                  "reconstruction_max": None if error is None else float(error.max())}
         decoded = CartesianPath(decoded.t, decoded.positions, recording.path.orientations,
-                                recording.path.frame, recording.path.landmarks) \
+                                recording.path.frame, recording.path.landmarks,
+                                recording.path.posture) \
             if len(decoded) == len(recording.path) else decoded
         return decoded, notes
 
@@ -369,7 +370,9 @@ class Transfer:
                        "largest_step": largest_step(joints),
                        # the pose policies: how far the tool turned from the orientation asked
                        "max_orientation_error": ik.get("max_orientation_error"),
-                       "straightened": ik.get("straightened")})
+                       "straightened": ik.get("straightened"),
+                       # a program sent back to its own arm: how closely its joints are kept
+                       "posture_max_deviation": ik.get("posture_max_deviation")})
         progress = self._fraction_progress(f"retiming for {dst_platform.name}")
         trajectory, timing = retime_for(dst_platform, joints, speed_scale, progress=progress)
         if progress is not None:

@@ -16,9 +16,11 @@ term keeps the joints away from their limits, each scaled by its half range
 exact middle of the s0, s1, e0, w0 and w2 ranges, and the elbow and wrist
 bent, away from the straight-arm and straight-wrist singularities); the
 third keeps w1 off zero, where w0 and w2 align and the elbow's swivel barely
-responds to the arm's spare freedom (a trap on real motion capture); and
-``r_swivel`` (3,) pulls the elbow towards a target swivel angle (see
-:mod:`.swivel`), weighted per frame.
+responds to the arm's spare freedom (a trap on real motion capture), and
+is left out where the path carries a Baxter program's own joints to follow
+(the chain IK's posture term, which the program's straight wrist would
+fight); and ``r_swivel`` (3,) pulls the elbow towards a target swivel angle
+(see :mod:`.swivel`), weighted per frame.
 
 :meth:`~stx.core.chain_ik.ChainProblem.build_step` turns a fixed number of
 equality-constrained Gauss-Newton (SQP) iterations on that program into one
@@ -71,6 +73,7 @@ class Weights:
     wrist : height of the bump that keeps w1 away from the straight wrist
     swivel : pull of the elbow's swivel angle towards its target (per frame
         it is multiplied by the target's confidence in [0, 1])
+    posture : pull towards the path's posture (a Baxter program's joints), where it has one
     damping : Tikhonov term on the step and Schur regularization
     """
 
@@ -78,6 +81,7 @@ class Weights:
     limit: float = 0.005
     swivel: float = 3.0
     wrist: float = 0.05
+    posture: float = 10.0
     damping: float = 1e-9
 
 
@@ -134,7 +138,8 @@ class ProblemModel(ChainProblem):
         j_sw = ca.jacobian(r_sw, q)
         inv_half2 = ca.DM(1.0 / self.half ** 2)
         bend = q[WRIST_PITCH] / WRIST_STRAIGHT
-        bump = w.wrist * ca.exp(-bend ** 2)        # highest with the wrist straight
+        # highest with the wrist straight; none where the path has a posture to follow
+        bump = ca.if_else(target[self.rows - 1] > 0, 0, w.wrist) * ca.exp(-bend ** 2)
         grad = w.prev * (q - anchor) + w.limit * inv_half2 * (q - ca.DM(self.mid)) \
             + ca.mtimes(j_sw.T, r_sw)
         grad[WRIST_PITCH] = grad[WRIST_PITCH] - 2 * bend / WRIST_STRAIGHT * bump

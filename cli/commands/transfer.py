@@ -226,6 +226,9 @@ def echo_summary(report) -> None:
         click.echo(f"  wrist near straight at {report['straightened']} frames: R held there, the "
                    f"tool turned up to {math.degrees(report['max_orientation_error']):.2f} deg "
                    "from the orientation asked, the tool point kept")
+    if report.get("posture_max_deviation") is not None:
+        click.echo(f"  the program's own posture followed: every joint within "
+                   f"{math.degrees(report['posture_max_deviation']):.2f} deg of it")
     click.echo(f"  duration {report['duration']:.2f} s, time scale {report['time_scale']:.2f}")
     if report.get("stops"):
         times = report["stop_times"]
