@@ -16,7 +16,9 @@ A path that carries the joints of the same arm (:class:`~stx.core.path.Posture`,
 a robot program read as a source) also pulls every frame towards its own
 ``q_posture``, and starts there: sent back to its own robot, a program keeps
 its posture instead of drifting wherever the previous frame and the home pose
-lead (onto a joint limit, or to a straight elbow the path then cannot leave).
+lead (onto a joint limit, or to a straight elbow the path then cannot leave);
+a frame the fast pass cannot serve from the previous one (the arm on another
+branch that ends) is tried from its posture before IPOPT.
 
 Speed comes from solving the path in one CasADi call: a few SQP iterations
 per frame (:func:`stx.core.symbolic_chain.bounded_step`), warm-started by
@@ -134,11 +136,13 @@ class ChainProblem:
         """(error (3 or 6,1) = target - task(q), Jacobian, origins) for symbolic q."""
         return task_error(self.platform.chain, q, target, orientation, self.ca)
 
-    def objective_terms(self, q, anchor, origins, target):
+    def objective_terms(self, q, anchor, origins, target, posture: bool = False):
         """(gradient (dof,1), Gauss-Newton Hessian (dof,dof), value) of H at q.
 
         ``origins``: the joints' positions (symbolic); ``target``: the frame's
-        whole parameter column, for a subclass's terms beyond the first 12 rows.
+        whole parameter column, for a subclass's terms beyond the first 12 rows;
+        ``posture``: the frames follow a posture (:meth:`objective` adds its pull),
+        where a subclass may leave out terms that would choose a posture of their own.
         """
         ca, w = self.ca, self.weights
         inv_half2 = ca.DM(1.0 / self.half ** 2)
@@ -148,21 +152,25 @@ class ChainProblem:
             + 0.5 * w.limit * ca.sumsqr((q - ca.DM(self.mid)) / ca.DM(self.half))
         return grad, hess, value
 
-    def objective(self, q, anchor, origins, target):
-        """:meth:`objective_terms` plus the pull towards the frame's posture (its
-        rows N_TARGET.. of ``target``): (gradient, Hessian, value)."""
+    def objective(self, q, anchor, origins, target, posture: bool = False):
+        """:meth:`objective_terms`, with ``posture`` plus the pull towards the frame's
+        posture (its rows N_TARGET.. of ``target``): (gradient, Hessian, value)."""
         ca = self.ca
-        grad, hess, value = self.objective_terms(q, anchor, origins, target)
+        grad, hess, value = self.objective_terms(q, anchor, origins, target, posture)
+        if not posture:
+            return grad, hess, value
         posture, weight = target[self.N_TARGET:self.N_TARGET + self.dof], target[self.rows - 1]
         return (grad + weight * (q - posture), hess + weight * ca.DM.eye(self.dof),
                 value + 0.5 * weight * ca.sumsqr(q - posture))
 
-    def iteration(self, q, anchor, target, orientation: bool, max_step: float):
-        """One bounded SQP iteration: the new q (SX)."""
+    def iteration(self, q, anchor, target, orientation: bool, max_step: float,
+                  posture: bool = False):
+        """One bounded SQP iteration: the new q (SX); ``posture``: the frame's posture
+        is followed (the objective's term, the working range widened)."""
         err, jac, origins = self.task(q, target, orientation)
-        grad, hess, _ = self.objective(q, anchor, origins, target)
+        grad, hess, _ = self.objective(q, anchor, origins, target, posture)
         damping = self.weights.damping + self.ca.sumsqr(err[0:3]) * 1e-2
-        lower, upper = self.working_range(target)
+        lower, upper = self.working_range(target) if posture else (self.lower, self.upper)
         return bounded_step(q, err, jac, grad, hess, lower, upper, damping, max_step, self.ca)
 
     def working_range(self, target):
@@ -182,8 +190,10 @@ class ChainProblem:
         upper = ca.if_else(weight > 0, ca.fmax(ca.DM(self.upper), inside), ca.DM(self.upper))
         return lower, upper
 
-    def build_step(self, orientation: bool, iterations: int, max_step: float = 0.4):
-        """CasADi functions of ``iterations`` SQP iterations.
+    def build_step(self, orientation: bool, iterations: int, max_step: float = 0.4,
+                   posture: bool = False):
+        """CasADi functions of ``iterations`` SQP iterations (following the frames'
+        postures with ``posture``).
 
         Returns (refine, advance):
 
@@ -198,7 +208,8 @@ class ChainProblem:
         target = ca.SX.sym("target", self.rows)
         q_sym = ca.SX.sym("q", n)
         one = ca.Function("iteration", [q_sym, anchor, target],
-                          [self.iteration(q_sym, anchor, target, orientation, max_step)])
+                          [self.iteration(q_sym, anchor, target, orientation, max_step,
+                                          posture)])
         q = q0
         for _ in range(iterations):
             q = one(q, anchor, target)
@@ -209,7 +220,8 @@ class ChainProblem:
         advance = ca.Function("advance", [x, target], [ca.vertcat(q_new, x[:n])])
         return refine, advance
 
-    def build_nlp(self, orientation: bool, objective: str = "secondary", options=None):
+    def build_nlp(self, orientation: bool, objective: str = "secondary", options=None,
+                  posture: bool = False):
         """The same frame problem as an IPOPT ``nlpsol`` with parameters.
 
         ``objective="secondary"``: minimize H s.t. task(q) = target (the
@@ -217,14 +229,14 @@ class ChainProblem:
         task error squared (metres^2, plus rad^2 for orientation) with a tiny
         pull to the anchor, s.t. the limits only: the closest reachable pose,
         used to report unreachable frames. Parameters: [target (rows); anchor (dof)].
-        ``options`` update the nlpsol/IPOPT options.
+        ``options`` update the nlpsol/IPOPT options; ``posture`` as for :meth:`build_step`.
         """
         ca, n = self.ca, self.dof
         q = ca.SX.sym("q", n)
         par = ca.SX.sym("p", self.rows + n)
         target, anchor = par[:self.rows], par[self.rows:]
         err, _, origins = self.task(q, target, orientation)
-        _, _, value = self.objective(q, anchor, origins, target)
+        _, _, value = self.objective(q, anchor, origins, target, posture)
         opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
                 "ipopt.tol": 1e-12, "ipopt.max_iter": 200, **(options or {})}
         if objective == "secondary":
@@ -273,22 +285,25 @@ class ChainIK:
         return _MODELS
 
     # -- compiled pieces, built once per model and policy -------------------
-    def _functions(self, oriented: bool) -> tuple:
-        key = ("step", oriented, self.iterations)
+    # (``posture``: whether the frames carry a posture, the column's last row; those
+    # without are solved by functions without its terms, as fast as before it)
+    def _functions(self, oriented: bool, posture: bool = False) -> tuple:
+        key = ("step", oriented, self.iterations, posture)
         if key not in self._cache:
-            self._cache[key] = self.model.build_step(oriented, self.iterations)
+            self._cache[key] = self.model.build_step(oriented, self.iterations,
+                                                     posture=posture)
         return self._cache[key]
 
-    def _chunk(self, oriented: bool, size: int):
-        key = ("chunk", oriented, self.iterations, size)
+    def _chunk(self, oriented: bool, size: int, posture: bool = False):
+        key = ("chunk", oriented, self.iterations, size, posture)
         if key not in self._cache:
-            self._cache[key] = self._functions(oriented)[1].mapaccum("path", size)
+            self._cache[key] = self._functions(oriented, posture)[1].mapaccum("path", size)
         return self._cache[key]
 
-    def _nlp(self, oriented: bool, objective: str):
-        key = ("nlp", oriented, objective)
+    def _nlp(self, oriented: bool, objective: str, posture: bool = False):
+        key = ("nlp", oriented, objective, posture)
         if key not in self._cache:
-            self._cache[key] = self.model.build_nlp(oriented, objective)
+            self._cache[key] = self.model.build_nlp(oriented, objective, posture=posture)
         return self._cache[key]
 
     # -- targets -------------------------------------------------------------
@@ -351,7 +366,7 @@ class ChainIK:
     def _start(self, col, seed, oriented, moving_anchor: bool):
         """First frame from ``seed``; with a moving anchor the result is the
         configuration the secondary terms prefer, not the one nearest the seed."""
-        refine = self._functions(oriented)[0]
+        refine = self._functions(oriented, bool(col[-1] > 0))[0]
         q = np.array(seed, dtype=float)
         for round_ in range(60):
             anchor = q if moving_anchor and round_ >= 5 else seed
@@ -397,8 +412,8 @@ class ChainIK:
         if not self._ok(q, col, oriented):
             return q, -1
         m = 6 if oriented else 3
-        sol = self._nlp(oriented, "secondary")(x0=q, p=par, lbg=np.zeros(m), ubg=np.zeros(m),
-                                                **bounds)
+        secondary = self._nlp(oriented, "secondary", bool(col[-1] > 0))
+        sol = secondary(x0=q, p=par, lbg=np.zeros(m), ubg=np.zeros(m), **bounds)
         q_opt = np.clip(np.asarray(sol["x"]).ravel(), lower, upper)
         return (q_opt if self._ok(q_opt, col, oriented) else q), 1
 
@@ -407,7 +422,8 @@ class ChainIK:
         0 fast pass, 2 refined, 1 IPOPT, -1 unreachable. With ``stop`` it returns
         at the first unreachable frame, both arrays cut after it."""
         n = cols.shape[1]
-        refine = self._functions(oriented)[0]
+        posture = bool(cols[-1].any())
+        refine = self._functions(oriented, posture)[0]
         q_all = np.empty((n, self.model.dof))
         status = np.zeros(n, dtype=int)
         q_all[0] = q_first
@@ -418,7 +434,8 @@ class ChainIK:
             block = cols[:, pos:pos + take]
             if take < size:  # pad with the last target; the extra frames are dropped
                 block = np.hstack([block, np.repeat(block[:, -1:], size - take, axis=1)])
-            x = np.asarray(self._chunk(oriented, size)(state, block))[:self.model.dof, :take].T
+            x = np.asarray(self._chunk(oriented, size, posture)(state, block))
+            x = x[:self.model.dof, :take].T
             e_pos, e_rot = self._errors(x, cols[:, pos:pos + take], oriented)
             bad = np.flatnonzero((e_pos > POSITION_TOL) | (e_rot > ORIENTATION_TOL))
             good = take if bad.size == 0 else int(bad[0])
@@ -426,9 +443,10 @@ class ChainIK:
             pos += good
             if bad.size:
                 i, anchor = pos, q_all[pos - 1]
-                q = x[good]
-                for _ in range(8):
-                    q = np.asarray(refine(q, anchor, cols[:, i])).ravel()
+                q = self._refined(refine, x[good], anchor, cols[:, i])
+                if cols[-1, i] > 0 and not self._ok(q, cols[:, i], oriented):
+                    # lost on the way (another branch, a straight arm): the posture's own
+                    q = self._refined(refine, cols[self.model.N_TARGET:-1, i], anchor, cols[:, i])
                 if self._ok(q, cols[:, i], oriented):
                     q_all[i], status[i] = q, 2
                 else:
@@ -442,6 +460,13 @@ class ChainIK:
             previous = q_all[pos - 2] if pos >= 2 else q_all[pos - 1]
             state = np.concatenate([q_all[pos - 1], previous])
         return q_all, status
+
+    @staticmethod
+    def _refined(refine, q, anchor, col):
+        """8 more SQP iterations on one frame from ``q``."""
+        for _ in range(8):
+            q = np.asarray(refine(q, anchor, col)).ravel()
+        return q
 
     def reaches(self, path: CartesianPath, orientation: str = "free", start=None,
                 fixed_rotation=None, **options) -> bool:

@@ -127,6 +127,42 @@ def test_baxter_follows_a_program_along_a_joint_limit_with_its_wrist_straight(
     assert np.abs(other.positions - q).max() > 0.5
 
 
+def test_an_hp3jc_job_read_back_starts_on_its_own_wrist_branch():
+    from stx.adapters.motoman.ik import solve_path
+    from stx.adapters.motoman.platform import MotomanHP3JC
+
+    hp3jc = MotomanHP3JC()
+    t = np.linspace(0.0, 4.0, 400)
+    swing = np.sin(2 * np.pi * t / 4.0)[:, None] * np.array([1.0, 0.5, -0.6, 0.3, 0.8, 0.2])
+    q = np.array([0.3, 0.2, -0.3, 2.5, 0.9, 0.5]) + 0.2 * swing  # R far from home
+    own = solve_path(hp3jc, tool_path(hp3jc, t, q), "source")
+    assert own.valid.all() and np.abs(own.q - q).max() < 1e-9
+    # from the home pose the IK takes the flipped wrist (R - pi, -B, T - pi): the same tool
+    other = solve_path(hp3jc, tool_path(hp3jc, t, q, posture=False), "source")
+    assert other.valid.all()
+    np.testing.assert_allclose(np.abs(other.q - q).max(axis=0)[3], np.pi, atol=1e-9)
+
+
+def test_an_ik_that_lost_the_posture_takes_it_again_where_its_own_branch_ends():
+    from twolink import TwoLink
+
+    arm = TwoLink()  # planar, two 0.5 m links, joints within +-2 rad
+    t = np.linspace(0.0, 2.0, 201)
+    q = np.stack([np.linspace(-0.5, 1.2, 201), np.full(201, 1.2)], axis=1)
+    mirror = np.stack([q[:, 0] + q[:, 1], -q[:, 1]], axis=1)  # the other elbow, same points
+    assert np.abs(arm.tool_positions(mirror) - arm.tool_positions(q)).max() < 1e-12
+    # started on the mirror, the IK follows it until its shoulder reaches the limit
+    # (a + 1.2 > 2 - margin from a = 0.78, frame 151), then takes the program's own elbow
+    path = CartesianPath(t, arm.tool_positions(q), frame="twolink",
+                         posture=Posture("twolink", arm.joint_names, q))
+    joints, report = ChainIK(arm).solve(path, orientation="free", start=mirror[0])
+    assert report["unreachable_count"] == 0
+    on_mirror = np.abs(joints.positions - mirror).max(axis=1) < 1e-6
+    switch = int(np.argmin(on_mirror))
+    assert on_mirror[:switch].all() and 140 < switch < 160
+    np.testing.assert_allclose(joints.positions[switch:], q[switch:], atol=1e-6)
+
+
 def test_a_posture_of_another_arm_is_not_followed(baxter, ur5):
     t, q = baxter_program(baxter, n=100)
     path = tool_path(baxter, t, q).replace(posture=Posture("ur5", ur5.joint_names[:6] + ("x",),

@@ -131,15 +131,15 @@ class ProblemModel(ChainProblem):
     def __init__(self, platform, weights: Weights = Weights()):
         super().__init__(platform, weights, LIMIT_MARGIN)
 
-    def objective_terms(self, q, anchor, origins, target):
-        """(gradient (dof,1), Gauss-Newton Hessian (dof,dof), value) of H at q."""
+    def objective_terms(self, q, anchor, origins, target, posture: bool = False):
+        """(gradient (dof,1), Gauss-Newton Hessian (dof,dof), value) of H at q; with
+        ``posture`` (a Baxter program's joints to follow) without the wrist bump."""
         ca, w = self.ca, self.weights
         r_sw = swivel_residual(origins, target[12:15], ca)
         j_sw = ca.jacobian(r_sw, q)
         inv_half2 = ca.DM(1.0 / self.half ** 2)
         bend = q[WRIST_PITCH] / WRIST_STRAIGHT
-        # highest with the wrist straight; none where the path has a posture to follow
-        bump = ca.if_else(target[self.rows - 1] > 0, 0, w.wrist) * ca.exp(-bend ** 2)
+        bump = (0.0 if posture else w.wrist) * ca.exp(-bend ** 2)  # highest with it straight
         grad = w.prev * (q - anchor) + w.limit * inv_half2 * (q - ca.DM(self.mid)) \
             + ca.mtimes(j_sw.T, r_sw)
         grad[WRIST_PITCH] = grad[WRIST_PITCH] - 2 * bend / WRIST_STRAIGHT * bump

@@ -187,8 +187,13 @@ def solve_path(platform, path, orientation: str = "fixed", fixed_rotation=None,
         The rotation ``fixed`` holds (default: the path's first orientation,
         else tool pointing down).
     start : array (6,), optional
-        Configuration to start nearest to (radians).
+        Configuration to start nearest to (radians); by default the path's
+        posture's first frame where it has the HP3JC's joints (a job read back
+        as a source starts on its own branch).
     """
+    posture = None if path.posture is None else path.posture.of(platform)
+    if start is None and posture is not None:
+        start = posture[0]
     if orientation == "free":
         return _solve_free_path(platform, path, start)
     rotations = target_rotations(platform, path, orientation, fixed_rotation)
