@@ -485,7 +485,14 @@ class ChainIK:
 
     def _first(self, cols, start, oriented):
         """``(q (dof,), status)`` of the first frame, from ``start``, else the path's
-        posture (inside the working range), else the home pose."""
+        posture, else the home pose.
+
+        Where the posture cannot meet the first frame's task (a tool orientation
+        other than the program's asked), the home pose is tried as without one: the
+        orientation error's Newton steps from a turn over 90 deg off would settle
+        on the half-turn, where that error vanishes too, and the frames after it
+        would follow.
+        """
         model = self.model
         if start is not None:
             start = np.asarray(start, dtype=float)
@@ -493,7 +500,11 @@ class ChainIK:
                 raise InputError(f"start must be {model.dof} finite joint angles (rad)")
             self.platform.limits.check_positions(start, what="starting configuration")
         elif cols[model.rows - 1, 0] > 0:
-            start = np.clip(cols[model.N_TARGET:model.rows - 1, 0], model.lower, model.upper)
+            posture = np.clip(cols[model.N_TARGET:model.rows - 1, 0], model.range_lower,
+                              model.range_upper)
+            q, status = self._start(cols[:, 0], posture, oriented, moving_anchor=False)
+            if status >= 0:
+                return q, status
         seed = self.platform.home if start is None else start
         return self._start(cols[:, 0], np.asarray(seed, dtype=float), oriented,
                            moving_anchor=start is None)

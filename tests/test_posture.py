@@ -163,6 +163,25 @@ def test_an_ik_that_lost_the_posture_takes_it_again_where_its_own_branch_ends():
     np.testing.assert_allclose(joints.positions[switch:], q[switch:], atol=1e-6)
 
 
+def test_a_program_asked_for_another_tool_orientation_starts_as_without_its_posture(baxter):
+    # --orientation fixed with a rotation 120 deg from the program's own: started from the
+    # program's joints, the orientation error's Newton steps settle on the half-turn
+    # (where that error vanishes too) and report the points reached, the tool 180 deg off
+    t, q = baxter_program(baxter, n=200)
+    turn = 2 * np.pi / 3
+    about_x = np.array([[1, 0, 0], [0, np.cos(turn), -np.sin(turn)], [0, np.sin(turn), np.cos(turn)]])
+    fixed = baxter.fk(q[0])[:3, :3] @ about_x
+    reports = [BaxterIK(baxter).solve(tool_path(baxter, t, q, posture=p), orientation="fixed",
+                                      fixed_rotation=fixed, allow_unreachable=True).report
+               for p in (True, False)]
+    followed, plain = reports
+    assert followed["posture"] == "followed"
+    assert followed["unreachable_count"] == plain["unreachable_count"] == 200
+    assert followed["worst_distance"] == pytest.approx(plain["worst_distance"], rel=1e-6)
+    assert followed["worst_distance"] > 0.1  # metres: the turn asked is not reached, nor
+    assert np.degrees(followed["worst_orientation_error"]) < 10  # a half-turn stand-in
+
+
 def test_a_posture_of_another_arm_is_not_followed(baxter, ur5):
     t, q = baxter_program(baxter, n=100)
     path = tool_path(baxter, t, q).replace(posture=Posture("ur5", ur5.joint_names[:6] + ("x",),
