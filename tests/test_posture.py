@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
 
 from clihelpers import run
 from stx.adapters.baxter.ik import BaxterIK
@@ -168,9 +169,7 @@ def test_a_program_asked_for_another_tool_orientation_starts_as_without_its_post
     # program's joints, the orientation error's Newton steps settle on the half-turn
     # (where that error vanishes too) and report the points reached, the tool 180 deg off
     t, q = baxter_program(baxter, n=200)
-    turn = 2 * np.pi / 3
-    about_x = np.array([[1, 0, 0], [0, np.cos(turn), -np.sin(turn)], [0, np.sin(turn), np.cos(turn)]])
-    fixed = baxter.fk(q[0])[:3, :3] @ about_x
+    fixed = baxter.fk(q[0])[:3, :3] @ Rotation.from_euler("x", 120, degrees=True).as_matrix()
     reports = [BaxterIK(baxter).solve(tool_path(baxter, t, q, posture=p), orientation="fixed",
                                       fixed_rotation=fixed, allow_unreachable=True).report
                for p in (True, False)]
