@@ -57,6 +57,9 @@ CHUNK = 512              # frames per mapaccum call
 #: most a quarter of the range): a joint pinned at a limit makes a corner the retimer
 #: must stop at (see the Baxter adapter's figures).
 LIMIT_MARGIN = 0.02
+#: m (or rad): a frame after one out of reach that IPOPT's first solve leaves farther
+#: than this from its task is out of reach without the second (see ChainIK._rescue)
+FAR_MISS = 1e-3
 
 
 @dataclass(frozen=True)
@@ -375,7 +378,7 @@ class ChainIK:
             return q, 0
         return self._rescue(col, seed, oriented)
 
-    def _rescue(self, col, anchor, oriented):
+    def _rescue(self, col, anchor, oriented, after_unreachable: bool = False):
         """IPOPT on one frame: (q, 1) when the task can be met, else (closest q, -1).
 
         First inside the working range (the limits less the margin), then,
@@ -383,13 +386,25 @@ class ChainIK:
         margin gives way before the frame counts as out of reach, and an
         unreachable frame's distance is measured within the limits themselves.
         A frame whose posture (``col``'s) meets the task is given it first: a
-        program that runs its joint along a limit keeps doing so.
+        program that runs its joint along a limit keeps doing so. A frame
+        ``after_unreachable`` one (``anchor`` is then that frame's closest pose)
+        is tried in the whole range first, and only where that comes within
+        :data:`FAR_MISS` (or its angle) of the task solved as above: a stretch
+        far out of reach costs one IPOPT solve a frame, not two, and the verdict
+        on a frame at the edge of the workspace is the one it has alone.
         """
         model = self.model
         if col[model.rows - 1] > 0:  # the posture itself, where it serves (at a limit, say)
             q = np.clip(col[model.N_TARGET:model.rows - 1], model.range_lower, model.range_upper)
             if self._ok(q, col, oriented):
                 return q, 1
+        if after_unreachable:
+            q, status = self._solve_frame(col, anchor, anchor, oriented, model.range_lower,
+                                          model.range_upper)
+            if status < 0:
+                pos, rot = self._errors(q[None], col[:, None], oriented)
+                if pos[0] > FAR_MISS or rot[0] > FAR_MISS:
+                    return q, status
         lower, upper = model.working_range(col)
         q, status = self._solve_frame(col, anchor, anchor, oriented, lower, upper)
         if status < 0:  # from the closest pose inside the margin: a few iterations
@@ -443,14 +458,16 @@ class ChainIK:
             pos += good
             if bad.size:
                 i, anchor = pos, q_all[pos - 1]
-                q = self._refined(refine, x[good], anchor, cols[:, i])
-                if cols[-1, i] > 0 and not self._ok(q, cols[:, i], oriented):
+                beyond = status[i - 1] < 0  # in a stretch out of reach: IPOPT's verdict at once
+                q = x[good] if beyond else self._refined(refine, x[good], anchor, cols[:, i])
+                if not beyond and cols[-1, i] > 0 and not self._ok(q, cols[:, i], oriented):
                     # lost on the way (another branch, a straight arm): the posture's own
                     q = self._refined(refine, cols[self.model.N_TARGET:-1, i], anchor, cols[:, i])
-                if self._ok(q, cols[:, i], oriented):
+                if not beyond and self._ok(q, cols[:, i], oriented):
                     q_all[i], status[i] = q, 2
                 else:
-                    q_all[i], status[i] = self._rescue(cols[:, i], anchor, oriented)
+                    q_all[i], status[i] = self._rescue(cols[:, i], anchor, oriented,
+                                                       after_unreachable=beyond)
                     if stop and status[i] < 0:
                         return q_all[:i + 1], status[:i + 1]
                 pos += 1

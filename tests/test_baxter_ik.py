@@ -255,7 +255,7 @@ def test_reaches_gives_the_verdict_of_solve_and_stops_at_the_first_miss(arm, ik,
         assert report["unreachable_count"] == 0 and ik.reaches(near, orientation=orientation)
 
 
-def test_a_frame_out_of_reach_costs_two_least_squares_solves(arm, monkeypatch):
+def test_a_stretch_out_of_reach_costs_one_least_squares_solve_a_frame(arm, monkeypatch):
     ik = BaxterIK(arm)
     t = np.linspace(0, 1, 100)
     p0 = arm.tool_positions(arm.home)
@@ -263,18 +263,20 @@ def test_a_frame_out_of_reach_costs_two_least_squares_solves(arm, monkeypatch):
     solves = []
     real = ik._nlp
 
-    def counted(oriented, objective):
-        solver = real(oriented, objective)
+    def counted(oriented, objective, posture=False):
+        solver = real(oriented, objective, posture)
         return lambda **kw: solves.append(objective) or solver(**kw)
 
     monkeypatch.setattr(ik, "_nlp", counted)
     _, report = ik.solve(out, allow_unreachable=True)
-    assert report["unreachable_count"] > 20
-    # per frame the fast pass missed: a least-squares solve inside the limit margin and,
-    # when that misses the task, one in the whole range; the rescued ones add one more
-    assert 2 * report["unreachable_count"] <= solves.count("distance") \
-        <= 2 * (report["unreachable_count"] + report["ipopt_frames"])
-    assert solves.count("secondary") == report["ipopt_frames"]
+    unreachable, rescued = report["unreachable_count"], report["ipopt_frames"]
+    assert unreachable > 20
+    # the stretch's first frame: a least-squares solve inside the limit margin and, as it
+    # misses the task, one in the whole range; every frame after it, farther than FAR_MISS
+    # out of reach: one in the whole range; the rescued ones add one more and a secondary
+    assert unreachable + 1 <= solves.count("distance") <= unreachable + 1 + 2 * rescued
+    assert solves.count("secondary") == rescued
+    assert 1e-3 < report["worst_distance"]
 
 
 @pytest.mark.parametrize("kwargs, message", [

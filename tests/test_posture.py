@@ -181,6 +181,29 @@ def test_a_program_asked_for_another_tool_orientation_starts_as_without_its_post
     assert np.degrees(followed["worst_orientation_error"]) < 10  # a half-turn stand-in
 
 
+def test_a_stretch_out_of_reach_is_measured_as_each_frame_alone(ur5):
+    # 30 frames 0.2 to 0.5 m beyond the arm's reach, then 10 back inside: the frames of the
+    # stretch after its first get one IPOPT solve each (from the frame before's closest
+    # pose) and must come out as the full procedure gives them one by one
+    from stx.core.registration.chain_motions import arm_frame
+
+    _, shoulder, ahead, length = arm_frame(ur5)
+    far = shoulder + np.outer(length + np.linspace(0.2, 0.5, 30), ahead)
+    near = shoulder + np.outer(np.linspace(0.6, 0.5, 10) * length, ahead)
+    points = np.vstack([far[::-1], near])
+    t = np.linspace(0.0, 4.0, len(points))
+    _, report = ChainIK(ur5).solve(CartesianPath(t, points, frame="ur5"), orientation="free",
+                                   allow_unreachable=True)
+    assert report["unreachable_count"] == 30
+    alone = [ChainIK(ur5).solve(CartesianPath(t[k:k + 1], points[k:k + 1], frame="ur5"),
+                                orientation="free", allow_unreachable=True).report
+             for k in range(len(points))]
+    assert [a["unreachable_count"] for a in alone] == [1] * 30 + [0] * 10
+    assert report["worst_distance"] == pytest.approx(max(a["worst_distance"] for a in alone),
+                                                     abs=1e-6)
+    assert report["worst_distance"] > 0.45  # metres: 0.5 m beyond the stretched arm, about
+
+
 def test_a_posture_of_another_arm_is_not_followed(baxter, ur5):
     t, q = baxter_program(baxter, n=100)
     path = tool_path(baxter, t, q).replace(posture=Posture("ur5", ur5.joint_names[:6] + ("x",),
