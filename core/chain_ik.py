@@ -162,9 +162,9 @@ class ChainProblem:
         grad, hess, value = self.objective_terms(q, anchor, origins, target, posture)
         if not posture:
             return grad, hess, value
-        posture, weight = target[self.N_TARGET:self.N_TARGET + self.dof], target[self.rows - 1]
-        return (grad + weight * (q - posture), hess + weight * ca.DM.eye(self.dof),
-                value + 0.5 * weight * ca.sumsqr(q - posture))
+        reference, weight = target[self.N_TARGET:self.rows - 1], target[self.rows - 1]
+        return (grad + weight * (q - reference), hess + weight * ca.DM.eye(self.dof),
+                value + 0.5 * weight * ca.sumsqr(q - reference))
 
     def iteration(self, q, anchor, target, orientation: bool, max_step: float,
                   posture: bool = False):

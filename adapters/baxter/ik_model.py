@@ -38,8 +38,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from stx.core.chain_ik import ChainProblem
 
 #: fk_all frame indices of the points that define Baxter's arm plane
