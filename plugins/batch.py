@@ -120,6 +120,24 @@ def transfer_clip(transfer, settings: BatchSettings, platforms, clip, destinatio
     return outcome
 
 
+def fill_store(transfer, settings: BatchSettings, platforms, clip) -> bool:
+    """Make in this process what transferring ``clip`` as ``settings`` say takes from
+    the store (:meth:`~.transfer.Transfer.prepare`: registrations, the dictionary), with
+    the progress bars, so that the workers find it made. False where ``clip`` cannot be
+    read or its chain not made: it is then transferred here, and its error reported as
+    that clip's."""
+    target, model = platforms
+    read_options = dict(settings.read_options)
+    if model is not None:
+        read_options["model"] = model
+    try:
+        recording = transfer.load(clip, settings.source, **read_options)
+        transfer.prepare(recording, target, **settings.options)
+    except (StxError, OSError):
+        return False
+    return True
+
+
 def remove_if_empty(folder: Path, made: bool) -> None:
     """Remove ``folder`` if this batch ``made`` it and it is empty."""
     if made and folder.is_dir() and not any(folder.iterdir()):

@@ -188,6 +188,31 @@ class Transfer:
         return transform_between(self.registry, source, target, store=self.store, via=via,
                                  progress=self.progress)
 
+    def prepare(self, recording: Recording, target, *, direct: bool = False,
+                via: Sequence[str] = (), dictionary=None, **_run_options) -> None:
+        """Compute, or load, what :meth:`run` of ``recording`` to ``target`` takes from
+        the store: the chain of registrations and, on the dictionary path (no
+        ``direct``, no ``dictionary`` of the caller's, not a skill's codes), the source
+        platform's dictionary, each learned with the progress bars on first use. A
+        batch does this once before its workers start, so that they find them made.
+        Takes :meth:`run`'s keywords and ignores the others."""
+        source = self.source_platform(recording)
+        self.chain(source, self.registry.platform(target) if isinstance(target, str)
+                   else target, via)
+        if not direct and dictionary is None and recording.coded is None:
+            self.stored_dictionary(source)
+
+    def stored_dictionary(self, platform):
+        """``platform``'s dictionary from the store, learned on first use (with progress)."""
+        from stx.core.dictionary.store import load_or_learn
+
+        progress = None
+        if self.progress is not None:
+            def progress(done, total):
+                self.progress(done, total, f"learning the {platform.name} dictionary")
+        return load_or_learn(platform, store=self.store, progress=progress,
+                             **self.dictionary_params)
+
     # -- the dictionary path ----------------------------------------------------------
     def reproduce(self, recording: Recording, platform, goal=None, nnz=None, tol_mm=None,
                   dictionary=None):
@@ -196,7 +221,6 @@ class Transfer:
         decoded with DMPs (towards ``goal``, metres in the source frame). Returns
         (CartesianPath, notes)."""
         from stx.core.dictionary.skill import DEFAULT_TOLERANCE, decode_skill, encode_path
-        from stx.core.dictionary.store import load_or_learn
 
         if isinstance(platform, str):  # a name, as elsewhere in the API
             platform = self.registry.platform(platform)
@@ -213,12 +237,7 @@ class Transfer:
                 raise InputError(f"dictionary {dictionary.id} is for platform "
                                  f"{dictionary.platform!r}, not the source's {platform.name!r}")
         else:
-            progress = None
-            if self.progress is not None:
-                def progress(done, total):
-                    self.progress(done, total, f"learning the {platform.name} dictionary")
-            dictionary = load_or_learn(platform, store=self.store, progress=progress,
-                                       **self.dictionary_params)
+            dictionary = self.stored_dictionary(platform)
         tol = None if nnz is not None else (DEFAULT_TOLERANCE if tol_mm is None else tol_mm / 1000)
         for window in CODING_WINDOWS if nnz is None else CODING_WINDOWS[-1:]:
             skill = encode_path(recording.path, dictionary, nnz=nnz, tol=tol, window=window,

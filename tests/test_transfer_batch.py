@@ -117,9 +117,10 @@ def _job_text(path):
 
 def test_jobs_give_the_same_programs_reports_and_warnings_in_the_clips_order(
         home, shared_data, tmp_path):
-    """--jobs 2: the first clip in the process, the rest in two workers; the outcome is
-    the batch without --jobs, clip by clip: programs, reports, a worker's warning and a
-    failed clip, all in the clips' order, for a target with parameters."""
+    """--jobs 2: the store filled in the process from the first clip, every clip in two
+    workers; the outcome is the batch without --jobs, clip by clip: programs, reports, a
+    worker's warning and a failed clip, all in the clips' order, for a target with
+    parameters."""
     from stx.adapters.human.demo import builtin_demonstration
     from stx.core.dictionary import read_skill, write_skill
     from stx.core.dictionary.pathcsv import write_path_csv
@@ -152,7 +153,7 @@ def test_jobs_give_the_same_programs_reports_and_warnings_in_the_clips_order(
                                                          str(tmp_path / "wash.csv")]
     assert [f["source"] for f in data2["failed"]] == [str(bad)]
     assert data2["failed"] == data1["failed"]
-    assert "transferring 3 clips, up to 2 at a time" in err2
+    assert "transferring 4 clips, up to 2 at a time" in err2
     for err in (err1, err2):
         lines = [line for line in err.splitlines()
                  if line.startswith(("[", "Warning:", "Error:"))]

@@ -34,7 +34,7 @@ def transfer_batch(transfer, clips, settings, folder, progress, as_json: bool,
     the exit code."""
     from dataclasses import replace
 
-    from stx.plugins.batch import make_platforms, transfer_clip, transfer_in_workers
+    from stx.plugins.batch import fill_store, make_platforms, transfer_clip, transfer_in_workers
 
     from .transfer import default_output
 
@@ -47,7 +47,15 @@ def transfer_batch(transfer, clips, settings, folder, progress, as_json: bool,
     batch = _Batch(len(clips), upload, as_json)
     platforms = make_platforms(transfer.registry, settings)  # once, not per clip
     pending = list(clips)
-    while pending and (jobs == 1 or not batch.reports):
+    # what the workers share is made here first, once: the first clip's registrations
+    # and dictionary; where that clip cannot be read, clips run here until one is written
+    filled = False
+    if jobs > 1 and len(pending) > 1:
+        try:
+            filled = fill_store(transfer, settings, platforms, pending[0])
+        finally:
+            progress.close()
+    while pending and (jobs == 1 or not (filled or batch.reports)):
         clip = pending.pop(0)
         batch.announce(clip)
         try:
