@@ -1,20 +1,11 @@
 """Inverse kinematics of any serial chain along a path (CasADi), with the spare freedom used.
 
-One frame of the path is the nonlinear program
-
-    minimize    H(q) = w_prev/2 |q - q_anchor|^2 + w_limit/2 sum_j ((q_j - c_j) / half_j)^2
-                       (+ a platform's own terms, see :meth:`ChainProblem.objective_terms`)
-                       (+ w_posture/2 |q - q_posture|^2 where the path has a posture)
-    subject to  task(q) = target          (position; orientation too when asked)
-                lower + m <= q <= upper - m        (m: ``limit_margin``; the whole range
-                                                    where the task needs it)
-
-where ``q_anchor`` is the previous frame's solution (continuity) and ``c``
-the platform's ``home`` pose, ``half_j`` each joint's half range: the spare
-freedom keeps the joints near the previous frame and away from their limits.
-A path that carries the joints of the same arm (:class:`~stx.core.path.Posture`,
-a robot program read as a source) also pulls every frame towards its own
-``q_posture``, and starts there: sent back to its own robot, a program keeps
+Each frame is the problem of :mod:`.chain_problem`: the task exact, the joints
+within their limits (kept a margin inside where the task allows), the spare
+freedom near the previous frame and away from the limits. A path that carries
+the joints of the same arm (:class:`~stx.core.path.Posture`, a robot program
+read as a source) also pulls every frame towards its own ``q_posture``, and
+starts there: sent back to its own robot, a program keeps
 its posture instead of drifting wherever the previous frame and the home pose
 lead (onto a joint limit, or to a straight elbow the path then cannot leave);
 a frame the fast pass cannot serve from the previous one (the arm on another
@@ -38,14 +29,13 @@ Units: radians, metres, seconds. Matrices are column-major inside CasADi paramet
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
+from .chain_problem import ChainProblem, ChainWeights
 from .errors import InputError, UnreachableError
 from .path import CartesianPath
-from .symbolic_chain import bounded_step, task_error
 from .trajectory import JointTrajectory
 from .validation import check_rotations
 
@@ -53,29 +43,9 @@ ORIENTATIONS = ("free", "source", "fixed")
 POSITION_TOL = 1e-6      # m; 0.01 mm is what a transfer needs
 ORIENTATION_TOL = 1e-6   # rad
 CHUNK = 512              # frames per mapaccum call
-#: How far (rad) inside its range the IK keeps every joint where the task allows (at
-#: most a quarter of the range): a joint pinned at a limit makes a corner the retimer
-#: must stop at (see the Baxter adapter's figures).
-LIMIT_MARGIN = 0.02
 #: m (or rad): a frame after one out of reach that IPOPT's first solve leaves farther
 #: than this from its task is out of reach without the second (see ChainIK._rescue)
 FAR_MISS = 1e-3
-
-
-@dataclass(frozen=True)
-class ChainWeights:
-    """Weights of the secondary objective (dimensionless per rad^2).
-
-    prev : pull towards the previous frame's configuration
-    limit : pull towards the home pose, well inside every joint's range
-    posture : pull towards the path's posture, where it has one
-    damping : Tikhonov term on the step and Schur regularization
-    """
-
-    prev: float = 1.0
-    limit: float = 0.005
-    posture: float = 10.0
-    damping: float = 1e-9
 
 
 class IKResult(NamedTuple):
@@ -98,155 +68,6 @@ class IKResult(NamedTuple):
     trajectory: JointTrajectory
     report: dict
 
-
-class ChainProblem:
-    """Symbolic pieces of one arm model's IK problem.
-
-    Parameters
-    ----------
-    platform : ChainPlatform
-        The arm (its ``chain``, ``limits`` and ``home``).
-    weights : ChainWeights (or a subclass's weights with ``prev``, ``limit``, ``posture``,
-        ``damping``)
-    limit_margin : float
-        rad, see :data:`LIMIT_MARGIN`.
-
-    A frame's parameter column has ``rows`` = N_TARGET + dof + 1 entries: the
-    task's and a subclass's N_TARGET, then the posture (dof) and its weight
-    (0 where the path has none).
-    """
-
-    #: rows of a frame's parameter column: position (3), rotation (9, column-major)
-    N_TARGET = 3 + 9
-
-    def __init__(self, platform, weights=ChainWeights(), limit_margin: float = LIMIT_MARGIN):
-        import casadi as ca
-
-        self.ca = ca
-        self.platform = platform
-        self.weights = weights
-        self.dof = platform.dof
-        lim = platform.limits
-        #: the joints' whole range, and the working range the fast pass keeps to
-        self.range_lower, self.range_upper = np.asarray(lim.lower), np.asarray(lim.upper)
-        margin = np.minimum(limit_margin, (self.range_upper - self.range_lower) / 4)
-        self.lower, self.upper = self.range_lower + margin, self.range_upper - margin
-        self.mid = np.asarray(platform.home, dtype=float)
-        self.half = (self.range_upper - self.range_lower) / 2
-        self.rows = self.N_TARGET + self.dof + 1
-
-    def task(self, q, target, orientation: bool):
-        """(error (3 or 6,1) = target - task(q), Jacobian, origins) for symbolic q."""
-        return task_error(self.platform.chain, q, target, orientation, self.ca)
-
-    def objective_terms(self, q, anchor, origins, target, posture: bool = False):
-        """(gradient (dof,1), Gauss-Newton Hessian (dof,dof), value) of H at q.
-
-        ``origins``: the joints' positions (symbolic); ``target``: the frame's
-        whole parameter column, for a subclass's terms beyond the first 12 rows;
-        ``posture``: the frames follow a posture (:meth:`objective` adds its pull),
-        where a subclass may leave out terms that would choose a posture of their own.
-        """
-        ca, w = self.ca, self.weights
-        inv_half2 = ca.DM(1.0 / self.half ** 2)
-        grad = w.prev * (q - anchor) + w.limit * inv_half2 * (q - ca.DM(self.mid))
-        hess = ca.diag(w.prev + w.limit * inv_half2 + w.damping)
-        value = 0.5 * w.prev * ca.sumsqr(q - anchor) \
-            + 0.5 * w.limit * ca.sumsqr((q - ca.DM(self.mid)) / ca.DM(self.half))
-        return grad, hess, value
-
-    def objective(self, q, anchor, origins, target, posture: bool = False):
-        """:meth:`objective_terms`, with ``posture`` plus the pull towards the frame's
-        posture (its rows N_TARGET.. of ``target``): (gradient, Hessian, value)."""
-        ca = self.ca
-        grad, hess, value = self.objective_terms(q, anchor, origins, target, posture)
-        if not posture:
-            return grad, hess, value
-        reference, weight = target[self.N_TARGET:self.rows - 1], target[self.rows - 1]
-        return (grad + weight * (q - reference), hess + weight * ca.DM.eye(self.dof),
-                value + 0.5 * weight * ca.sumsqr(q - reference))
-
-    def iteration(self, q, anchor, target, orientation: bool, max_step: float,
-                  posture: bool = False):
-        """One bounded SQP iteration: the new q (SX); ``posture``: the frame's posture
-        is followed (the objective's term, the working range widened)."""
-        err, jac, origins = self.task(q, target, orientation)
-        grad, hess, _ = self.objective(q, anchor, origins, target, posture)
-        damping = self.weights.damping + self.ca.sumsqr(err[0:3]) * 1e-2
-        lower, upper = self.working_range(target) if posture else (self.lower, self.upper)
-        return bounded_step(q, err, jac, grad, hess, lower, upper, damping, max_step, self.ca)
-
-    def working_range(self, target):
-        """(lower, upper) the fast pass keeps a frame to: the range less the margin,
-        widened to take in the frame's posture (where its weight, the column's last
-        row, is positive; still inside the whole range). Symbolic (SX) for a symbolic
-        ``target``, else numpy (dof,)."""
-        posture, weight = target[self.N_TARGET:self.rows - 1], target[self.rows - 1]
-        if isinstance(target, np.ndarray):
-            if weight <= 0:
-                return self.lower, self.upper
-            inside = np.clip(posture, self.range_lower, self.range_upper)
-            return np.minimum(self.lower, inside), np.maximum(self.upper, inside)
-        ca = self.ca
-        inside = ca.fmin(ca.fmax(posture, ca.DM(self.range_lower)), ca.DM(self.range_upper))
-        lower = ca.if_else(weight > 0, ca.fmin(ca.DM(self.lower), inside), ca.DM(self.lower))
-        upper = ca.if_else(weight > 0, ca.fmax(ca.DM(self.upper), inside), ca.DM(self.upper))
-        return lower, upper
-
-    def build_step(self, orientation: bool, iterations: int, max_step: float = 0.4,
-                   posture: bool = False):
-        """CasADi functions of ``iterations`` SQP iterations (following the frames'
-        postures with ``posture``).
-
-        Returns (refine, advance):
-
-        * ``refine(q_init (dof), anchor (dof), target (rows)) -> q (dof)``;
-        * ``advance(x (2 dof) = [q_prev; q_before], target (rows)) -> x_next``,
-          warm-started by linear extrapolation ``2 q_prev - q_before``,
-          anchored at ``q_prev``; ``x_next = [q; q_prev]``, made for
-          ``Function.mapaccum`` along a path.
-        """
-        ca, n = self.ca, self.dof
-        q0, anchor = ca.SX.sym("q0", n), ca.SX.sym("anchor", n)
-        target = ca.SX.sym("target", self.rows)
-        q_sym = ca.SX.sym("q", n)
-        one = ca.Function("iteration", [q_sym, anchor, target],
-                          [self.iteration(q_sym, anchor, target, orientation, max_step,
-                                          posture)])
-        q = q0
-        for _ in range(iterations):
-            q = one(q, anchor, target)
-        refine = ca.Function("refine", [q0, anchor, target], [q])
-        x = ca.SX.sym("x", 2 * n)
-        guess = ca.fmin(ca.fmax(2 * x[:n] - x[n:], ca.DM(self.lower)), ca.DM(self.upper))
-        q_new = refine(guess, x[:n], target)
-        advance = ca.Function("advance", [x, target], [ca.vertcat(q_new, x[:n])])
-        return refine, advance
-
-    def build_nlp(self, orientation: bool, objective: str = "secondary", options=None,
-                  posture: bool = False):
-        """The same frame problem as an IPOPT ``nlpsol`` with parameters.
-
-        ``objective="secondary"``: minimize H s.t. task(q) = target (the
-        problem the fast step solves). ``objective="distance"``: minimize the
-        task error squared (metres^2, plus rad^2 for orientation) with a tiny
-        pull to the anchor, s.t. the limits only: the closest reachable pose,
-        used to report unreachable frames. Parameters: [target (rows); anchor (dof)].
-        ``options`` update the nlpsol/IPOPT options; ``posture`` as for :meth:`build_step`.
-        """
-        ca, n = self.ca, self.dof
-        q = ca.SX.sym("q", n)
-        par = ca.SX.sym("p", self.rows + n)
-        target, anchor = par[:self.rows], par[self.rows:]
-        err, _, origins = self.task(q, target, orientation)
-        _, _, value = self.objective(q, anchor, origins, target, posture)
-        opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
-                "ipopt.tol": 1e-12, "ipopt.max_iter": 200, **(options or {})}
-        if objective == "secondary":
-            nlp = {"x": q, "p": par, "f": value, "g": err}
-        else:
-            nlp = {"x": q, "p": par, "f": ca.sumsqr(err) + 1e-10 * ca.sumsqr(q - anchor)}
-        return ca.nlpsol(f"{self.platform.name}_ik_{objective}", "ipopt", nlp, opts)
 
 
 _MODELS: dict = {}
@@ -339,8 +160,8 @@ class ChainIK:
         notes = self._fill_targets(path, cols, **options)
         posture = None if path.posture is None else path.posture.of(self.platform)
         if posture is not None:
-            cols[self.model.N_TARGET:self.model.rows - 1] = posture.T
-            cols[self.model.rows - 1] = self.weights.posture
+            cols[self.model.posture_rows] = posture.T
+            cols[self.model.weight_row] = self.weights.posture
         notes["posture"] = "none" if posture is None else "followed"
         return cols, orientation != "free", notes
 
@@ -369,7 +190,7 @@ class ChainIK:
     def _start(self, col, seed, oriented, moving_anchor: bool):
         """First frame from ``seed``; with a moving anchor the result is the
         configuration the secondary terms prefer, not the one nearest the seed."""
-        refine = self._functions(oriented, bool(col[-1] > 0))[0]
+        refine = self._functions(oriented, bool(col[self.model.weight_row] > 0))[0]
         q = np.array(seed, dtype=float)
         for round_ in range(60):
             anchor = q if moving_anchor and round_ >= 5 else seed
@@ -394,8 +215,8 @@ class ChainIK:
         on a frame at the edge of the workspace is the one it has alone.
         """
         model = self.model
-        if col[model.rows - 1] > 0:  # the posture itself, where it serves (at a limit, say)
-            q = np.clip(col[model.N_TARGET:model.rows - 1], model.range_lower, model.range_upper)
+        if col[model.weight_row] > 0:  # the posture itself, where it serves (at a limit, say)
+            q = model.posture_in_range(col)
             if self._ok(q, col, oriented):
                 return q, 1
         if after_unreachable:
@@ -427,7 +248,7 @@ class ChainIK:
         if not self._ok(q, col, oriented):
             return q, -1
         m = 6 if oriented else 3
-        secondary = self._nlp(oriented, "secondary", bool(col[-1] > 0))
+        secondary = self._nlp(oriented, "secondary", bool(col[self.model.weight_row] > 0))
         sol = secondary(x0=q, p=par, lbg=np.zeros(m), ubg=np.zeros(m), **bounds)
         q_opt = np.clip(np.asarray(sol["x"]).ravel(), lower, upper)
         return (q_opt if self._ok(q_opt, col, oriented) else q), 1
@@ -437,7 +258,7 @@ class ChainIK:
         0 fast pass, 2 refined, 1 IPOPT, -1 unreachable. With ``stop`` it returns
         at the first unreachable frame, both arrays cut after it."""
         n = cols.shape[1]
-        posture = bool(cols[-1].any())
+        posture = bool(cols[self.model.weight_row].any())
         refine = self._functions(oriented, posture)[0]
         q_all = np.empty((n, self.model.dof))
         status = np.zeros(n, dtype=int)
@@ -460,9 +281,10 @@ class ChainIK:
                 i, anchor = pos, q_all[pos - 1]
                 beyond = status[i - 1] < 0  # in a stretch out of reach: IPOPT's verdict at once
                 q = x[good] if beyond else self._refined(refine, x[good], anchor, cols[:, i])
-                if not beyond and cols[-1, i] > 0 and not self._ok(q, cols[:, i], oriented):
+                if not beyond and posture and not self._ok(q, cols[:, i], oriented):
                     # lost on the way (another branch, a straight arm): the posture's own
-                    q = self._refined(refine, cols[self.model.N_TARGET:-1, i], anchor, cols[:, i])
+                    q = self._refined(refine, cols[self.model.posture_rows, i], anchor,
+                                      cols[:, i])
                 if not beyond and self._ok(q, cols[:, i], oriented):
                     q_all[i], status[i] = q, 2
                 else:
@@ -516,10 +338,9 @@ class ChainIK:
             if start.shape != (model.dof,) or not np.isfinite(start).all():
                 raise InputError(f"start must be {model.dof} finite joint angles (rad)")
             self.platform.limits.check_positions(start, what="starting configuration")
-        elif cols[model.rows - 1, 0] > 0:
-            posture = np.clip(cols[model.N_TARGET:model.rows - 1, 0], model.range_lower,
-                              model.range_upper)
-            q, status = self._start(cols[:, 0], posture, oriented, moving_anchor=False)
+        elif cols[model.weight_row, 0] > 0:
+            q, status = self._start(cols[:, 0], model.posture_in_range(cols[:, 0]), oriented,
+                                    moving_anchor=False)
             if status >= 0:
                 return q, status
         seed = self.platform.home if start is None else start
@@ -590,9 +411,9 @@ class ChainIK:
     def _posture_deviation(self, q_all, cols) -> float | None:
         """The largest distance (rad) of any joint from the posture followed, or None."""
         model = self.model
-        if not (cols[model.rows - 1] > 0).any():
+        if not (cols[model.weight_row] > 0).any():
             return None
-        return float(np.abs(q_all - cols[model.N_TARGET:model.rows - 1].T).max())
+        return float(np.abs(q_all - cols[model.posture_rows].T).max())
 
     def _report_more(self, q_all, cols) -> dict:
         """A subclass's own report entries, from the solution (n, dof). Here: none."""

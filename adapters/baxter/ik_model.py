@@ -22,13 +22,13 @@ is left out where the path carries a Baxter program's own joints to follow
 fight); and ``r_swivel`` (3,) pulls the elbow towards a target swivel angle
 (see :mod:`.swivel`), weighted per frame.
 
-:meth:`~stx.core.chain_ik.ChainProblem.build_step` turns a fixed number of
+:meth:`~stx.core.chain_problem.ChainProblem.build_step` turns a fixed number of
 equality-constrained Gauss-Newton (SQP) iterations on that program into one
 CasADi function: each iteration solves the KKT system by a Schur complement
 with hand-written Cholesky factorizations (exact on the constraint, no
 penalty), then a second pass with the joints that would leave their limits
 fixed at the limit (a one-step active set), then clips to the limits.
-:meth:`~stx.core.chain_ik.ChainProblem.build_nlp` states the same
+:meth:`~stx.core.chain_problem.ChainProblem.build_nlp` states the same
 program for IPOPT, which checks frames the fast step leaves unsolved.
 
 Units: radians, metres. Matrices are column-major inside CasADi parameters.
@@ -38,7 +38,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from stx.core.chain_ik import ChainProblem
+from stx.core.chain_problem import ChainProblem
 
 #: fk_all frame indices of the points that define Baxter's arm plane
 SHOULDER, ELBOW, WRIST = 1, 3, 5
@@ -114,7 +114,7 @@ def swivel_residual(origins, swivel_params, ca):
 
 class ProblemModel(ChainProblem):
     """Symbolic pieces of Baxter's IK problem for one arm model: the chain's
-    problem (:class:`~stx.core.chain_ik.ChainProblem`) with the swivel and
+    problem (:class:`~stx.core.chain_problem.ChainProblem`) with the swivel and
     wrist terms added to its objective.
 
     Parameters
