@@ -197,19 +197,21 @@ class Transfer:
         batch does this once before its workers start, so that they find them made.
         Takes :meth:`run`'s keywords and ignores the others."""
         source = self.source_platform(recording)
-        self.chain(source, self.registry.platform(target) if isinstance(target, str)
-                   else target, via)
+        self.chain(source, self.target_platform(target), via)
         if not direct and dictionary is None and recording.coded is None:
             self.stored_dictionary(source)
+
+    def target_platform(self, target):
+        """``target`` as a platform instance (a name is the registry's)."""
+        return self.registry.platform(target) if isinstance(target, str) else target
 
     def stored_dictionary(self, platform):
         """``platform``'s dictionary from the store, learned on first use (with progress)."""
         from stx.core.dictionary.store import load_or_learn
 
-        progress = None
-        if self.progress is not None:
-            def progress(done, total):
-                self.progress(done, total, f"learning the {platform.name} dictionary")
+        label = f"learning the {platform.name} dictionary"
+        progress = None if self.progress is None else \
+            (lambda done, total: self.progress(done, total, label))
         return load_or_learn(platform, store=self.store, progress=progress,
                              **self.dictionary_params)
 
@@ -252,9 +254,8 @@ class Transfer:
                  "windows": int(skill.support.shape[0]),
                  "reconstruction_rmse": None if error is None else float(np.sqrt(np.mean(error ** 2))),
                  "reconstruction_max": None if error is None else float(error.max())}
-        decoded = CartesianPath(decoded.t, decoded.positions, recording.path.orientations,
-                                recording.path.frame, recording.path.landmarks,
-                                recording.path.posture) \
+        # frame for frame, the decoded path keeps what else the source's has
+        decoded = recording.path.replace(t=decoded.t, positions=decoded.positions) \
             if len(decoded) == len(recording.path) else decoded
         return decoded, notes
 
@@ -318,7 +319,7 @@ class Transfer:
                         speed_scale=speed_scale, goal=goal, cell=cell,
                         max_excursion=max_excursion)
         src_platform = self.source_platform(recording)
-        dst_platform = self.registry.platform(target) if isinstance(target, str) else target
+        dst_platform = self.target_platform(target)
         controller = self.registry.controller(dst_platform)
         solver = controller  # the IK, and with a cell the IK that keeps the arm inside it
         if cell is not None:
